@@ -11,6 +11,7 @@ pub mod bench;
 pub mod diagnose;
 pub mod diagram;
 pub mod engine;
+pub mod error;
 pub mod fit;
 pub mod plot;
 pub mod record;
