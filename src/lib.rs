@@ -13,6 +13,7 @@ pub mod diagram;
 pub mod engine;
 pub mod error;
 pub mod fit;
+pub mod model;
 pub mod plot;
 pub mod record;
 pub mod scale;

@@ -603,24 +603,11 @@ fn machine_program(
     diagram: &Path,
     pots: &PotArgs,
     time_scale: f64,
-) -> Result<
-    (
-        Program,
-        seda::scale::ScaleReport,
-        diagram::schema::DiagramFile,
-    ),
-    Failure,
-> {
+) -> Result<(Program, seda::scale::ScaleReport, seda::model::Diagram), Failure> {
     let program = load(diagram)?;
     let values = pot_values(&program, pots, &[])?;
     let mut file = diagram::load_flat(diagram)?;
-    for (k, spec) in file.pots.0.iter_mut() {
-        if let Some(i) = program.pot_index(&k.value)
-            && !program.pots[i].derived
-        {
-            spec.value.value.value = diagram::schema::Value::Number(values[i]);
-        }
-    }
+    file.set_pot_values(&|name| program.pot_index(name).map(|i| values[i]));
     let (report, machine) =
         seda::scale::scale(&file, time_scale).map_err(|e| usage(e.to_string()))?;
     let compiled = diagram::compile_parsed(Path::new("<machine program>"), "", &machine)
@@ -628,10 +615,7 @@ fn machine_program(
     Ok((compiled.program, report, machine))
 }
 
-fn report_overloads(
-    machine: &diagram::schema::DiagramFile,
-    time_scale: f64,
-) -> Result<(), Failure> {
+fn report_overloads(machine: &seda::model::Diagram, time_scale: f64) -> Result<(), Failure> {
     let (over, low) =
         seda::scale::overload_check(machine, time_scale, 5.0).map_err(|e| usage(e.to_string()))?;
     if over.is_empty() {
@@ -674,7 +658,7 @@ fn scale_cmd(a: &ScaleArgs) -> Result<(), Failure> {
     let (program, report, machine) = machine_program(&a.diagram, &a.pots, a.time_scale)?;
     let title = diagram::load(&a.diagram)?.program.name;
     if let Some(out) = &a.out {
-        let y = diagram::emit::to_yaml(
+        let y = seda::model::yaml::write(
             &machine,
             &[format!(
                 "Machine-unit program of {} (±100 V, computer time {} × real time), written by seda scale.",
@@ -1329,13 +1313,7 @@ fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     let mut file = diagram::load_flat(&a.diagram)?;
     // --pots / --set change the diagram's start values
     let values = pot_values(&program, &a.pots, &[])?;
-    for (k, spec) in file.pots.0.iter_mut() {
-        if let Some(i) = program.pot_index(&k.value)
-            && !program.pots[i].derived
-        {
-            spec.value.value.value = diagram::schema::Value::Number(values[i]);
-        }
-    }
+    file.set_pot_values(&|name| program.pot_index(name).map(|i| values[i]));
     let sel = selection(&a.rec)?;
     let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
     let required: Vec<String> = sel.map.iter().map(|(c, _)| c.clone()).collect();
@@ -1383,7 +1361,7 @@ fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
                 f.physics, f.equation, f.delta_bic
             ));
         }
-        let y = diagram::emit::to_yaml(&r.patched, &header, &r.notes);
+        let y = seda::model::yaml::write(&r.patched, &header, &r.notes);
         write_atomic(out, y.as_bytes())
             .map_err(|e| usage(format!("cannot write {}: {e}", out.display())))?;
     }

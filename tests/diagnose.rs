@@ -31,7 +31,7 @@ fn hidden(diagram: &str, physics: &str, equation: &str, values: &[f64], seed: u6
     records_of(&file, seed)
 }
 
-fn records_of(file: &seda::diagram::schema::DiagramFile, seed: u64) -> Vec<Trimmed> {
+fn records_of(file: &seda::model::Diagram, seed: u64) -> Vec<Trimmed> {
     let hp = seda::diagram::compile_parsed(Path::new("hidden"), "", file)
         .unwrap()
         .program;
@@ -210,7 +210,7 @@ fn two_effects_at_once_are_both_found_and_the_patched_diagram_reproduces_the_fit
         "{found:?}"
     );
     // The patched diagram, written and read back, runs and gives the reported RMS.
-    let text = seda::diagram::emit::to_yaml(&r.patched, &["test".into()], &r.notes);
+    let text = seda::model::yaml::write(&r.patched, &["test".into()], &r.notes);
     let patched = seda::diagram::compile(Path::new("patched.yaml"), &text)
         .unwrap()
         .program;

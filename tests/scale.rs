@@ -6,7 +6,7 @@ use common::root;
 use seda::scale::{overload_check, scale};
 use std::path::Path;
 
-fn run_file(file: &seda::diagram::schema::DiagramFile) -> seda::engine::Trace {
+fn run_file(file: &seda::model::Diagram) -> seda::engine::Trace {
     let p = seda::diagram::compile_parsed(Path::new("x"), "", file)
         .unwrap()
         .program;
@@ -30,10 +30,7 @@ fn scaled_equals_unscaled_after_unscaling_for_every_shipped_diagram() {
         let mach = run_file(&machine);
         assert_eq!(phys.t.len(), mach.t.len(), "{f}");
         for (c, name) in phys.names.iter().enumerate() {
-            let sig = flat.recorder.as_ref().unwrap().value[c]
-                .signal
-                .value
-                .clone();
+            let sig = flat.recorder[c].signal.clone();
             let k = report.signals.iter().find(|s| s.block == sig).unwrap().k;
             let scale_v = phys.values[c].iter().fold(0.0f64, |m, v| m.max(v.abs()));
             for i in 0..phys.t.len() {
@@ -119,11 +116,7 @@ fn an_underscaled_diagram_reports_the_overload_where_and_when() {
     // declare z at most 0.01 m while test 1 releases it at 0.03 m
     let mut flat =
         seda::diagram::load_flat(&root().join("diagrams/hallberg_simplified.yaml")).unwrap();
-    for b in flat.blocks.as_mut().unwrap().value.iter_mut() {
-        if b.id.value == "z" {
-            b.max = Some(seda::diagnose::library::sp(0.01));
-        }
-    }
+    flat.block_mut("z").unwrap().max = Some(0.01);
     let (r, machine) = scale(&flat, 5.0).unwrap();
     assert_eq!(
         r.signals.iter().find(|s| s.block == "z").unwrap().k.round(),
@@ -194,12 +187,12 @@ fn draw_writes_valid_svg_for_every_shipped_diagram() {
         );
         // every block is drawn and labelled
         let flat = seda::diagram::load_flat(&path).unwrap();
-        for b in &flat.blocks.as_ref().unwrap().value {
+        for b in &flat.blocks {
             assert!(
-                svg.contains(&format!(">{}</text>", b.id.value)),
+                svg.contains(&format!(">{}</text>", b.id)),
                 "{} misses {}",
                 path.display(),
-                b.id.value
+                b.id
             );
         }
     }

@@ -1,18 +1,8 @@
-//! The library of candidate physics: each candidate is a patch to the
-//! diagram — new blocks and pots feeding a named equation — with the
-//! physical explanation a test engineer expects.
+//! The library of candidate physics: each candidate is a typed patch to the
+//! diagram ([`crate::model::Patch`]) — new blocks and pots feeding a named
+//! equation — with the physical explanation a test engineer expects.
 
-use crate::diagram::schema::{BlockSpec, DiagramFile, PotSpec, Value};
-use serde_saphyr::{Location, Spanned};
-
-/// A value without a source position (for blocks and pots seda writes).
-pub fn sp<T>(value: T) -> Spanned<T> {
-    Spanned {
-        value,
-        referenced: Location::UNKNOWN,
-        defined: Location::UNKNOWN,
-    }
-}
+use crate::model::{Block, Coef, Diagram, Edit, Function, Kind, Patch, Pot, Signal, Value};
 
 /// One degree of freedom of the diagram, found from a recorded channel:
 /// position integrator ← velocity integrator ← acceleration ← equation summer.
@@ -29,20 +19,6 @@ pub struct Dof {
     /// Sign of the gain from the summer to the acceleration (1/a > 0 for
     /// Hallberg's diagrams): a term c·g(x') dissipates when c·gain·g(v)·v < 0.
     pub gain: f64,
-}
-
-/// A new pot: name, start value, bounds, description.
-pub type NewPot = (String, f64, Option<f64>, Option<f64>, String);
-
-/// What a candidate adds.
-#[derive(Debug, Clone)]
-pub struct Patch {
-    pub pots: Vec<NewPot>,
-    pub blocks: Vec<BlockSpec>,
-    /// (summer id, signal to add to its inputs)
-    pub inputs: Vec<(String, String)>,
-    /// (recorder channel, new signal id)
-    pub recorder: Vec<(String, String)>,
 }
 
 /// A candidate: named physics in a named equation.
@@ -62,11 +38,11 @@ pub struct Candidate {
 }
 
 impl Candidate {
+    /// The pots the candidate tunes: those it adds, then the existing ones.
     pub fn pots(&self) -> Vec<String> {
         self.patch
-            .pots
-            .iter()
-            .map(|p| p.0.clone())
+            .new_pots()
+            .map(|p| p.name.clone())
             .chain(self.tune_existing.iter().cloned())
             .collect()
     }
@@ -85,74 +61,86 @@ pub const NAMES: [&str; 9] = [
     "sensor_offset",
 ];
 
-fn block(
-    id: &str,
-    kind: &str,
-    input: &str,
-    f: Option<&str>,
-    pot: Option<&str>,
-    label: &str,
-) -> BlockSpec {
-    BlockSpec {
-        input: Some(sp(input.to_string())),
-        pot: pot.map(|p| sp(p.to_string())),
-        function: f.map(|x| sp(x.to_string())),
-        label: Some(format!("seda diagnose: {label}")),
-        ..BlockSpec::new(id, kind)
+/// A new pot at zero with its bounds and description.
+fn new_pot(name: &str, lo: Option<f64>, hi: Option<f64>, description: String) -> Edit {
+    Edit::AddPot(
+        Pot::number(name, 0.0)
+            .bounded(lo, hi)
+            .described(&description),
+    )
+}
+
+/// A pot block `coefficient · input`, labelled as seda's.
+fn pot_block(id: &str, input: &str, coefficient: &str, label: &str) -> Edit {
+    Edit::AddBlock(
+        Block::new(
+            id,
+            Kind::Pot {
+                input: Signal::of(input),
+                coefficient: Coef::expr(coefficient),
+            },
+        )
+        .labelled(&format!("seda diagnose: {label}")),
+    )
+}
+
+/// A function block `f(input)`, labelled as seda's.
+fn function_block(id: &str, input: &str, function: Function, label: &str) -> Edit {
+    Edit::AddBlock(
+        Block::new(
+            id,
+            Kind::Function {
+                input: Signal::of(input),
+                function,
+                function_at: crate::model::Loc::NONE,
+            },
+        )
+        .labelled(&format!("seda diagnose: {label}")),
+    )
+}
+
+/// A new term in a summer.
+fn add_term(summer: &str, signal: &str) -> Edit {
+    Edit::AddInput {
+        block: summer.to_string(),
+        input: Signal::of(signal),
+    }
+}
+
+/// The one unsigned input of a block (its signal), if it has exactly one.
+fn single(b: &Block) -> Option<String> {
+    match b.kind.inputs().as_slice() {
+        [one] if !one.negated => Some(one.block.clone()),
+        _ => None,
     }
 }
 
 /// Find the degrees of freedom: each recorded channel whose signal is an
 /// integrator fed by an integrator fed by an acceleration (a summer, or a
 /// pot of a summer).
-pub fn dofs(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -> Vec<Dof> {
-    let blocks: &[BlockSpec] = file.blocks.as_ref().map(|b| &b.value[..]).unwrap_or(&[]);
-    let find = |id: &str| blocks.iter().find(|b| b.id.value == id);
-    let single = |b: &BlockSpec| -> Option<String> {
-        let raw = match (&b.input, &b.inputs) {
-            (Some(x), None) => x.value.clone(),
-            (None, Some(xs)) if xs.len() == 1 => xs[0].value.clone(),
-            _ => return None,
-        };
-        let t = raw.trim().trim_start_matches('+').trim();
-        (!t.starts_with('-')).then(|| t.to_string())
-    };
+pub fn dofs(file: &Diagram, pot_value: &dyn Fn(&str) -> Option<f64>) -> Vec<Dof> {
+    let find = |id: &str| file.block(id);
     let mut out = Vec::new();
-    for c in file.recorder.iter().flat_map(|r| r.value.iter()) {
-        let sig = c.signal.value.trim();
-        let name = c
-            .name
-            .as_ref()
-            .map(|n| n.value.clone())
-            .unwrap_or_else(|| sig.to_string());
-        let Some(pos) = find(sig).filter(|b| b.kind.value == "integrator") else {
+    for c in &file.recorder {
+        let sig = c.signal.trim();
+        let name = c.name().to_string();
+        let Some(pos) = find(sig).filter(|b| b.is_integrator()) else {
             continue;
         };
         let Some(vel_id) = single(pos) else { continue };
-        let Some(vel) = find(&vel_id).filter(|b| b.kind.value == "integrator") else {
+        let Some(vel) = find(&vel_id).filter(|b| b.is_integrator()) else {
             continue;
         };
         let Some(acc_id) = single(vel) else { continue };
         let Some(acc) = find(&acc_id) else { continue };
-        let (summer, gain) = match acc.kind.value.as_str() {
-            "summer" => (acc_id.clone(), 1.0),
-            "pot" | "potentiometer" => {
+        let (summer, gain) = match &acc.kind {
+            Kind::Summer { .. } => (acc_id.clone(), 1.0),
+            Kind::Pot { coefficient, .. } => {
                 let Some(s_id) = single(acc) else { continue };
-                if find(&s_id).is_none_or(|b| b.kind.value != "summer") {
+                if find(&s_id).is_none_or(|b| !matches!(b.kind, Kind::Summer { .. })) {
                     continue;
                 }
-                let g = acc
-                    .pot
-                    .as_ref()
-                    .and_then(|p| {
-                        let e = crate::diagram::expr::Expr::parse(&p.value).ok()?;
-                        let names: Vec<String> = e.names().iter().map(|s| s.to_string()).collect();
-                        let vals: Vec<f64> =
-                            names.iter().map(|n| pot_value(n)).collect::<Option<_>>()?;
-                        let r = e.resolve(&|n| names.iter().position(|x| x == n)).ok()?;
-                        Some(r.eval(&vals))
-                    })
-                    .unwrap_or(1.0);
+                let g = coefficient_value(&coefficient.value, pot_value).unwrap_or(1.0);
                 (s_id, g.signum())
             }
             _ => continue,
@@ -169,63 +157,58 @@ pub fn dofs(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -> Vec<
     out
 }
 
+/// The value of a coefficient, with the pots' values from `pot_value`.
+fn coefficient_value(v: &Value, pot_value: &dyn Fn(&str) -> Option<f64>) -> Option<f64> {
+    match v {
+        Value::Number(x) => Some(*x),
+        Value::Expr(s) => {
+            let e = crate::diagram::expr::Expr::parse(s).ok()?;
+            let names: Vec<String> = e.names().iter().map(|s| s.to_string()).collect();
+            let vals: Vec<f64> = names.iter().map(|n| pot_value(n)).collect::<Option<_>>()?;
+            let r = e.resolve(&|n| names.iter().position(|x| x == n)).ok()?;
+            Some(r.eval(&vals))
+        }
+    }
+}
+
 /// The pots of the equation's existing term g(signal), if it has one.
 fn term_pots(
-    file: &DiagramFile,
+    file: &Diagram,
     summer: &str,
-    f: Option<&str>,
+    f: Option<Function>,
     signal: &str,
 ) -> Option<Vec<String>> {
-    let blocks: &[BlockSpec] = file.blocks.as_ref().map(|b| &b.value[..]).unwrap_or(&[]);
-    let find = |id: &str| blocks.iter().find(|b| b.id.value == id);
-    let s = find(summer)?;
-    let inputs: Vec<String> = s
-        .inputs
-        .iter()
-        .flatten()
-        .chain(s.input.iter())
-        .map(|x| {
-            x.value
-                .trim()
-                .trim_start_matches(['+', '-'])
-                .trim()
-                .to_string()
-        })
-        .collect();
+    let s = file.block(summer)?;
+    let inputs: Vec<String> = s.kind.inputs().iter().map(|x| x.block.clone()).collect();
     for i in inputs {
-        let Some(b) = find(&i) else { continue };
-        if !has_term_block(blocks, b, f, signal) {
+        let Some(b) = file.block(&i) else { continue };
+        if !has_term_block(file, b, f, signal) {
             continue;
         }
-        let e = b
-            .pot
-            .as_ref()
-            .and_then(|p| crate::diagram::expr::Expr::parse(&p.value).ok())?;
-        return Some(e.names().iter().map(|n| n.to_string()).collect());
+        let Kind::Pot { coefficient, .. } = &b.kind else {
+            continue;
+        };
+        return match &coefficient.value {
+            Value::Number(_) => Some(Vec::new()),
+            Value::Expr(e) => {
+                let e = crate::diagram::expr::Expr::parse(e).ok()?;
+                Some(e.names().iter().map(|n| n.to_string()).collect())
+            }
+        };
     }
     None
 }
 
-fn has_term_block(blocks: &[BlockSpec], b: &BlockSpec, f: Option<&str>, signal: &str) -> bool {
-    let find = |id: &str| blocks.iter().find(|x| x.id.value == id);
-    if b.kind.value != "pot" && b.kind.value != "potentiometer" {
-        return false;
-    }
-    let Some(inner) = b
-        .input
-        .as_ref()
-        .map(|x| x.value.trim().trim_start_matches(['+', '-']).to_string())
-    else {
+fn has_term_block(file: &Diagram, b: &Block, f: Option<Function>, signal: &str) -> bool {
+    let Kind::Pot { input, .. } = &b.kind else {
         return false;
     };
+    let inner = input.block.as_str();
     match f {
         None => inner == signal,
-        Some(fname) => find(&inner).is_some_and(|g| {
-            g.kind.value == "function"
-                && g.function
-                    .as_ref()
-                    .is_some_and(|x| x.value == fname || (fname == "xabs" && x.value == "x|x|"))
-                && g.input.as_ref().is_some_and(|x| x.value.trim() == signal)
+        Some(fname) => file.block(inner).is_some_and(|g| {
+            matches!(&g.kind, Kind::Function { function, input, .. }
+                if *function == fname && !input.negated && input.block == signal)
         }),
     }
 }
@@ -233,14 +216,13 @@ fn has_term_block(blocks: &[BlockSpec], b: &BlockSpec, f: Option<&str>, signal: 
 /// Every candidate of the library that the diagram does not already hold.
 /// A term the diagram holds with a pot set to zero is a candidate too: its
 /// pot is then tuned instead of new blocks added.
-pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
+pub fn candidates(file: &Diagram, dofs: &[Dof]) -> Vec<Candidate> {
     let zero = |name: &str| {
-        file.pots.0.iter().any(|(k, v)| {
-            k.value == name && matches!(v.value.value.value, Value::Number(x) if x == 0.0)
-        })
+        file.pot(name)
+            .is_some_and(|p| matches!(p.value, Value::Number(x) if x == 0.0))
     };
     // (exists?, a zero pot of the existing term to tune)
-    let existing = |summer: &str, f: Option<&str>, signal: &str| -> (bool, Option<String>) {
+    let existing = |summer: &str, f: Option<Function>, signal: &str| -> (bool, Option<String>) {
         match term_pots(file, summer, f, signal) {
             None => (false, None),
             Some(names) => (true, names.into_iter().find(|n| zero(n))),
@@ -255,52 +237,40 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
         } else {
             (Some(0.0), None)
         };
-        let single =
-            |physics: &'static str, f: &str, of: &str, pot: String, expl: String, diss: bool| {
-                let gid = format!("dg_{pot}");
-                let pid = format!("dp_{pot}");
-                let (lo, hi) = if diss { (dmin, dmax) } else { (None, None) };
-                Candidate {
-                    physics,
-                    equation: ch.clone(),
-                    explanation: expl,
-                    patch: Patch {
-                        pots: vec![(
-                            pot.clone(),
-                            0.0,
+        let single = |physics: &'static str,
+                      f: Function,
+                      of: &str,
+                      pot: String,
+                      expl: String,
+                      diss: bool| {
+            let gid = format!("dg_{pot}");
+            let pid = format!("dp_{pot}");
+            let (lo, hi) = if diss { (dmin, dmax) } else { (None, None) };
+            Candidate {
+                physics,
+                equation: ch.clone(),
+                explanation: expl,
+                patch: Patch {
+                    edits: vec![
+                        new_pot(
+                            &pot,
                             lo,
                             hi,
                             format!("{physics} in the {ch} equation (seda diagnose)"),
-                        )],
-                        blocks: vec![
-                            block(
-                                &gid,
-                                "function",
-                                of,
-                                Some(f),
-                                None,
-                                &format!("{physics}: {f}({of})"),
-                            ),
-                            block(
-                                &pid,
-                                "pot",
-                                &gid,
-                                None,
-                                Some(&pot),
-                                &format!("{physics} term"),
-                            ),
-                        ],
-                        inputs: vec![(d.summer.clone(), pid)],
-                        recorder: vec![],
-                    },
-                    dissipative: if diss { vec![pot] } else { vec![] },
-                    tune_existing: vec![],
-                }
-            };
+                        ),
+                        function_block(&gid, of, f, &format!("{physics}: {}({of})", f.name())),
+                        pot_block(&pid, &gid, &pot, &format!("{physics} term")),
+                        add_term(&d.summer, &pid),
+                    ],
+                },
+                dissipative: if diss { vec![pot] } else { vec![] },
+                tune_existing: vec![],
+            }
+        };
         // A term the diagram has with its pot at zero: tune that pot instead.
         let offer = |out: &mut Vec<Candidate>,
                      physics: &'static str,
-                     f: &str,
+                     f: Function,
                      of: &str,
                      pot: String,
                      expl: String,
@@ -309,12 +279,7 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
                 (false, _) => out.push(single(physics, f, of, pot, expl, diss)),
                 (true, Some(zero)) => {
                     let mut c = single(physics, f, of, pot, expl, diss);
-                    c.patch = Patch {
-                        pots: vec![],
-                        blocks: vec![],
-                        inputs: vec![],
-                        recorder: vec![],
-                    };
+                    c.patch = Patch::default();
                     c.dissipative = if diss { vec![zero.clone()] } else { vec![] };
                     c.tune_existing = vec![zero];
                     c.explanation = format!(
@@ -329,7 +294,7 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
         offer(
             &mut out,
             "quadratic_damping",
-            "xabs",
+            Function::XAbs,
             &d.vel,
             format!("n2_{ch}"),
             format!(
@@ -341,7 +306,7 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
         offer(
             &mut out,
             "cubic_damping",
-            "cube",
+            Function::Cube,
             &d.vel,
             format!("n3_{ch}"),
             format!(
@@ -353,7 +318,7 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
         offer(
             &mut out,
             "coulomb_friction",
-            "sign",
+            Function::Sign,
             &d.vel,
             format!("fc_{ch}"),
             "a force of constant size against the velocity: dry friction in the rig — guides, heave rod, bearings — which takes the same amount from every half cycle, so small amplitudes die linearly rather than exponentially".into(),
@@ -362,7 +327,7 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
         offer(
             &mut out,
             "nonlinear_restoring_quadratic",
-            "square",
+            Function::Square,
             &d.pos,
             format!("b2_{ch}"),
             format!(
@@ -374,7 +339,7 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
         offer(
             &mut out,
             "nonlinear_restoring_cubic",
-            "cube",
+            Function::Cube,
             &d.pos,
             format!("b3_{ch}"),
             format!(
@@ -390,21 +355,23 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
             equation: ch.clone(),
             explanation: format!("a constant zero error in the recorded {ch}: the transducer was not zeroed at the equilibrium"),
             patch: Patch {
-                pots: vec![(oid.clone(), 0.0, None, None, format!("zero error of the recorded {ch} (seda diagnose)"))],
-                blocks: vec![
-                    BlockSpec {
-    value: Some(sp(Value::Expr(oid.clone()))),
-    label: Some("seda diagnose: sensor_offset".into()),
-    ..BlockSpec::new(&format!("dc_{oid}"), "constant")
-},
-                    BlockSpec {
-    inputs: Some(vec![sp(d.pos.clone()), sp(format!("dc_{oid}"))]),
-    label: Some(format!("seda diagnose: the recorded {ch} with its zero error")),
-    ..BlockSpec::new(&format!("dm_{ch}"), "summer")
-},
+                edits: vec![
+                    new_pot(&oid, None, None, format!("zero error of the recorded {ch} (seda diagnose)")),
+                    Edit::AddBlock(
+                        Block::new(&format!("dc_{oid}"), Kind::Constant { value: Coef::expr(&oid) })
+                            .labelled("seda diagnose: sensor_offset"),
+                    ),
+                    Edit::AddBlock(
+                        Block::new(
+                            &format!("dm_{ch}"),
+                            Kind::Summer {
+                                inputs: vec![Signal::of(&d.pos), Signal::of(&format!("dc_{oid}"))],
+                            },
+                        )
+                        .labelled(&format!("seda diagnose: the recorded {ch} with its zero error")),
+                    ),
+                    Edit::Record { channel: ch.clone(), signal: format!("dm_{ch}") },
                 ],
-                inputs: vec![],
-                recorder: vec![(ch.clone(), format!("dm_{ch}"))],
             },
             dissipative: vec![],
             tune_existing: vec![],
@@ -419,10 +386,11 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
                     equation: ch.clone(),
                     explanation: format!("a force in the {ch} equation proportional to {}: the centre of flotation is not above the centre of gravity, so a displacement in {oc} changes the {ch} restoring", o.pos),
                     patch: Patch {
-                        pots: vec![(pot.clone(), 0.0, None, None, format!("hydrostatic coupling: {} in the {ch} equation (seda diagnose)", o.pos))],
-                        blocks: vec![block(&format!("dp_{pot}"), "pot", &o.pos, None, Some(&pot), "hydrostatic_coupling term")],
-                        inputs: vec![(d.summer.clone(), format!("dp_{pot}"))],
-                        recorder: vec![],
+                        edits: vec![
+                            new_pot(&pot, None, None, format!("hydrostatic coupling: {} in the {ch} equation (seda diagnose)", o.pos)),
+                            pot_block(&format!("dp_{pot}"), &o.pos, &pot, "hydrostatic_coupling term"),
+                            add_term(&d.summer, &format!("dp_{pot}")),
+                        ],
                     },
                     dissipative: vec![],
                     tune_existing: vec![],
@@ -437,16 +405,14 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
                     equation: ch.clone(),
                     explanation: format!("forces in the {ch} equation proportional to the {oc} velocity {} and acceleration {}: cross damping and cross added mass, as the flow set up by one motion acts on the other", o.vel, o.acc),
                     patch: Patch {
-                        pots: vec![
-                            (pv.clone(), 0.0, None, None, format!("hydrodynamic coupling: {} in the {ch} equation (seda diagnose)", o.vel)),
-                            (pa.clone(), 0.0, None, None, format!("hydrodynamic coupling: {} in the {ch} equation (seda diagnose)", o.acc)),
+                        edits: vec![
+                            new_pot(&pv, None, None, format!("hydrodynamic coupling: {} in the {ch} equation (seda diagnose)", o.vel)),
+                            new_pot(&pa, None, None, format!("hydrodynamic coupling: {} in the {ch} equation (seda diagnose)", o.acc)),
+                            pot_block(&format!("dp_{pv}"), &o.vel, &pv, "hydrodynamic_coupling velocity term"),
+                            pot_block(&format!("dp_{pa}"), &o.acc, &pa, "hydrodynamic_coupling acceleration term (an algebraic loop)"),
+                            add_term(&d.summer, &format!("dp_{pv}")),
+                            add_term(&d.summer, &format!("dp_{pa}")),
                         ],
-                        blocks: vec![
-                            block(&format!("dp_{pv}"), "pot", &o.vel, None, Some(&pv), "hydrodynamic_coupling velocity term"),
-                            block(&format!("dp_{pa}"), "pot", &o.acc, None, Some(&pa), "hydrodynamic_coupling acceleration term (an algebraic loop)"),
-                        ],
-                        inputs: vec![(d.summer.clone(), format!("dp_{pv}")), (d.summer.clone(), format!("dp_{pa}"))],
-                        recorder: vec![],
                     },
                     dissipative: vec![],
                     tune_existing: vec![],
@@ -461,22 +427,19 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
                     equation: ch.clone(),
                     explanation: format!("terms in {}·{} and {}² in the {ch} equation: the exact hydrostatics of the inclined, heaved hull (Hallberg's p_z2, p_zθ, App. 6)", d.pos, o.pos, o.pos),
                     patch: Patch {
-                        pots: vec![
-                            (pm.clone(), 0.0, None, None, format!("non-linear coupling: {}·{} in the {ch} equation (seda diagnose)", d.pos, o.pos)),
-                            (ps.clone(), 0.0, None, None, format!("non-linear coupling: {}² in the {ch} equation (seda diagnose)", o.pos)),
+                        edits: vec![
+                            new_pot(&pm, None, None, format!("non-linear coupling: {}·{} in the {ch} equation (seda diagnose)", d.pos, o.pos)),
+                            new_pot(&ps, None, None, format!("non-linear coupling: {}² in the {ch} equation (seda diagnose)", o.pos)),
+                            Edit::AddBlock(
+                                Block::new(&mid, Kind::Multiplier { inputs: [Signal::of(&d.pos), Signal::of(&o.pos)] })
+                                    .labelled("seda diagnose: nonlinear_coupling product"),
+                            ),
+                            function_block(&sqid, &o.pos, Function::Square, "nonlinear_coupling square"),
+                            pot_block(&format!("dp_{pm}"), &mid, &pm, "nonlinear_coupling product term"),
+                            pot_block(&format!("dp_{ps}"), &sqid, &ps, "nonlinear_coupling square term"),
+                            add_term(&d.summer, &format!("dp_{pm}")),
+                            add_term(&d.summer, &format!("dp_{ps}")),
                         ],
-                        blocks: vec![
-                            BlockSpec {
-    inputs: Some(vec![sp(d.pos.clone()), sp(o.pos.clone())]),
-    label: Some("seda diagnose: nonlinear_coupling product".into()),
-    ..BlockSpec::new(&mid, "multiplier")
-},
-                            block(&sqid, "function", &o.pos, Some("square"), None, "nonlinear_coupling square"),
-                            block(&format!("dp_{pm}"), "pot", &mid, None, Some(&pm), "nonlinear_coupling product term"),
-                            block(&format!("dp_{ps}"), "pot", &sqid, None, Some(&ps), "nonlinear_coupling square term"),
-                        ],
-                        inputs: vec![(d.summer.clone(), format!("dp_{pm}")), (d.summer.clone(), format!("dp_{ps}"))],
-                        recorder: vec![],
                     },
                     dissipative: vec![],
                     tune_existing: vec![],
@@ -488,62 +451,23 @@ pub fn candidates(file: &DiagramFile, dofs: &[Dof]) -> Vec<Candidate> {
 }
 
 /// Apply patches to a diagram, with pot values from `values` (name → value)
-/// where given.
-pub fn apply(
-    base: &DiagramFile,
-    patches: &[&Patch],
-    values: &dyn Fn(&str) -> Option<f64>,
-) -> DiagramFile {
+/// where given: new pots start there (or at their patch's start value), and
+/// the base's numeric pots take them too. A patch that does not fit the
+/// diagram (it was made for another one) is left out.
+pub fn apply(base: &Diagram, patches: &[&Patch], values: &dyn Fn(&str) -> Option<f64>) -> Diagram {
     let mut f = base.clone();
     for p in patches {
-        for (name, start, lo, hi, desc) in &p.pots {
-            f.pots.0.push((
-                sp(name.clone()),
-                sp(PotSpec {
-                    value: sp(Value::Number(values(name).unwrap_or(*start))),
-                    unit: None,
-                    description: Some(desc.clone()),
-                    min: *lo,
-                    max: *hi,
-                }),
-            ));
-        }
-        if let Some(blocks) = &mut f.blocks {
-            blocks.value.extend(p.blocks.iter().cloned());
-            for (summer, signal) in &p.inputs {
-                if let Some(b) = blocks.value.iter_mut().find(|b| &b.id.value == summer) {
-                    let mut list: Vec<Spanned<String>> = b.inputs.take().unwrap_or_default();
-                    if let Some(one) = b.input.take() {
-                        list.insert(0, one);
-                    }
-                    list.push(sp(signal.clone()));
-                    b.inputs = Some(list);
-                }
+        let mut p = (*p).clone();
+        for e in &mut p.edits {
+            if let Edit::AddPot(pot) = e
+                && let Some(v) = values(&pot.name)
+            {
+                pot.value = Value::Number(v);
             }
         }
-        if let Some(rec) = &mut f.recorder {
-            for (ch, sig) in &p.recorder {
-                for c in rec.value.iter_mut() {
-                    let name = c
-                        .name
-                        .as_ref()
-                        .map(|n| n.value.clone())
-                        .unwrap_or_else(|| c.signal.value.clone());
-                    if &name == ch {
-                        c.name = Some(sp(name));
-                        c.signal = sp(sig.clone());
-                    }
-                }
-            }
-        }
+        // candidates are made from this diagram, so they fit it
+        let _ = f.apply_patch(&p);
     }
-    // values of the base's own pots, as fitted
-    for (k, spec) in f.pots.0.iter_mut() {
-        if let Some(v) = values(&k.value)
-            && matches!(spec.value.value.value, Value::Number(_))
-        {
-            spec.value.value = sp(Value::Number(v));
-        }
-    }
+    f.set_pot_values(values);
     f
 }

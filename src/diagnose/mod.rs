@@ -24,8 +24,8 @@
 pub mod library;
 pub mod signature;
 
-use crate::diagram::schema::DiagramFile;
 use crate::fit::{FitOptions, FitReport, fit, solution_at_records};
+use crate::model::Diagram;
 use crate::record::Trimmed;
 use library::{Candidate, Dof};
 use serde::Serialize;
@@ -118,7 +118,7 @@ pub struct DiagnoseReport {
     pub fits: usize,
     pub wall_time_s: f64,
     #[serde(skip)]
-    pub patched: DiagramFile,
+    pub patched: Diagram,
     /// Notes for the patched diagram's new blocks (id, comment).
     #[serde(skip)]
     pub notes: Vec<(String, String)>,
@@ -151,7 +151,7 @@ struct Fitted {
 }
 
 fn fit_model(
-    file: &DiagramFile,
+    file: &Diagram,
     tune: &[String],
     records: &[Trimmed],
     dt: Option<f64>,
@@ -243,7 +243,7 @@ fn first_half(records: &[Trimmed]) -> Vec<Trimmed> {
 
 /// Validation: fit to the first halves, χ² on the second halves.
 fn validate(
-    file: &DiagramFile,
+    file: &Diagram,
     tune: &[String],
     records: &[Trimmed],
     dt: Option<f64>,
@@ -267,7 +267,7 @@ fn bic(chi2: f64, params: usize, n: usize) -> f64 {
 
 /// Diagnose `file` (parsed, `extends` resolved) against `records`.
 pub fn diagnose(
-    file: &DiagramFile,
+    file: &Diagram,
     records: &[Trimmed],
     options: &DiagnoseOptions,
     progress: &(dyn Fn(&str) + Sync),
@@ -328,7 +328,8 @@ pub fn diagnose(
         if accepted.len() >= options.max_findings {
             break;
         }
-        let patched_now: Vec<&library::Patch> = accepted.iter().map(|&i| &all[i].patch).collect();
+        let patched_now: Vec<&crate::model::Patch> =
+            accepted.iter().map(|&i| &all[i].patch).collect();
         let fitted_values = fitted_lookup(&current);
         let current_file = library::apply(file, &patched_now, &fitted_values);
         if current_val.is_none() {
@@ -444,7 +445,7 @@ pub fn diagnose(
                     .filter(|(j, _)| *j != k)
                     .map(|(_, &i)| i)
                     .collect();
-                let patches: Vec<&library::Patch> =
+                let patches: Vec<&crate::model::Patch> =
                     without.iter().map(|&i| &all[i].patch).collect();
                 let fv = fitted_lookup(&current);
                 // the candidate's own pots go back to the diagram's values
@@ -501,15 +502,15 @@ pub fn diagnose(
             .unwrap_or(std::cmp::Ordering::Equal)
     });
     acc.extend(findings);
-    let patches: Vec<&library::Patch> = accepted.iter().map(|&i| &all[i].patch).collect();
+    let patches: Vec<&crate::model::Patch> = accepted.iter().map(|&i| &all[i].patch).collect();
     let fv = fitted_lookup(&current);
     let patched = library::apply(file, &patches, &fv);
     let mut notes = Vec::new();
     for &i in &accepted {
         let c = &all[i];
-        for b in &c.patch.blocks {
+        for b in c.patch.new_blocks() {
             notes.push((
-                b.id.value.clone(),
+                b.id.clone(),
                 format!(
                     "seda diagnose: {} in the {} equation — {}",
                     c.physics, c.equation, c.explanation
@@ -587,7 +588,7 @@ type Tried = Result<(Fitted, Option<f64>), String>;
 fn try_all(
     all: &[Candidate],
     tried: &[usize],
-    current: &DiagramFile,
+    current: &Diagram,
     tune: &[String],
     records: &[Trimmed],
     options: &DiagnoseOptions,

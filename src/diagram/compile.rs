@@ -1,66 +1,24 @@
-//! Validation of a parsed diagram and its compilation to a flat [`Program`].
+//! Validation of a typed diagram ([`crate::model::Diagram`]) and its
+//! compilation to a flat [`Program`]: signals and pots that exist, pot
+//! expressions without circles, run settings, algebraic loops torn and
+//! ordered, linear blocks folded into the blocks they feed.
 
-use super::expr::Expr;
-use super::schema::{BlockSpec, DiagramFile, PotSpec, Value};
+use crate::diagram::expr::Expr;
 use crate::engine::program::{
-    BlockInfo, Channel, Function, LoopDef, Op, PotDef, Program, RunSettings, State, Term,
+    BlockInfo, Channel, LoopDef, Op, PotDef, Program, RunSettings, State, Term,
 };
+use crate::model::yaml::{self, Parsed};
+use crate::model::{Coef, Diagram, Kind, Loc, Pot, Signal, Value};
 use crate::source::{Diagnostic, Diagnostics, Pos, nearest};
-use serde_saphyr::{Location, Spanned};
 use std::collections::HashMap;
 use std::path::Path;
-
-/// Block kinds, as in the SEDA machine room.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BlockKind {
-    Integrator,
-    Summer,
-    Pot,
-    Multiplier,
-    Function,
-    Constant,
-    Time,
-}
-
-impl BlockKind {
-    pub const NAMES: [(&'static str, BlockKind); 8] = [
-        ("integrator", BlockKind::Integrator),
-        ("summer", BlockKind::Summer),
-        ("pot", BlockKind::Pot),
-        ("potentiometer", BlockKind::Pot),
-        ("multiplier", BlockKind::Multiplier),
-        ("function", BlockKind::Function),
-        ("constant", BlockKind::Constant),
-        ("time", BlockKind::Time),
-    ];
-    fn from_name(s: &str) -> Option<BlockKind> {
-        Self::NAMES.iter().find(|(n, _)| *n == s).map(|(_, k)| *k)
-    }
-    pub fn name(self) -> &'static str {
-        Self::NAMES
-            .iter()
-            .find(|(_, k)| *k == self)
-            .map(|(n, _)| *n)
-            .unwrap_or("?")
-    }
-    /// Optional/required fields beyond `id` and `kind`.
-    fn fields(self) -> &'static [&'static str] {
-        match self {
-            BlockKind::Integrator => &["input", "inputs", "initial", "max", "label"],
-            BlockKind::Summer => &["input", "inputs", "max", "label"],
-            BlockKind::Pot => &["input", "pot", "max", "label"],
-            BlockKind::Multiplier => &["inputs", "max", "label"],
-            BlockKind::Function => &["input", "fn", "max", "label"],
-            BlockKind::Constant => &["value", "max", "label"],
-            BlockKind::Time => &["max", "label"],
-        }
-    }
-}
 
 /// What a successful compilation gives: the program and any warnings.
 #[derive(Debug, Clone)]
 pub struct Compiled {
+    /// The flat program.
     pub program: Program,
+    /// Warnings (unused blocks and pots, …), with positions.
     pub warnings: Diagnostics,
 }
 
@@ -71,12 +29,13 @@ pub(crate) struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    pub fn pos(&self, loc: &Location) -> Option<Pos> {
-        (loc.line() > 0).then(|| Pos::new(self.path, loc.line() as usize, loc.column() as usize))
+    pub fn pos(&self, loc: &Loc) -> Option<Pos> {
+        loc.is_known()
+            .then(|| Pos::new(self.path, loc.line as usize, loc.column as usize))
     }
     /// Position of character `offset` inside a scalar that starts at `loc`
     /// (skipping an opening quote).
-    pub fn inner_pos(&self, loc: &Location, offset: usize) -> Option<Pos> {
+    pub fn inner_pos(&self, loc: &Loc, offset: usize) -> Option<Pos> {
         let mut p = self.pos(loc)?;
         let quoted = self
             .src
@@ -87,53 +46,15 @@ impl Ctx<'_> {
         p.column += offset + usize::from(quoted);
         Some(p)
     }
-    pub fn error(&mut self, loc: &Location, msg: impl Into<String>, help: Option<String>) {
+    pub fn error(&mut self, loc: &Loc, msg: impl Into<String>, help: Option<String>) {
         let mut d = Diagnostic::error(self.pos(loc), msg);
         d.help = help;
         self.diags.push(d);
     }
-    pub fn warn(&mut self, loc: &Location, msg: impl Into<String>, help: Option<String>) {
+    pub fn warn(&mut self, loc: &Loc, msg: impl Into<String>, help: Option<String>) {
         let mut d = Diagnostic::warning(self.pos(loc), msg);
         d.help = help;
         self.diags.push(d);
-    }
-}
-
-/// Turn a serde-saphyr error into a positioned diagnostic.
-pub(crate) fn yaml_error(path: &Path, e: &serde_saphyr::Error) -> Diagnostic {
-    let mut msg = e.without_snippet().to_string();
-    if let Some(rest) = msg.strip_prefix("error: ") {
-        msg = rest.to_string();
-    }
-    if msg.starts_with("line ")
-        && let Some(i) = msg.find(": ")
-    {
-        msg = msg[i + 2..].to_string();
-    }
-    let mut msg = msg.lines().next().unwrap_or("").to_string();
-    if let Some(i) = msg.rfind(" at line ") {
-        msg.truncate(i);
-    }
-    let pos = e
-        .location()
-        .filter(|l| l.line() > 0)
-        .map(|l| Pos::new(path, l.line() as usize, l.column() as usize));
-    let help = if msg.contains("unknown field") {
-        Some("remove the field or correct its spelling; the diagram format is described in diagrams/README.md".to_string())
-    } else if msg.contains("missing field") {
-        Some("add the field; the diagram format is described in diagrams/README.md".into())
-    } else if msg.contains("non-finite") {
-        Some("give a finite number".into())
-    } else if msg.contains("duplicate mapping key") {
-        Some("each name may appear once; remove or rename one of them".into())
-    } else {
-        Some("check the YAML syntax at this position (indentation, brackets, quotes)".into())
-    };
-    Diagnostic {
-        severity: crate::source::Severity::Error,
-        pos,
-        message: format!("YAML: {msg}"),
-        help,
     }
 }
 
@@ -143,23 +64,12 @@ fn is_identifier(s: &str) -> bool {
         && c.all(|ch| ch.is_alphanumeric() || ch == '_')
 }
 
-/// Parse and resolve pot specs shared by diagrams and pot files; returns
-/// names, positions and unresolved expressions.
-pub(crate) fn parse_pot_value(
-    ctx: &mut Ctx,
-    name: &str,
-    spec: &Spanned<PotSpec>,
-    key_loc: &Location,
-) -> Option<Expr> {
-    let ps = &spec.value;
-    let loc = if ps.value.referenced.line() > 0 {
-        ps.value.referenced
-    } else if spec.referenced.line() > 0 {
-        spec.referenced
-    } else {
-        *key_loc
-    };
-    match &ps.value.value {
+/// Parse a pot's value (shared by diagrams and pot files): the expression,
+/// unresolved, or `None` with a positioned error.
+pub(crate) fn parse_pot_value(ctx: &mut Ctx, pot: &Pot) -> Option<Expr> {
+    let name = pot.name.as_str();
+    let loc = pot.value_loc();
+    match &pot.value {
         Value::Number(v) => {
             if v.is_finite() {
                 Some(Expr::Num(*v))
@@ -180,12 +90,39 @@ pub(crate) fn parse_pot_value(
                     ctx.inner_pos(&loc, e.offset),
                     format!("pot `{name}`: cannot read the expression `{s}`: {}", e.message),
                 )
-                .with_help("write a number or an expression of pots, e.g. \"1/a_z\" or \"-gamma*A_wp\"");
+                .with_help(
+                    "write a number or an expression of pots, e.g. \"1/a_z\" or \"-gamma*A_wp\"",
+                );
                     ctx.diags.push(d);
                     None
                 }
             }
         }
+    }
+}
+
+/// A pot's fitting bounds must be numbers in order.
+fn check_bounds(ctx: &mut Ctx, pot: &Pot) {
+    let name = pot.name.as_str();
+    for (b, what) in [(pot.min, "min"), (pot.max, "max")] {
+        if let Some(v) = b
+            && v.is_nan()
+        {
+            ctx.error(
+                &pot.at,
+                format!("pot `{name}`: {what} is not a number"),
+                Some(format!("give `{what}` a number, or remove it")),
+            );
+        }
+    }
+    if let (Some(lo), Some(hi)) = (pot.min, pot.max)
+        && lo > hi
+    {
+        ctx.error(
+            &pot.at,
+            format!("pot `{name}`: min {lo} is above max {hi}"),
+            Some("swap them".into()),
+        );
     }
 }
 
@@ -199,10 +136,16 @@ pub fn compile(path: &Path, src: &str) -> Result<Compiled, Diagnostics> {
     compile_nested(path, src, 0)
 }
 
-/// Compile an already parsed diagram (e.g. one that `seda diagnose` has
+/// Compile a diagram made in code or patched (no source text; positions,
+/// where the diagram has any, are reported against `<diagram>`).
+pub fn compile_model(diagram: &Diagram) -> Result<Compiled, Diagnostics> {
+    compile_parsed_with(Path::new("<diagram>"), "", diagram, true)
+}
+
+/// Compile an already read diagram (e.g. one that `seda diagnose` has
 /// patched); `src` is the text positions refer to (may be empty).
-pub fn compile_parsed(path: &Path, src: &str, file: &DiagramFile) -> Result<Compiled, Diagnostics> {
-    compile_parsed_with(path, src, file, true)
+pub fn compile_parsed(path: &Path, src: &str, diagram: &Diagram) -> Result<Compiled, Diagnostics> {
+    compile_parsed_with(path, src, diagram, true)
 }
 
 /// As [`compile_parsed`]; with `fold = false` every block keeps its own
@@ -211,43 +154,51 @@ pub fn compile_parsed(path: &Path, src: &str, file: &DiagramFile) -> Result<Comp
 pub fn compile_parsed_with(
     path: &Path,
     src: &str,
-    file: &DiagramFile,
+    diagram: &Diagram,
     fold: bool,
 ) -> Result<Compiled, Diagnostics> {
+    let parsed = Parsed {
+        diagram: diagram.clone(),
+        diagnostics: Diagnostics::default(),
+        broken: Vec::new(),
+    };
+    finish(path, src, &parsed, fold)
+}
+
+fn finish(path: &Path, src: &str, parsed: &Parsed, fold: bool) -> Result<Compiled, Diagnostics> {
     let mut ctx = Ctx {
         path,
         src,
-        diags: Diagnostics::default(),
+        diags: parsed.diagnostics.clone(),
     };
-    let program = build_with(&mut ctx, file, fold);
-    if ctx.diags.has_errors() {
-        let mut d = ctx.diags.0;
-        d.sort_by_key(|x| !x.is_error());
-        return Err(Diagnostics(d));
+    let program = build_with(&mut ctx, &parsed.diagram, &parsed.broken, fold);
+    match program {
+        Some(program) if !ctx.diags.has_errors() => Ok(Compiled {
+            program,
+            warnings: ctx.diags,
+        }),
+        _ => {
+            let mut d = ctx.diags.0;
+            d.sort_by_key(|x| !x.is_error());
+            Err(Diagnostics(d))
+        }
     }
-    Ok(Compiled {
-        program: program.expect("no errors implies a program"),
-        warnings: ctx.diags,
-    })
 }
 
 fn compile_nested(path: &Path, src: &str, depth: usize) -> Result<Compiled, Diagnostics> {
-    let ctx = Ctx {
-        path,
-        src,
-        diags: Diagnostics::default(),
-    };
-    let file: DiagramFile = match serde_saphyr::from_str(src) {
-        Ok(f) => f,
-        Err(e) => return Err(Diagnostics(vec![yaml_error(path, &e)])),
-    };
-    if let Some(base) = &file.extends {
-        return extend(ctx, &file, base, depth);
+    let parsed = yaml::parse(path, src)?;
+    if let Some(base) = &parsed.diagram.extends {
+        let ctx = Ctx {
+            path,
+            src,
+            diags: parsed.diagnostics.clone(),
+        };
+        return extend(ctx, &parsed.diagram, &base.path, base.at, depth);
     }
-    compile_parsed_with(path, src, &file, true)
+    finish(path, src, &parsed, true)
 }
 
-fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> {
+fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> Option<Program> {
     let mut missing = |what: &str, example: &str| {
         ctx.diags.push(
             Diagnostic::error(Some(Pos::new(ctx.path, 1, 1)), format!("the diagram has no `{what}` section"))
@@ -257,27 +208,27 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
     if file.run.is_none() {
         missing("run", "`run: {t_end: 10, dt: 0.001, sample: 0.01}`");
     }
-    if file.blocks.is_none() {
+    if file.sections.blocks.is_none() {
         missing("blocks", "`blocks: [{id: x, kind: integrator, input: xd}]`");
     }
-    if file.recorder.is_none() {
+    if file.sections.recorder.is_none() {
         missing("recorder", "`recorder: [{signal: x, unit: m}]`");
     }
-    let (Some(run_spec), Some(blocks), Some(recorder)) = (&file.run, &file.blocks, &file.recorder)
-    else {
+    let (Some(run_spec), Some(recorder_at)) = (&file.run, file.sections.recorder) else {
         return None;
     };
-    let blocks: &[BlockSpec] = &blocks.value;
+    file.sections.blocks?;
+    let blocks = &file.blocks;
     // ---- pots ---------------------------------------------------------
     let mut pot_names: Vec<String> = Vec::new();
-    let mut pot_locs: Vec<Location> = Vec::new();
+    let mut pot_locs: Vec<Loc> = Vec::new();
     let mut raw_exprs: Vec<Option<Expr>> = Vec::new();
-    let mut pot_specs: Vec<&PotSpec> = Vec::new();
-    for (key, spec) in &file.pots.0 {
-        let name = key.value.trim();
+    let mut pot_specs: Vec<&Pot> = Vec::new();
+    for pot in &file.pots {
+        let name = pot.name.as_str();
         if !is_identifier(name) {
             ctx.error(
-                &key.referenced,
+                &pot.at,
                 format!("`{name}` is not a valid pot name"),
                 Some(
                     "pot names are letters, digits and `_`, starting with a letter, e.g. `n_z1`"
@@ -285,19 +236,11 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
                 ),
             );
         }
-        if let (Some(lo), Some(hi)) = (spec.value.min, spec.value.max)
-            && lo > hi
-        {
-            ctx.error(
-                &key.referenced,
-                format!("pot `{name}`: min {lo} is above max {hi}"),
-                Some("swap them".into()),
-            );
-        }
+        check_bounds(ctx, pot);
         pot_names.push(name.to_string());
-        pot_locs.push(key.referenced);
-        raw_exprs.push(parse_pot_value(ctx, name, spec, &key.referenced));
-        pot_specs.push(&spec.value);
+        pot_locs.push(pot.at);
+        raw_exprs.push(parse_pot_value(ctx, pot));
+        pot_specs.push(pot);
     }
     let lookup_names = pot_names.clone();
     let lookup = |n: &str| lookup_names.iter().position(|p| p == n);
@@ -343,128 +286,106 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
     let mut pot_used = vec![false; pot_names.len()];
 
     // ---- run settings -------------------------------------------------
-    let positive = |ctx: &mut Ctx, v: &Spanned<f64>, what: &str| {
-        if !(v.value.is_finite() && v.value > 0.0) {
+    let positive = |ctx: &mut Ctx, v: f64, at: Loc, what: &str| {
+        if !(v.is_finite() && v > 0.0) {
             ctx.error(
-                &v.referenced,
-                format!("run.{what} must be a finite number > 0, got {}", v.value),
+                &at,
+                format!("run.{what} must be a finite number > 0, got {v}"),
                 Some(format!("set `{what}` to a positive time in seconds")),
             );
         }
-        v.value
+        v
     };
-    let t_end = positive(ctx, &run_spec.t_end, "t_end");
-    let dt = positive(ctx, &run_spec.dt, "dt");
+    let t_end = positive(ctx, run_spec.t_end, run_spec.at.t_end, "t_end");
+    let dt = positive(ctx, run_spec.dt, run_spec.at.dt, "dt");
     let sample = run_spec
         .sample
-        .as_ref()
-        .map(|s| positive(ctx, s, "sample"))
+        .map(|s| positive(ctx, s, run_spec.at.sample, "sample"))
         .unwrap_or(dt);
     let limit = run_spec
         .limit
-        .as_ref()
-        .map(|s| positive(ctx, s, "limit"))
+        .map(|s| positive(ctx, s, run_spec.at.limit, "limit"))
         .unwrap_or(1e9);
     if dt > 0.0 && t_end > 0.0 && dt > t_end {
         ctx.error(
-            &run_spec.dt.referenced,
+            &run_spec.at.dt,
             format!("run.dt = {dt} s is longer than run.t_end = {t_end} s"),
             Some("choose dt well below the shortest period of the system".into()),
         );
     }
 
-    // ---- blocks: ids and kinds -----------------------------------------
+    // ---- blocks: ids ------------------------------------------------------
+    // Blocks that could not be read (reported already) keep their ids, so
+    // that references to them are not reported a second time.
     let mut ids: HashMap<&str, usize> = HashMap::new();
-    let mut kinds: Vec<Option<BlockKind>> = Vec::new();
     for (i, b) in blocks.iter().enumerate() {
-        let id = b.id.value.as_str();
+        let id = b.id.as_str();
         if !is_identifier(id) {
             ctx.error(
-                &b.id.referenced,
+                &b.at,
                 format!("`{id}` is not a valid block id"),
                 Some("ids are letters, digits and `_`, starting with a letter, e.g. `zdot`".into()),
             );
         }
         if let Some(&first) = ids.get(id) {
             let fp = ctx
-                .pos(&blocks[first].id.referenced)
+                .pos(&blocks[first].at)
                 .map(|p| p.to_string())
                 .unwrap_or_default();
             ctx.error(
-                &b.id.referenced,
+                &b.at,
                 format!("duplicate block id `{id}` (first defined at {fp})"),
                 Some("give every block its own id".into()),
             );
         } else {
             ids.insert(id, i);
         }
-        let kind = BlockKind::from_name(b.kind.value.as_str());
-        if kind.is_none() {
-            let names: Vec<&str> = BlockKind::NAMES.iter().map(|(n, _)| *n).collect();
-            let help = match nearest(&b.kind.value, names.iter().copied()) {
-                Some(n) => format!("did you mean `{n}`? kinds: {}", names.join(", ")),
-                None => format!("kinds: {}", names.join(", ")),
-            };
-            ctx.error(
-                &b.kind.referenced,
-                format!("block `{id}`: unknown kind `{}`", b.kind.value),
-                Some(help),
-            );
-        }
-        kinds.push(kind);
-        if let Some(kind) = kind {
-            check_fields(ctx, b, kind);
-        }
     }
     let n_blocks = blocks.len();
-    let block_ids: Vec<&str> = blocks.iter().map(|b| b.id.value.as_str()).collect();
+    let block_ids: Vec<&str> = blocks.iter().map(|b| b.id.as_str()).collect();
     let mut used = vec![false; n_blocks];
 
     // ---- coefficients and signal references -----------------------------
     let mut coefs: Vec<Expr> = vec![Expr::Num(1.0), Expr::Num(-1.0)];
-    let resolve_signal = |ctx: &mut Ctx,
-                          s: &Spanned<String>,
-                          owner: &str,
-                          used: &mut Vec<bool>|
-     -> Option<BlockIn> {
-        let raw = s.value.trim();
-        let (sign, name) = if let Some(r) = raw.strip_prefix('-') {
-            (-1.0, r.trim())
-        } else if let Some(r) = raw.strip_prefix('+') {
-            (1.0, r.trim())
-        } else {
-            (1.0, raw)
+    let resolve_signal =
+        |ctx: &mut Ctx, s: &Signal, owner: &str, used: &mut Vec<bool>| -> Option<BlockIn> {
+            let name = s.block.as_str();
+            let sign = s.sign();
+            if let Some(&i) = ids.get(name) {
+                used[i] = true;
+                return Some(BlockIn {
+                    sign,
+                    slot: i as u32,
+                });
+            }
+            if broken.iter().any(|b| b == name) {
+                return None;
+            }
+            let help = if pot_names.iter().any(|p| p == name) {
+                format!(
+                    "`{name}` is a pot, not a signal; multiply a signal by it with a `pot` block"
+                )
+            } else if let Some(n) = nearest(name, block_ids.iter().copied()) {
+                format!("did you mean `{n}`?")
+            } else if !is_identifier(name) {
+                "write a block id, optionally with a sign: `x`, `-x`".into()
+            } else {
+                format!("define a block with id `{name}`")
+            };
+            ctx.error(
+                &s.at,
+                format!("{owner} names the signal `{name}`, which no block defines"),
+                Some(help),
+            );
+            None
         };
-        if let Some(&i) = ids.get(name) {
-            used[i] = true;
-            return Some(BlockIn {
-                sign,
-                slot: i as u32,
-            });
-        }
-        let help = if pot_names.iter().any(|p| p == name) {
-            format!("`{name}` is a pot, not a signal; multiply a signal by it with a `pot` block")
-        } else if let Some(n) = nearest(name, block_ids.iter().copied()) {
-            format!("did you mean `{n}`?")
-        } else if !is_identifier(name) {
-            "write a block id, optionally with a sign: `x`, `-x`".into()
-        } else {
-            format!("define a block with id `{name}`")
-        };
-        ctx.error(
-            &s.referenced,
-            format!("{owner} names the signal `{name}`, which no block defines"),
-            Some(help),
-        );
-        None
-    };
     let coef_expr =
-        |ctx: &mut Ctx, v: &Spanned<Value>, what: &str, pot_used: &mut Vec<bool>| -> Option<Expr> {
+        |ctx: &mut Ctx, v: &Coef, what: &str, pot_used: &mut Vec<bool>| -> Option<Expr> {
             let e = match &v.value {
                 Value::Number(x) => {
                     if !x.is_finite() {
                         ctx.error(
-                            &v.referenced,
+                            &v.at,
                             format!("{what} is not finite ({x})"),
                             Some("give a finite number".into()),
                         );
@@ -476,7 +397,7 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
                     Ok(e) => e,
                     Err(e) => {
                         let d = Diagnostic::error(
-                            ctx.inner_pos(&v.referenced, e.offset),
+                            ctx.inner_pos(&v.at, e.offset),
                             format!("{what}: cannot read the expression `{s}`: {}", e.message),
                         )
                         .with_help("write a number, a pot name or an expression of pots");
@@ -495,7 +416,7 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
                         .map(|n| format!("did you mean `{n}`?"))
                         .unwrap_or_else(|| format!("define `{unknown}` under `pots:`"));
                     ctx.error(
-                        &v.referenced,
+                        &v.at,
                         format!("{what} refers to `{unknown}`, which is not a pot"),
                         Some(help),
                     );
@@ -513,41 +434,12 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
     let mut states: Vec<State> = Vec::new();
     let mut state_inputs: Vec<Vec<(u32, Expr)>> = Vec::new();
     for (i, b) in blocks.iter().enumerate() {
-        let Some(kind) = kinds[i] else { continue };
-        let id = b.id.value.as_str();
+        let id = b.id.as_str();
         let owner = format!("block `{id}`");
-        let mut inputs: Vec<&Spanned<String>> = Vec::new();
-        if let Some(x) = &b.input {
-            inputs.push(x);
-        }
-        if let Some(xs) = &b.inputs {
-            inputs.extend(xs.iter());
-        }
-        if b.input.is_some() && b.inputs.is_some() {
-            ctx.error(
-                &b.id.referenced,
-                format!("{owner} has both `input` and `inputs`"),
-                Some("use `input: x` for one input or `inputs: [x, -y]` for several".into()),
-            );
-        }
-        let needs_inputs = !matches!(kind, BlockKind::Constant | BlockKind::Time);
-        if needs_inputs && inputs.is_empty() {
-            let help = match kind {
-                BlockKind::Integrator => {
-                    "give the integrator its input (the derivative of its output), e.g. `input: zdd`"
-                }
-                BlockKind::Multiplier => "give the two factors, e.g. `inputs: [z, theta]`",
-                _ => "give its input, e.g. `input: z`",
-            };
-            ctx.error(
-                &b.kind.referenced,
-                format!("{owner} ({}) has no input", kind.name()),
-                Some(help.into()),
-            );
-            continue;
-        }
-        let resolved: Vec<Option<BlockIn>> = inputs
-            .iter()
+        let resolved: Vec<Option<BlockIn>> = b
+            .kind
+            .inputs()
+            .into_iter()
             .map(|s| resolve_signal(ctx, s, &owner, &mut used))
             .collect();
         if resolved.iter().any(Option::is_none) {
@@ -556,58 +448,41 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
         let ins: Vec<BlockIn> = resolved.into_iter().flatten().collect();
         let slot = i as u32;
         let sign_k = |s: f64| if s < 0.0 { 1u32 } else { 0u32 };
-        match kind {
-            BlockKind::Integrator | BlockKind::Summer => {
+        match &b.kind {
+            Kind::Integrator { initial, .. } => {
                 let list: Vec<(u32, Expr)> =
                     ins.iter().map(|x| (x.slot, Expr::Num(x.sign))).collect();
-                if kind == BlockKind::Integrator {
-                    let initial = match &b.initial {
-                        Some(v) => coef_expr(
-                            ctx,
-                            v,
-                            &format!("{owner}: initial condition"),
-                            &mut pot_used,
-                        ),
-                        None => Some(Expr::Num(0.0)),
-                    };
-                    let Some(initial) = initial else { continue };
-                    coefs.push(initial);
-                    states.push(State {
-                        slot,
-                        deriv_slot: u32::MAX,
-                        initial: coefs.len() as u32 - 1,
-                    });
-                    state_inputs.push(list);
-                    nodes[i] = Node::State;
-                } else {
-                    nodes[i] = Node::Lin(list);
-                }
+                let initial = match initial {
+                    Some(v) => coef_expr(
+                        ctx,
+                        v,
+                        &format!("{owner}: initial condition"),
+                        &mut pot_used,
+                    ),
+                    None => Some(Expr::Num(0.0)),
+                };
+                let Some(initial) = initial else { continue };
+                coefs.push(initial);
+                states.push(State {
+                    slot,
+                    deriv_slot: u32::MAX,
+                    initial: coefs.len() as u32 - 1,
+                });
+                state_inputs.push(list);
+                nodes[i] = Node::State;
             }
-            BlockKind::Pot => {
-                if ins.len() != 1 {
-                    ctx.error(
-                        &b.id.referenced,
-                        format!("{owner}: a pot has exactly one input"),
-                        Some("use `input: x`".into()),
-                    );
-                    continue;
-                }
-                let Some(pot) = &b.pot else {
-                    ctx.error(
-                        &b.kind.referenced,
-                        format!("{owner}: a pot needs its coefficient"),
-                        Some("add `pot: <pot name or expression>`".into()),
-                    );
-                    continue;
-                };
-                let v = Spanned {
-                    value: Value::Expr(pot.value.clone()),
-                    referenced: pot.referenced,
-                    defined: pot.defined,
-                };
-                let Some(mut e) =
-                    coef_expr(ctx, &v, &format!("{owner}: coefficient"), &mut pot_used)
-                else {
+            Kind::Summer { .. } => {
+                let list: Vec<(u32, Expr)> =
+                    ins.iter().map(|x| (x.slot, Expr::Num(x.sign))).collect();
+                nodes[i] = Node::Lin(list);
+            }
+            Kind::Pot { coefficient, .. } => {
+                let Some(mut e) = coef_expr(
+                    ctx,
+                    coefficient,
+                    &format!("{owner}: coefficient"),
+                    &mut pot_used,
+                ) else {
                     continue;
                 };
                 if ins[0].sign < 0.0 {
@@ -615,18 +490,7 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
                 }
                 nodes[i] = Node::Lin(vec![(ins[0].slot, e)]);
             }
-            BlockKind::Multiplier => {
-                if ins.len() != 2 {
-                    ctx.error(
-                        &b.id.referenced,
-                        format!(
-                            "{owner}: a multiplier has exactly two inputs, got {}",
-                            ins.len()
-                        ),
-                        Some("use `inputs: [a, b]`; chain multipliers for more factors".into()),
-                    );
-                    continue;
-                }
+            Kind::Multiplier { .. } => {
                 let k = sign_k(ins[0].sign * ins[1].sign);
                 nodes[i] = Node::Op(Op::Mul {
                     out: slot,
@@ -635,54 +499,18 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
                     k,
                 });
             }
-            BlockKind::Function => {
-                if ins.len() != 1 {
-                    ctx.error(
-                        &b.id.referenced,
-                        format!("{owner}: a function has exactly one input"),
-                        Some("use `input: x`".into()),
-                    );
-                    continue;
-                }
-                let Some(fname) = &b.function else {
-                    ctx.error(
-                        &b.kind.referenced,
-                        format!("{owner}: a function block needs `fn`"),
-                        Some(format!("add `fn: <{}>`", function_names())),
-                    );
-                    continue;
-                };
-                let Some(f) = Function::from_name(fname.value.trim()) else {
-                    let names: Vec<&str> = Function::ALL.iter().map(|(n, _)| *n).collect();
-                    let help = match nearest(fname.value.trim(), names.iter().copied()) {
-                        Some(n) => format!("did you mean `{n}`? functions: {}", function_names()),
-                        None => format!("functions: {}", function_names()),
-                    };
-                    ctx.error(
-                        &fname.referenced,
-                        format!("{owner}: unknown function `{}`", fname.value),
-                        Some(help),
-                    );
-                    continue;
-                };
+            Kind::Function { function, .. } => {
                 // A negative input is a sign reverser in front of the generator.
                 nodes[i] = Node::Op(Op::Func {
                     out: slot,
                     input: ins[0].slot,
-                    f,
+                    f: *function,
                     negate: ins[0].sign < 0.0,
                 });
             }
-            BlockKind::Constant => {
-                let Some(v) = &b.value else {
-                    ctx.error(
-                        &b.kind.referenced,
-                        format!("{owner}: a constant needs `value`"),
-                        Some("add `value: <number, pot or expression>`".into()),
-                    );
-                    continue;
-                };
-                let Some(e) = coef_expr(ctx, v, &format!("{owner}: value"), &mut pot_used) else {
+            Kind::Constant { value } => {
+                let Some(e) = coef_expr(ctx, value, &format!("{owner}: value"), &mut pot_used)
+                else {
                     continue;
                 };
                 coefs.push(e);
@@ -691,34 +519,30 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
                     k: coefs.len() as u32 - 1,
                 });
             }
-            BlockKind::Time => nodes[i] = Node::Op(Op::Time { out: slot }),
+            Kind::Time => nodes[i] = Node::Op(Op::Time { out: slot }),
         }
     }
 
     // ---- recorder --------------------------------------------------------
     let mut channels: Vec<Channel> = Vec::new();
-    if recorder.value.is_empty() {
+    if file.recorder.is_empty() {
         ctx.diags.push(
-            Diagnostic::error(
-                ctx.pos(&recorder.referenced),
-                "the recorder has no channels",
-            )
-            .with_help("add `recorder: [{signal: z, unit: m}]`"),
+            Diagnostic::error(ctx.pos(&recorder_at), "the recorder has no channels")
+                .with_help("add `recorder: [{signal: z, unit: m}]`"),
         );
     }
-    for c in &recorder.value {
-        let sig = c.signal.value.trim();
-        let name = c
-            .name
-            .as_ref()
-            .map(|n| n.value.trim().to_string())
-            .unwrap_or_else(|| sig.to_string());
+    for c in &file.recorder {
+        let sig = c.signal.trim();
+        let name = c.name().to_string();
         let Some(&i) = ids.get(sig) else {
+            if broken.iter().any(|b| b == sig) {
+                continue;
+            }
             let help = nearest(sig, block_ids.iter().copied())
                 .map(|n| format!("did you mean `{n}`?"))
                 .unwrap_or_else(|| "record the output of a block: `signal: <block id>`".into());
             ctx.error(
-                &c.signal.referenced,
+                &c.signal_at,
                 format!(
                     "recorder channel `{name}` names the signal `{sig}`, which no block defines"
                 ),
@@ -727,28 +551,45 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
             continue;
         };
         used[i] = true;
+        let name_at = if c.name_at.is_known() {
+            c.name_at
+        } else {
+            c.signal_at
+        };
         if channels.iter().any(|ch| ch.name == name) {
-            let loc = c
-                .name
-                .as_ref()
-                .map(|n| n.referenced)
-                .unwrap_or(c.signal.referenced);
             ctx.error(
-                &loc,
+                &name_at,
                 format!("two recorder channels are named `{name}`"),
                 Some("give each channel its own `name`".into()),
             );
         }
-        if name.is_empty() || name.contains(',') || name.contains('"') {
+        if name.is_empty()
+            || name.contains([',', '"', ';', '\t'])
+            || name.chars().any(char::is_control)
+        {
             ctx.error(
-                &c.signal.referenced,
-                format!("recorder channel name `{name}` cannot be a CSV column"),
+                &name_at,
+                format!(
+                    "recorder channel name `{}` cannot be a CSV column",
+                    name.escape_debug()
+                ),
                 Some("use letters, digits and `_`".into()),
+            );
+        }
+        let unit = c.unit.clone().unwrap_or_default();
+        if unit.chars().any(char::is_control) || unit.contains(',') {
+            ctx.error(
+                &name_at,
+                format!(
+                    "recorder channel `{name}`: the unit `{}` cannot be written in a CSV header",
+                    unit.escape_debug()
+                ),
+                Some("write the unit on one line, without commas (e.g. `m`, `rad`, `kp m`)".into()),
             );
         }
         channels.push(Channel {
             name,
-            unit: c.unit.clone().unwrap_or_default(),
+            unit,
             slot: i as u32,
         });
     }
@@ -757,13 +598,10 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
     // (block usage is only known when every reference resolved)
     let resolved_all = !ctx.diags.has_errors();
     for (i, b) in blocks.iter().enumerate() {
-        if resolved_all && !used[i] && kinds[i].is_some() {
+        if resolved_all && !used[i] {
             ctx.warn(
-                &b.id.referenced,
-                format!(
-                    "block `{}` feeds no block and no recorder channel",
-                    b.id.value
-                ),
+                &b.at,
+                format!("block `{}` feeds no block and no recorder channel", b.id),
                 Some("wire it somewhere or remove it".into()),
             );
         }
@@ -910,11 +748,10 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
 
     let block_infos: Vec<BlockInfo> = blocks
         .iter()
-        .zip(&kinds)
-        .map(|(b, k)| BlockInfo {
-            id: b.id.value.clone(),
-            kind: k.map(|k| k.name().to_string()).unwrap_or_default(),
-            pos: ctx.pos(&b.id.referenced),
+        .map(|b| BlockInfo {
+            id: b.id.clone(),
+            kind: b.kind.name().to_string(),
+            pos: ctx.pos(&b.at),
         })
         .collect();
     let pots: Vec<PotDef> = pot_names
@@ -977,29 +814,30 @@ fn build_with(ctx: &mut Ctx, file: &DiagramFile, fold: bool) -> Option<Program> 
 /// pot values and run settings.
 fn extend(
     mut ctx: Ctx,
-    file: &DiagramFile,
-    base: &Spanned<String>,
+    file: &Diagram,
+    base: &str,
+    base_at: Loc,
     depth: usize,
 ) -> Result<Compiled, Diagnostics> {
     let fail = |ctx: Ctx| Err(Diagnostics(ctx.diags.0));
     if depth > 8 {
         ctx.error(
-            &base.referenced,
+            &base_at,
             "diagrams extend each other more than 8 deep (a circle?)",
             Some("make the chain of `extends` end in a diagram with blocks".into()),
         );
         return fail(ctx);
     }
-    if let Some(b) = &file.blocks {
+    if let Some(b) = &file.sections.blocks {
         ctx.error(
-            &b.referenced,
+            b,
             "a diagram that `extends` another takes its blocks from it",
             Some("remove `blocks:` here, or remove `extends:`".into()),
         );
     }
-    if let Some(r) = &file.recorder {
+    if let Some(r) = &file.sections.recorder {
         ctx.error(
-            &r.referenced,
+            r,
             "a diagram that `extends` another takes its recorder from it",
             Some("remove `recorder:` here, or remove `extends:`".into()),
         );
@@ -1008,12 +846,12 @@ fn extend(
         .path
         .parent()
         .unwrap_or(Path::new("."))
-        .join(base.value.trim());
+        .join(base.trim());
     let base_src = match std::fs::read_to_string(&base_path) {
         Ok(s) => s,
         Err(e) => {
             ctx.error(
-                &base.referenced,
+                &base_at,
                 format!("cannot read the base diagram {}: {e}", base_path.display()),
                 Some("the path is relative to this file".into()),
             );
@@ -1027,20 +865,21 @@ fn extend(
     // Unused-pot warnings of the base stay valid; keep them.
     ctx.diags.0.extend(warnings.0);
     let names: Vec<String> = program.pots.iter().map(|p| p.name.clone()).collect();
-    for (key, spec) in &file.pots.0 {
-        let name = key.value.trim();
+    for spec in &file.pots {
+        let name = spec.name.as_str();
+        check_bounds(&mut ctx, spec);
         let Some(i) = program.pot_index(name) else {
             let help = nearest(name, names.iter().map(String::as_str))
                 .map(|n| format!("did you mean `{n}`?"))
                 .unwrap_or_else(|| format!("{} has no such pot; a diagram that extends another can only change its pots", base_path.display()));
             ctx.error(
-                &key.referenced,
+                &spec.at,
                 format!("`{name}` is not a pot of the base diagram"),
                 Some(help),
             );
             continue;
         };
-        let Some(e) = parse_pot_value(&mut ctx, name, spec, &key.referenced) else {
+        let Some(e) = parse_pot_value(&mut ctx, spec) else {
             continue;
         };
         match e.resolve(&|n| names.iter().position(|p| p == n)) {
@@ -1048,22 +887,22 @@ fn extend(
                 let pot = &mut program.pots[i];
                 pot.derived = !matches!(r, Expr::Num(_));
                 pot.expr = r;
-                pot.pos = ctx.pos(&key.referenced);
-                if spec.value.unit.is_some() {
-                    pot.unit = spec.value.unit.clone();
+                pot.pos = ctx.pos(&spec.at);
+                if spec.unit.is_some() {
+                    pot.unit = spec.unit.clone();
                 }
-                if spec.value.description.is_some() {
-                    pot.description = spec.value.description.clone();
+                if spec.description.is_some() {
+                    pot.description = spec.description.clone();
                 }
-                if spec.value.min.is_some() {
-                    pot.min = spec.value.min;
+                if spec.min.is_some() {
+                    pot.min = spec.min;
                 }
-                if spec.value.max.is_some() {
-                    pot.max = spec.value.max;
+                if spec.max.is_some() {
+                    pot.max = spec.max;
                 }
             }
             Err(unknown) => ctx.error(
-                &key.referenced,
+                &spec.at,
                 format!("pot `{name}` refers to `{unknown}`, which is not a pot"),
                 None,
             ),
@@ -1075,36 +914,35 @@ fn extend(
         Err(cycle) => {
             let n: Vec<&str> = cycle.iter().map(|&i| names[i].as_str()).collect();
             ctx.error(
-                &base.referenced,
+                &base_at,
                 format!("pots depend on each other in a circle: {}", n.join(" → ")),
                 None,
             );
         }
     }
     if let Some(run) = &file.run {
-        for (v, what) in [(&run.t_end, "t_end"), (&run.dt, "dt")] {
-            if !(v.value.is_finite() && v.value > 0.0) {
+        let checks = [
+            (Some(run.t_end), run.at.t_end, "t_end"),
+            (Some(run.dt), run.at.dt, "dt"),
+            (run.sample, run.at.sample, "sample"),
+            (run.limit, run.at.limit, "limit"),
+        ];
+        for (v, at, what) in checks {
+            if let Some(v) = v
+                && !(v.is_finite() && v > 0.0)
+            {
                 ctx.error(
-                    &v.referenced,
-                    format!("run.{what} must be a finite number > 0, got {}", v.value),
-                    None,
+                    &at,
+                    format!("run.{what} must be a finite number > 0, got {v}"),
+                    Some(format!("set `{what}` to a positive number")),
                 );
             }
         }
-        program.run.t_end = run.t_end.value;
-        program.run.dt = run.dt.value;
-        program.run.sample = run.sample.as_ref().map(|s| s.value).unwrap_or(run.dt.value);
-        if let Some(l) = &run.limit {
-            program.run.limit = l.value;
-        }
-        if let Some(s) = &run.sample
-            && !(s.value.is_finite() && s.value > 0.0)
-        {
-            ctx.error(
-                &s.referenced,
-                format!("run.sample must be a finite number > 0, got {}", s.value),
-                None,
-            );
+        program.run.t_end = run.t_end;
+        program.run.dt = run.dt;
+        program.run.sample = run.sample.unwrap_or(run.dt);
+        if let Some(l) = run.limit {
+            program.run.limit = l;
         }
     }
     if let Some(n) = &file.name {
@@ -1117,11 +955,10 @@ fn extend(
         if !v.is_finite() {
             let loc = file
                 .pots
-                .0
                 .iter()
-                .find(|(k, _)| k.value.trim() == names[i])
-                .map(|(k, _)| k.referenced)
-                .unwrap_or(base.referenced);
+                .find(|p| p.name == names[i])
+                .map(|p| p.at)
+                .unwrap_or(base_at);
             ctx.error(
                 &loc,
                 format!("pot `{}` evaluates to {v}", names[i]),
@@ -1256,60 +1093,6 @@ fn fold_linear(
         }
     }
     absorbed
-}
-
-fn function_names() -> String {
-    Function::ALL
-        .iter()
-        .map(|(n, _)| *n)
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-fn check_fields(ctx: &mut Ctx, b: &BlockSpec, kind: BlockKind) {
-    let present: [(&str, Option<&Location>); 7] = [
-        ("input", b.input.as_ref().map(|x| &x.referenced)),
-        (
-            "inputs",
-            b.inputs
-                .as_ref()
-                .and_then(|x| x.first())
-                .map(|x| &x.referenced),
-        ),
-        ("pot", b.pot.as_ref().map(|x| &x.referenced)),
-        ("initial", b.initial.as_ref().map(|x| &x.referenced)),
-        ("value", b.value.as_ref().map(|x| &x.referenced)),
-        ("fn", b.function.as_ref().map(|x| &x.referenced)),
-        ("max", b.max.as_ref().map(|x| &x.referenced)),
-    ];
-    for (field, loc) in present {
-        if let Some(loc) = loc
-            && !kind.fields().contains(&field)
-        {
-            ctx.error(
-                loc,
-                format!(
-                    "block `{}`: field `{field}` does not apply to a {}",
-                    b.id.value,
-                    kind.name()
-                ),
-                Some(format!(
-                    "a {} takes: id, kind, {}",
-                    kind.name(),
-                    kind.fields().join(", ")
-                )),
-            );
-        }
-    }
-    if let Some(m) = &b.max
-        && !(m.value.is_finite() && m.value > 0.0)
-    {
-        ctx.error(
-            &m.referenced,
-            format!("block `{}`: max must be a finite number > 0", b.id.value),
-            None,
-        );
-    }
 }
 
 fn mark_used(e: &Expr, pot_exprs: &[Expr], used: &mut Vec<bool>) {

@@ -1,20 +1,20 @@
-//! Wiring diagrams: the YAML schema, validation with positions, and
-//! compilation to a flat [`Program`](crate::engine::Program).
+//! Wiring diagrams: validation of the typed model ([`crate::model`]) with
+//! positions, and compilation to a flat [`Program`](crate::engine::Program).
 //!
-//! Entry points: [`load`] (file) and [`compile`] (text), then
-//! [`load_pot_file`] / [`resolve_overrides`] for `--pots` and `--set`.
-//! The format is documented in `diagrams/README.md`.
+//! Entry points: [`load`] (file), [`compile`] (text) and [`compile_model`]
+//! (a diagram built or patched in code), then [`load_pot_file`] /
+//! [`resolve_overrides`] for `--pots` and `--set`. The format is documented
+//! in `diagrams/README.md`.
 
 pub mod compile;
-pub mod emit;
 pub mod expr;
-pub mod schema;
 
-pub use compile::{BlockKind, Compiled, compile, compile_parsed, compile_parsed_with};
+pub use compile::{Compiled, compile, compile_model, compile_parsed, compile_parsed_with};
 
 use crate::engine::Program;
+use crate::model::{Diagram, yaml};
 use crate::source::{Diagnostic, Diagnostics, Pos, nearest};
-use compile::{Ctx, parse_pot_value, yaml_error};
+use compile::{Ctx, parse_pot_value};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -48,27 +48,39 @@ pub fn load(path: &Path) -> Result<Compiled, DiagramError> {
     compile(path, &text).map_err(|diagnostics| DiagramError::Invalid { diagnostics, text })
 }
 
-/// Read a diagram file as parsed YAML, with `extends` resolved: the base's
-/// blocks and recorder, its pots overlaid by this file's, this file's run
-/// settings and name. Validate it with [`load`] first: this only parses.
-pub fn load_flat(path: &Path) -> Result<schema::DiagramFile, DiagramError> {
+/// Read a diagram file into the typed model, with `extends` resolved: the
+/// base's blocks and recorder, its pots overlaid by this file's, this
+/// file's run settings and name. Positions refer to the file each part came
+/// from. Validate it with [`load`] first: this only reads.
+pub fn load_flat(path: &Path) -> Result<Diagram, DiagramError> {
+    load_flat_nested(path, 0)
+}
+
+fn load_flat_nested(path: &Path, depth: usize) -> Result<Diagram, DiagramError> {
     let text = read(path)?;
-    let invalid = |d: Diagnostic, text: &str| DiagramError::Invalid {
-        diagnostics: Diagnostics(vec![d]),
+    let invalid = |diagnostics: Diagnostics, text: &str| DiagramError::Invalid {
+        diagnostics,
         text: text.to_string(),
     };
-    let mut file: schema::DiagramFile =
-        serde_saphyr::from_str(&text).map_err(|e| invalid(compile::yaml_error(path, &e), &text))?;
+    let mut file = yaml::read(path, &text).map_err(|d| invalid(d, &text))?;
     if let Some(base) = file.extends.take() {
-        let base_path = path
-            .parent()
-            .unwrap_or(Path::new("."))
-            .join(base.value.trim());
-        let mut b = load_flat(&base_path)?;
-        for (k, v) in file.pots.0.drain(..) {
-            match b.pots.0.iter_mut().find(|(bk, _)| bk.value == k.value) {
-                Some(slot) => slot.1 = v,
-                None => b.pots.0.push((k, v)),
+        if depth > 8 {
+            let d = Diagnostic::error(
+                Some(Pos::new(
+                    path,
+                    base.at.line as usize,
+                    base.at.column as usize,
+                )),
+                "diagrams extend each other more than 8 deep (a circle?)",
+            );
+            return Err(invalid(Diagnostics(vec![d]), &text));
+        }
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(&base.path);
+        let mut b = load_flat_nested(&base_path, depth + 1)?;
+        for p in file.pots.drain(..) {
+            match b.pot_mut(&p.name) {
+                Some(slot) => *slot = p,
+                None => b.pots.push(p),
             }
         }
         if file.run.is_some() {
@@ -99,27 +111,26 @@ pub fn load_pot_file(path: &Path) -> Result<Vec<PotAssignment>, DiagramError> {
         diagnostics: Diagnostics(d),
         text: text.to_string(),
     };
-    let spec: schema::PotFileSpec = match serde_saphyr::from_str(&text) {
-        Ok(s) => s,
-        Err(e) => return Err(invalid(vec![yaml_error(path, &e)], &text)),
-    };
+    let pots = yaml::parse_pot_file(path, &text).map_err(|d| invalid(d.0, &text))?;
     let mut ctx = Ctx {
         path,
         src: &text,
         diags: Diagnostics::default(),
     };
     let mut out = Vec::new();
-    for (key, v) in &spec.pots.0 {
-        let name = key.value.trim().to_string();
-        match parse_pot_value(&mut ctx, &name, v, &key.referenced) {
+    for pot in &pots {
+        match parse_pot_value(&mut ctx, pot) {
             Some(expr::Expr::Num(x)) => out.push(PotAssignment {
-                name,
+                name: pot.name.clone(),
                 value: x,
-                pos: ctx.pos(&key.referenced),
+                pos: ctx.pos(&pot.at),
             }),
             Some(_) => ctx.error(
-                &key.referenced,
-                format!("pot `{name}`: a pot file holds numbers, not expressions"),
+                &pot.at,
+                format!(
+                    "pot `{}`: a pot file holds numbers, not expressions",
+                    pot.name
+                ),
                 Some("write the value as a number; expressions belong in the diagram".into()),
             ),
             None => {}

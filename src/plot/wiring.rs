@@ -6,7 +6,7 @@
 //! first column; the integrators' inputs come back along feedback lanes
 //! under the diagram, each in its own lane.
 
-use crate::diagram::schema::{BlockSpec, DiagramFile, Value};
+use crate::model::{Block, Diagram, Kind, Value};
 use std::fmt::Write;
 
 const COL_W: f64 = 190.0;
@@ -20,33 +20,29 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-fn signed(s: &str) -> (bool, String) {
-    let t = s.trim();
-    match t.strip_prefix('-') {
-        Some(r) => (true, r.trim().to_string()),
-        None => (false, t.trim_start_matches('+').trim().to_string()),
-    }
+fn inputs(b: &Block) -> Vec<(bool, String)> {
+    b.kind
+        .inputs()
+        .into_iter()
+        .map(|x| (x.negated, x.block.clone()))
+        .collect()
 }
 
-fn inputs(b: &BlockSpec) -> Vec<(bool, String)> {
-    b.input
-        .iter()
-        .chain(b.inputs.iter().flatten())
-        .map(|x| signed(&x.value))
-        .collect()
+fn shown(v: &Value) -> String {
+    match v {
+        Value::Number(x) => format!("{x}"),
+        Value::Expr(e) => e.clone(),
+    }
 }
 
 /// SVG text of the wiring diagram. `pot_value` gives the numeric value of
 /// a pot expression (for the settings printed at the circles).
 #[allow(clippy::needless_range_loop)] // columns and blocks are indexed together
-pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -> String {
-    let blocks: Vec<&BlockSpec> = file.blocks.iter().flat_map(|b| b.value.iter()).collect();
+pub fn wiring_svg(file: &Diagram, pot_value: &dyn Fn(&str) -> Option<f64>) -> String {
+    let blocks: Vec<&Block> = file.blocks.iter().collect();
     let n = blocks.len();
-    let pos = |id: &str| blocks.iter().position(|b| b.id.value == id);
-    let is_int: Vec<bool> = blocks
-        .iter()
-        .map(|b| b.kind.value == "integrator")
-        .collect();
+    let pos = |id: &str| blocks.iter().position(|b| b.id == id);
+    let is_int: Vec<bool> = blocks.iter().map(|b| b.is_integrator()).collect();
     let ins: Vec<Vec<(bool, usize)>> = blocks
         .iter()
         .map(|b| {
@@ -242,16 +238,15 @@ pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -
             xl + 6.0,
             y - 3.0,
             if neg { "−" } else { "" },
-            esc(&blocks[j].id.value),
-            esc(&blocks[i].id.value)
+            esc(&blocks[j].id),
+            esc(&blocks[i].id)
         );
     }
     // symbols
     for i in 0..n {
         let b = blocks[i];
         let (x, y) = xy(i);
-        let kind = b.kind.value.as_str();
-        let id = esc(&b.id.value);
+        let id = esc(&b.id);
         let amp = |s: &mut String, sym: &str, fill: &str| {
             let _ = writeln!(
                 s,
@@ -270,8 +265,8 @@ pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -
                 y + 5.0
             );
         };
-        match kind {
-            "integrator" => {
+        match &b.kind {
+            Kind::Integrator { initial, .. } => {
                 amp(&mut s, "∫", "#fff3d6");
                 let _ = writeln!(
                     s,
@@ -279,11 +274,8 @@ pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -
                     x - 12.0,
                     y - 22.0
                 );
-                if let Some(v) = &b.initial {
-                    let t = match &v.value {
-                        Value::Number(x) => format!("{x}"),
-                        Value::Expr(e) => e.clone(),
-                    };
+                if let Some(v) = initial {
+                    let t = shown(&v.value);
                     let _ = writeln!(
                         s,
                         r##"<text x="{:.1}" y="{:.1}" font-size="10" fill="#555">IC {}</text>"##,
@@ -293,7 +285,7 @@ pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -
                     );
                 }
             }
-            "summer" => {
+            Kind::Summer { .. } => {
                 let single_neg = matches!(inputs(b).as_slice(), [(true, _)]);
                 if single_neg {
                     let _ = writeln!(
@@ -316,7 +308,7 @@ pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -
                     amp(&mut s, "Σ", "#e8eefc");
                 }
             }
-            "pot" | "potentiometer" => {
+            Kind::Pot { coefficient, .. } => {
                 let _ = writeln!(
                     s,
                     r##"<circle cx="{:.1}" cy="{y:.1}" r="13" fill="#ffffff" stroke="#3c281e" stroke-width="1.3"/>"##,
@@ -332,7 +324,7 @@ pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -
                     x + 21.0,
                     x + 46.0
                 );
-                let expr = b.pot.as_ref().map(|p| p.value.clone()).unwrap_or_default();
+                let expr = shown(&coefficient.value);
                 let v = pot_value(&expr)
                     .map(|v| format!(" = {v:.4}"))
                     .unwrap_or_default();
@@ -345,7 +337,7 @@ pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -
                     esc(&v)
                 );
             }
-            "multiplier" => {
+            Kind::Multiplier { .. } => {
                 let _ = writeln!(
                     s,
                     r##"<circle cx="{:.1}" cy="{y:.1}" r="14" fill="#ffffff" stroke="#3c281e" stroke-width="1.3"/>"##,
@@ -360,13 +352,9 @@ pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -
                     x + 46.0
                 );
             }
-            "function" => {
-                let f = b
-                    .function
-                    .as_ref()
-                    .map(|f| f.value.clone())
-                    .unwrap_or_default();
-                let shown = if f == "xabs" { "x|x|".to_string() } else { f };
+            Kind::Function { function, .. } => {
+                let f = function.name();
+                let shown = if f == "xabs" { "x|x|" } else { f };
                 let _ = writeln!(
                     s,
                     r##"<rect x="{:.1}" y="{:.1}" width="52" height="26" fill="#eef7e8" stroke="#3c281e" stroke-width="1.2"/>"##,
@@ -378,21 +366,13 @@ pub fn wiring_svg(file: &DiagramFile, pot_value: &dyn Fn(&str) -> Option<f64>) -
                     r##"<text x="{:.1}" y="{:.1}" font-size="12" fill="#3c281e">{}</text>"##,
                     x - 2.0,
                     y + 4.0,
-                    esc(&shown)
+                    esc(shown)
                 );
             }
-            _ => {
-                let label = match kind {
-                    "time" => "t".to_string(),
-                    "constant" => b
-                        .value
-                        .as_ref()
-                        .map(|v| match &v.value {
-                            Value::Number(x) => format!("{x}"),
-                            Value::Expr(e) => e.clone(),
-                        })
-                        .unwrap_or_default(),
-                    k => k.to_string(),
+            Kind::Constant { .. } | Kind::Time => {
+                let label = match &b.kind {
+                    Kind::Constant { value } => shown(&value.value),
+                    _ => "t".to_string(),
                 };
                 let _ = writeln!(
                     s,

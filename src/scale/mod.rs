@@ -22,10 +22,10 @@
 //! and integrators of a real machine invert: an input whose coefficient is
 //! positive is fed through a sign reverser.
 
-use crate::diagnose::library::sp;
-use crate::diagram::schema::{BlockSpec, DiagramFile, PotSpec, RunSpec, Value};
 use crate::engine::{EngineError, Machine, Program, Rk4};
+use crate::model::{Block, Coef, Diagram, Kind, Pot, Run, Signal, Value};
 use serde::Serialize;
+use std::collections::HashMap;
 use std::path::Path;
 
 /// The scale of one signal (amplifier output).
@@ -146,34 +146,10 @@ pub fn maxima(program: &Program, pots: Vec<f64>) -> Result<Vec<f64>, EngineError
     Ok(peak)
 }
 
-fn signed(s: &str) -> (f64, String) {
-    let t = s.trim();
-    if let Some(r) = t.strip_prefix('-') {
-        (-1.0, r.trim().to_string())
-    } else {
-        (1.0, t.trim_start_matches('+').trim().to_string())
-    }
-}
-
-fn inputs_of(b: &BlockSpec) -> Vec<(f64, String)> {
-    b.input
-        .iter()
-        .chain(b.inputs.iter().flatten())
-        .map(|x| signed(&x.value))
-        .collect()
-}
-
-fn num(v: f64) -> Value {
-    Value::Number(v)
-}
-
 /// Scale a diagram: the report (scales, pot sheet) and the machine-unit
 /// diagram (runs in computer time with `seda run`; divide a channel by its
 /// k and read its time ÷ β to get the physical solution).
-pub fn scale(
-    file: &DiagramFile,
-    time_scale: f64,
-) -> Result<(ScaleReport, DiagramFile), ScaleError> {
+pub fn scale(file: &Diagram, time_scale: f64) -> Result<(ScaleReport, Diagram), ScaleError> {
     if !(time_scale.is_finite() && time_scale > 0.0) {
         return Err(ScaleError::Diagram(format!(
             "the time scale must be > 0, got {time_scale}"
@@ -184,15 +160,21 @@ pub fn scale(
         .program;
     let pv = program.pot_values(&[]);
     let peaks = maxima(&program, pv.clone())?;
-    let blocks: &[BlockSpec] = file.blocks.as_ref().map(|b| &b.value[..]).unwrap_or(&[]);
-    let idx = |id: &str| program.blocks.iter().position(|b| b.id == id);
+    let blocks: &[Block] = &file.blocks;
+    let program_index: HashMap<&str, usize> = program
+        .blocks
+        .iter()
+        .enumerate()
+        .map(|(i, b)| (b.id.as_str(), i))
+        .collect();
+    let idx = |id: &str| program_index.get(id).copied();
     let mut signals = Vec::new();
     let mut k = vec![1.0; blocks.len()];
     let mut warnings = Vec::new();
     for (i, b) in blocks.iter().enumerate() {
-        let (max, source) = match &b.max {
-            Some(m) => (m.value, "declared"),
-            None => (peaks[idx(&b.id.value).unwrap_or(i)], "run"),
+        let (max, source) = match b.max {
+            Some(m) => (m, "declared"),
+            None => (peaks[idx(&b.id).unwrap_or(i)], "run"),
         };
         k[i] = if max > 0.0 {
             round_down(100.0 / max)
@@ -200,20 +182,19 @@ pub fn scale(
             1.0
         };
         signals.push(SignalScale {
-            block: b.id.value.clone(),
+            block: b.id.clone(),
             max,
             source: source.into(),
             k: k[i],
             peak_volts: k[i] * max,
         });
     }
-    let k_of = |id: &str| {
-        blocks
-            .iter()
-            .position(|b| b.id.value == id)
-            .map(|i| k[i])
-            .unwrap_or(1.0)
-    };
+    let block_index: HashMap<&str, usize> = blocks
+        .iter()
+        .enumerate()
+        .map(|(i, b)| (b.id.as_str(), i))
+        .collect();
+    let k_of = |id: &str| block_index.get(id).map(|&i| k[i]).unwrap_or(1.0);
     // pot values by name, to evaluate coefficient expressions
     let eval = |expr: &str| -> f64 {
         let Ok(e) = crate::diagram::expr::Expr::parse(expr) else {
@@ -232,7 +213,7 @@ pub fn scale(
     let mut pots: Vec<PotSetting> = Vec::new();
     let mut functions = Vec::new();
     let mut inverted: Vec<String> = Vec::new();
-    let mut new_blocks: Vec<BlockSpec> = Vec::new();
+    let mut new_blocks: Vec<Block> = Vec::new();
     let mut new_pots: Vec<(String, f64)> = Vec::new();
     let add_pot = |pots: &mut Vec<PotSetting>,
                    block: &str,
@@ -275,29 +256,40 @@ pub fn scale(
         });
         number
     };
-    let pot_block = |id: String, input: &str, coef: &str| BlockSpec {
-        input: Some(sp(input.to_string())),
-        pot: Some(sp(coef.to_string())),
-        ..BlockSpec::new(&id, "pot")
+    let pot_block = |id: String, input: &str, coef: &str| {
+        Block::new(
+            &id,
+            Kind::Pot {
+                input: Signal::of(input),
+                coefficient: Coef::expr(coef),
+            },
+        )
+    };
+    let inputs_of = |b: &Block| -> Vec<(f64, String)> {
+        b.kind
+            .inputs()
+            .into_iter()
+            .map(|x| (x.sign(), x.block.clone()))
+            .collect()
     };
     for b in blocks {
-        let id = b.id.value.as_str();
+        let id = b.id.as_str();
         let ky = k_of(id);
-        let kind = b.kind.value.as_str();
         let mut spec = b.clone();
         spec.max = None;
-        match kind {
-            "integrator" | "summer" => {
+        let is_integrator = b.is_integrator();
+        match &b.kind {
+            Kind::Integrator { .. } | Kind::Summer { .. } => {
                 let ins = inputs_of(b);
                 let mut names = Vec::new();
                 let mut terms = Vec::new();
                 for (sgn, u) in &ins {
-                    let c = if kind == "integrator" {
+                    let c = if is_integrator {
                         sgn * ky / (beta * k_of(u))
                     } else {
                         sgn * ky / k_of(u)
                     };
-                    let realises = if kind == "integrator" {
+                    let realises = if is_integrator {
                         format!("{}k_{id} / (β k_{u})", if *sgn < 0.0 { "−" } else { "" })
                     } else {
                         format!("{}k_{id} / k_{u}", if *sgn < 0.0 { "−" } else { "" })
@@ -318,7 +310,7 @@ pub fn scale(
                     new_blocks.push(pot_block(pid.clone(), u, &n));
                     names.push(pid);
                 }
-                let eq = if kind == "integrator" {
+                let eq = if is_integrator {
                     format!("dX_{id}/dτ = {}", terms.join(" "))
                 } else {
                     format!("Y_{id} = {}", terms.join(" "))
@@ -328,25 +320,23 @@ pub fn scale(
                 for p in &mut pots[len - count..] {
                     p.equation = eq.clone();
                 }
-                spec.input = None;
-                spec.inputs = Some(names.into_iter().map(sp).collect());
-                if kind == "integrator" {
-                    let x0 = b
-                        .initial
-                        .as_ref()
-                        .map(|v| value_of(&v.value))
-                        .unwrap_or(0.0);
-                    spec.initial = Some(sp(num(ky * x0)));
-                }
+                let new_inputs: Vec<Signal> = names.iter().map(|n| Signal::of(n)).collect();
+                spec.kind = match &b.kind {
+                    Kind::Integrator { initial, .. } => {
+                        let x0 = initial.as_ref().map(|v| value_of(&v.value)).unwrap_or(0.0);
+                        Kind::Integrator {
+                            inputs: new_inputs,
+                            initial: Some(Coef::number(ky * x0)),
+                        }
+                    }
+                    _ => Kind::Summer { inputs: new_inputs },
+                };
             }
-            "pot" | "potentiometer" => {
-                let (sgn, u) = inputs_of(b)
-                    .into_iter()
-                    .next()
-                    .unwrap_or((1.0, String::new()));
-                let a = b.pot.as_ref().map(|p| eval(&p.value)).unwrap_or(f64::NAN);
+            Kind::Pot { input, coefficient } => {
+                let (sgn, u) = (input.sign(), input.block.clone());
+                let a = value_of(&coefficient.value);
                 let c = sgn * a * ky / k_of(&u);
-                let expr = b.pot.as_ref().map(|p| p.value.clone()).unwrap_or_default();
+                let expr = coefficient.value.to_string();
                 let eq = format!("Y_{id} = {c:+.4} {}", u.to_uppercase());
                 let n = add_pot(
                     &mut pots,
@@ -358,13 +348,14 @@ pub fn scale(
                     &mut inverted,
                 );
                 new_pots.push((n.clone(), c));
-                spec.input = Some(sp(u.clone()));
-                spec.pot = Some(sp(n));
+                spec.kind = Kind::Pot {
+                    input: Signal::of(&u),
+                    coefficient: Coef::expr(&n),
+                };
             }
-            "multiplier" => {
-                let ins = inputs_of(b);
-                let (s0, u) = ins[0].clone();
-                let (s1, v) = ins[1].clone();
+            Kind::Multiplier { inputs } => {
+                let (s0, u) = (inputs[0].sign(), inputs[0].block.clone());
+                let (s1, v) = (inputs[1].sign(), inputs[1].block.clone());
                 let c = s0 * s1 * 100.0 * ky / (k_of(&u) * k_of(&v));
                 let eq = format!(
                     "Y_{id} = {c:+.4} · {}·{}/100",
@@ -382,22 +373,21 @@ pub fn scale(
                 );
                 new_pots.push((n.clone(), c / 100.0));
                 let mid = format!("{id}__uv");
-                new_blocks.push(BlockSpec {
-                    inputs: Some(vec![sp(u.clone()), sp(v.clone())]),
-                    ..BlockSpec::new(&mid, "multiplier")
-                });
+                new_blocks.push(Block::new(
+                    &mid,
+                    Kind::Multiplier {
+                        inputs: [Signal::of(&u), Signal::of(&v)],
+                    },
+                ));
                 spec = pot_block(id.to_string(), &mid, &n);
             }
-            "function" => {
-                let (sgn, u) = inputs_of(b)
-                    .into_iter()
-                    .next()
-                    .unwrap_or((1.0, String::new()));
-                let f = b
-                    .function
-                    .as_ref()
-                    .map(|f| f.value.clone())
-                    .unwrap_or_default();
+            Kind::Function {
+                input,
+                function,
+                function_at,
+            } => {
+                let (sgn, u) = (input.sign(), input.block.clone());
+                let f = function.name();
                 let ku = k_of(&u);
                 functions.push((
                     id.to_string(),
@@ -415,14 +405,18 @@ pub fn scale(
                 new_pots.push((pout.clone(), ky));
                 new_blocks.push(pot_block(inid.clone(), &u, &pin));
                 let mut fb = b.clone();
-                fb.id = sp(fid.clone());
-                fb.input = Some(sp(inid));
+                fb.id = fid.clone();
+                fb.kind = Kind::Function {
+                    input: Signal::of(&inid),
+                    function: *function,
+                    function_at: *function_at,
+                };
                 fb.max = None;
                 new_blocks.push(fb);
                 spec = pot_block(id.to_string(), &fid, &pout);
             }
-            "constant" => {
-                let v = b.value.as_ref().map(|v| value_of(&v.value)).unwrap_or(0.0);
+            Kind::Constant { value } => {
+                let v = value_of(&value.value);
                 let c = ky * v / 100.0;
                 let eq = format!("Y_{id} = {c:+.4} · 100 V");
                 add_pot(
@@ -434,9 +428,11 @@ pub fn scale(
                     None,
                     &mut inverted,
                 );
-                spec.value = Some(sp(num(ky * v)));
+                spec.kind = Kind::Constant {
+                    value: Coef::number(ky * v),
+                };
             }
-            "time" => {
+            Kind::Time => {
                 let c = ky / (100.0 * beta);
                 let eq = format!("dY_{id}/dτ = {c:+.4} · 100 V");
                 let n = add_pot(
@@ -450,10 +446,9 @@ pub fn scale(
                 );
                 new_pots.push((n.clone(), ky / beta));
                 let tid = format!("{id}__tau");
-                new_blocks.push(BlockSpec::new(&tid, "time"));
+                new_blocks.push(Block::new(&tid, Kind::Time));
                 spec = pot_block(id.to_string(), &tid, &n);
             }
-            _ => {}
         }
         new_blocks.push(spec);
     }
@@ -472,31 +467,15 @@ pub fn scale(
     ));
     m.units = Some("machine units (V), computer time τ = β t (s)".into());
     if let Some(r) = &file.run {
-        m.run = Some(RunSpec {
-            t_end: sp(r.t_end.value * beta),
-            dt: sp(r.dt.value * beta),
-            sample: r.sample.as_ref().map(|s| sp(s.value * beta)),
-            limit: Some(sp(1e6)),
-        });
+        let mut run = Run::new(r.t_end * beta, r.dt * beta, r.sample.map(|s| s * beta));
+        run.limit = Some(1e6);
+        m.run = Some(run);
     }
-    m.pots.0 = new_pots
+    m.pots = new_pots
         .iter()
-        .map(|(n, v)| {
-            (
-                sp(n.clone()),
-                sp(PotSpec {
-                    value: sp(num(*v)),
-                    unit: None,
-                    description: Some("machine coefficient".into()),
-                    min: None,
-                    max: None,
-                }),
-            )
-        })
+        .map(|(n, v)| Pot::number(n, *v).described("machine coefficient"))
         .collect();
-    if let Some(bl) = &mut m.blocks {
-        bl.value = new_blocks;
-    }
+    m.blocks = new_blocks;
     Ok((
         ScaleReport {
             time_scale: beta,
@@ -523,7 +502,7 @@ pub struct Overload {
 /// whose output leaves ±100 V (block, first time in real time, peak) and
 /// those that never exceed `under` volts.
 pub fn overload_check(
-    machine_file: &DiagramFile,
+    machine_file: &Diagram,
     time_scale: f64,
     under: f64,
 ) -> Result<(Vec<Overload>, Vec<Overload>), ScaleError> {

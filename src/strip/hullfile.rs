@@ -316,7 +316,7 @@ pub fn parse_hull(text: &str, path: &Path) -> Result<Hull, Diagnostics> {
     let root: SNode = match serde_saphyr::from_str(text) {
         Ok(r) => r,
         Err(e) => {
-            let mut d = crate::diagram::compile::yaml_error(path, &e);
+            let mut d = crate::model::yaml::yaml_error(path, &e);
             if !d.message.contains("non-finite") && !d.message.contains("duplicate") {
                 d.help = Some(format!(
                     "check the YAML syntax at this position (indentation, brackets, quotes); the hull format is described in {FORMAT_DOC}"

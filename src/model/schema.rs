@@ -2,18 +2,12 @@
 //! position of every value (serde-saphyr's `Spanned`), so that validation can
 //! point at file:line:column. Semantic checks live in `compile.rs`.
 
+use super::Value;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde_saphyr::Spanned;
 use std::fmt;
 use std::marker::PhantomData;
-
-/// A number, or an arithmetic expression of pots written as a string.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    Number(f64),
-    Expr(String),
-}
 
 impl<'de> Deserialize<'de> for Value {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
@@ -197,30 +191,6 @@ pub struct BlockSpec {
     pub label: Option<String>,
 }
 
-impl BlockSpec {
-    /// A block with only an id and a kind (for blocks seda writes itself;
-    /// they carry no source position).
-    pub fn new(id: &str, kind: &str) -> BlockSpec {
-        let sp = |v: String| Spanned {
-            value: v,
-            referenced: serde_saphyr::Location::UNKNOWN,
-            defined: serde_saphyr::Location::UNKNOWN,
-        };
-        BlockSpec {
-            id: sp(id.to_string()),
-            kind: sp(kind.to_string()),
-            input: None,
-            inputs: None,
-            pot: None,
-            initial: None,
-            value: None,
-            function: None,
-            max: None,
-            label: None,
-        }
-    }
-}
-
 /// A recorder channel.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -268,6 +238,8 @@ pub struct DiagramFile {
 pub struct PotFileSpec {
     #[serde(default)]
     pub pots: SpannedMap<Spanned<PotSpec>>,
+    /// Where the values came from (free text; seda writes it, nothing reads it).
     #[serde(default)]
+    #[allow(dead_code)]
     pub source: Option<String>,
 }

@@ -1,0 +1,770 @@
+//! YAML is the diagram's I/O: [`read`] turns a file's text into a typed
+//! [`Diagram`] with the position of every value kept, and [`write`] /
+//! [`write_pot_file`] are the project's one YAML writer (for patched
+//! diagrams, machine-unit diagrams and pot files). The format is documented
+//! in `diagrams/README.md`.
+//!
+//! Reading checks the *structure* of each block (a known kind, the fields
+//! that kind takes, the number of inputs, a known function); whether the
+//! signals and pots it names exist is checked by the compiler
+//! ([`crate::diagram::compile_model`]).
+
+use super::schema::{BlockSpec, ChannelSpec, DiagramFile, PotFileSpec, PotSpec};
+use super::{
+    Block, Channel, Coef, Diagram, Extends, Function, Kind, Loc, Pot, Run, RunLocs, Sections,
+    Signal, Value,
+};
+use crate::source::{Diagnostic, Diagnostics, Pos, Severity, nearest};
+use serde_saphyr::Spanned;
+use std::fmt::Write;
+use std::path::Path;
+
+/// Block kinds by the names a file may use.
+pub const KIND_NAMES: [&str; 8] = [
+    "integrator",
+    "summer",
+    "pot",
+    "potentiometer",
+    "multiplier",
+    "function",
+    "constant",
+    "time",
+];
+
+/// The fields (beyond `id` and `kind`) each kind takes.
+fn fields(kind: &str) -> &'static [&'static str] {
+    match kind {
+        "integrator" => &["input", "inputs", "initial", "max", "label"],
+        "summer" => &["input", "inputs", "max", "label"],
+        "pot" | "potentiometer" => &["input", "pot", "max", "label"],
+        "multiplier" => &["inputs", "max", "label"],
+        "function" => &["input", "fn", "max", "label"],
+        "constant" => &["value", "max", "label"],
+        _ => &["max", "label"],
+    }
+}
+
+/// The text of a file as read, with what reading found.
+#[derive(Debug, Clone)]
+pub(crate) struct Parsed {
+    /// The diagram, without the blocks that could not be read.
+    pub diagram: Diagram,
+    /// Errors and warnings found while reading.
+    pub diagnostics: Diagnostics,
+    /// Ids of blocks that could not be read (references to them are not
+    /// reported again as undefined).
+    pub broken: Vec<String>,
+}
+
+struct Reader<'a> {
+    path: &'a Path,
+    diags: Diagnostics,
+}
+
+impl Reader<'_> {
+    fn pos(&self, loc: Loc) -> Option<Pos> {
+        loc.is_known()
+            .then(|| Pos::new(self.path, loc.line as usize, loc.column as usize))
+    }
+    fn error(&mut self, loc: Loc, msg: impl Into<String>, help: Option<String>) {
+        let mut d = Diagnostic::error(self.pos(loc), msg);
+        d.help = help;
+        self.diags.push(d);
+    }
+}
+
+fn loc<T>(s: &Spanned<T>) -> Loc {
+    s.referenced.into()
+}
+
+/// Turn a serde-saphyr error into a positioned diagnostic.
+pub(crate) fn yaml_error(path: &Path, e: &serde_saphyr::Error) -> Diagnostic {
+    let mut msg = e.without_snippet().to_string();
+    if let Some(rest) = msg.strip_prefix("error: ") {
+        msg = rest.to_string();
+    }
+    if msg.starts_with("line ")
+        && let Some(i) = msg.find(": ")
+    {
+        msg = msg[i + 2..].to_string();
+    }
+    let mut msg = msg.lines().next().unwrap_or("").to_string();
+    if let Some(i) = msg.rfind(" at line ") {
+        msg.truncate(i);
+    }
+    let pos = e
+        .location()
+        .filter(|l| l.line() > 0)
+        .map(|l| Pos::new(path, l.line() as usize, l.column() as usize));
+    let help = if msg.contains("unknown field") {
+        Some("remove the field or correct its spelling; the diagram format is described in diagrams/README.md".to_string())
+    } else if msg.contains("missing field") {
+        Some("add the field; the diagram format is described in diagrams/README.md".into())
+    } else if msg.contains("non-finite") {
+        Some("give a finite number".into())
+    } else if msg.contains("duplicate mapping key") {
+        Some("each name may appear once; remove or rename one of them".into())
+    } else {
+        Some("check the YAML syntax at this position (indentation, brackets, quotes)".into())
+    };
+    Diagnostic {
+        severity: Severity::Error,
+        pos,
+        message: format!("YAML: {msg}"),
+        help,
+    }
+}
+
+/// Read a diagram file's text into the typed model. Errors carry
+/// file:line:column; the compiler checks the rest
+/// ([`crate::diagram::compile_model`]).
+pub fn read(path: &Path, src: &str) -> Result<Diagram, Diagnostics> {
+    let p = parse(path, src)?;
+    if p.diagnostics.has_errors() {
+        return Err(p.diagnostics);
+    }
+    Ok(p.diagram)
+}
+
+/// Read leniently: the blocks that could be read, and the errors of the
+/// rest (so that one pass reports every error). `Err` only for YAML that
+/// does not parse at all.
+pub(crate) fn parse(path: &Path, src: &str) -> Result<Parsed, Diagnostics> {
+    let file: DiagramFile =
+        serde_saphyr::from_str(src).map_err(|e| Diagnostics(vec![yaml_error(path, &e)]))?;
+    Ok(from_file(path, file))
+}
+
+fn pot(name_s: &Spanned<String>, spec: &Spanned<PotSpec>) -> Pot {
+    let ps = &spec.value;
+    let key_at = loc(name_s);
+    let value_at = if ps.value.referenced.line() > 0 {
+        loc(&ps.value)
+    } else if spec.referenced.line() > 0 {
+        loc(spec)
+    } else {
+        key_at
+    };
+    Pot {
+        name: name_s.value.trim().to_string(),
+        value: ps.value.value.clone(),
+        unit: ps.unit.clone(),
+        description: ps.description.clone(),
+        min: ps.min,
+        max: ps.max,
+        at: key_at,
+        value_at,
+    }
+}
+
+fn from_file(path: &Path, file: DiagramFile) -> Parsed {
+    let mut r = Reader {
+        path,
+        diags: Diagnostics::default(),
+    };
+    let mut broken = Vec::new();
+    let pots = file.pots.0.iter().map(|(k, v)| pot(k, v)).collect();
+    let run = file.run.as_ref().map(|s| Run {
+        t_end: s.t_end.value,
+        dt: s.dt.value,
+        sample: s.sample.as_ref().map(|x| x.value),
+        limit: s.limit.as_ref().map(|x| x.value),
+        at: RunLocs {
+            t_end: loc(&s.t_end),
+            dt: loc(&s.dt),
+            sample: s.sample.as_ref().map(loc).unwrap_or_default(),
+            limit: s.limit.as_ref().map(loc).unwrap_or_default(),
+        },
+    });
+    let mut blocks = Vec::new();
+    for b in file.blocks.iter().flat_map(|b| b.value.iter()) {
+        match block(&mut r, b) {
+            Some(x) => blocks.push(x),
+            None => broken.push(b.id.value.clone()),
+        }
+    }
+    let recorder = file
+        .recorder
+        .iter()
+        .flat_map(|r| r.value.iter())
+        .map(channel)
+        .collect();
+    let diagram = Diagram {
+        name: file.name,
+        description: file.description,
+        units: file.units,
+        extends: file.extends.as_ref().map(|e| Extends {
+            path: e.value.trim().to_string(),
+            at: loc(e),
+        }),
+        run,
+        pots,
+        blocks,
+        recorder,
+        sections: Sections {
+            blocks: file.blocks.as_ref().map(loc),
+            recorder: file.recorder.as_ref().map(loc),
+        },
+    };
+    Parsed {
+        diagram,
+        diagnostics: r.diags,
+        broken,
+    }
+}
+
+fn channel(c: &ChannelSpec) -> Channel {
+    Channel {
+        signal: c.signal.value.trim().to_string(),
+        name: c.name.as_ref().map(|n| n.value.trim().to_string()),
+        unit: c.unit.clone(),
+        signal_at: loc(&c.signal),
+        name_at: c.name.as_ref().map(loc).unwrap_or_default(),
+    }
+}
+
+fn function_names() -> String {
+    Function::ALL
+        .iter()
+        .map(|(n, _)| *n)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One block's structure; `None` (with an error) when it cannot be read.
+fn block(r: &mut Reader, b: &BlockSpec) -> Option<Block> {
+    let id = b.id.value.as_str();
+    let kind_name = b.kind.value.as_str();
+    if !KIND_NAMES.contains(&kind_name) {
+        let help = match nearest(kind_name, KIND_NAMES.iter().copied()) {
+            Some(n) => format!("did you mean `{n}`? kinds: {}", KIND_NAMES.join(", ")),
+            None => format!("kinds: {}", KIND_NAMES.join(", ")),
+        };
+        r.error(
+            loc(&b.kind),
+            format!("block `{id}`: unknown kind `{kind_name}`"),
+            Some(help),
+        );
+        return None;
+    }
+    let canonical = if kind_name == "potentiometer" {
+        "pot"
+    } else {
+        kind_name
+    };
+    check_fields(r, b, canonical);
+    let owner = format!("block `{id}`");
+    let mut inputs: Vec<Signal> = Vec::new();
+    if let Some(x) = &b.input {
+        inputs.push(Signal::parse(&x.value, loc(x)));
+    }
+    if let Some(xs) = &b.inputs {
+        inputs.extend(xs.iter().map(|x| Signal::parse(&x.value, loc(x))));
+    }
+    if b.input.is_some() && b.inputs.is_some() {
+        r.error(
+            loc(&b.id),
+            format!("{owner} has both `input` and `inputs`"),
+            Some("use `input: x` for one input or `inputs: [x, -y]` for several".into()),
+        );
+    }
+    let needs_inputs = !matches!(canonical, "constant" | "time");
+    if needs_inputs && inputs.is_empty() {
+        let help = match canonical {
+            "integrator" => {
+                "give the integrator its input (the derivative of its output), e.g. `input: zdd`"
+            }
+            "multiplier" => "give the two factors, e.g. `inputs: [z, theta]`",
+            _ => "give its input, e.g. `input: z`",
+        };
+        r.error(
+            loc(&b.kind),
+            format!("{owner} ({canonical}) has no input"),
+            Some(help.into()),
+        );
+        return None;
+    }
+    let coef = |v: &Spanned<Value>| Coef {
+        value: v.value.clone(),
+        at: loc(v),
+    };
+    let kind = match canonical {
+        "integrator" => Kind::Integrator {
+            inputs,
+            initial: b.initial.as_ref().map(coef),
+        },
+        "summer" => Kind::Summer { inputs },
+        "pot" => {
+            if inputs.len() != 1 {
+                r.error(
+                    loc(&b.id),
+                    format!("{owner}: a pot has exactly one input"),
+                    Some("use `input: x`".into()),
+                );
+                return None;
+            }
+            let Some(p) = &b.pot else {
+                r.error(
+                    loc(&b.kind),
+                    format!("{owner}: a pot needs its coefficient"),
+                    Some("add `pot: <pot name or expression>`".into()),
+                );
+                return None;
+            };
+            Kind::Pot {
+                input: inputs.remove(0),
+                coefficient: Coef {
+                    value: Value::Expr(p.value.clone()),
+                    at: loc(p),
+                },
+            }
+        }
+        "multiplier" => {
+            if inputs.len() != 2 {
+                r.error(
+                    loc(&b.id),
+                    format!(
+                        "{owner}: a multiplier has exactly two inputs, got {}",
+                        inputs.len()
+                    ),
+                    Some("use `inputs: [a, b]`; chain multipliers for more factors".into()),
+                );
+                return None;
+            }
+            let second = inputs.pop()?;
+            let first = inputs.pop()?;
+            Kind::Multiplier {
+                inputs: [first, second],
+            }
+        }
+        "function" => {
+            if inputs.len() != 1 {
+                r.error(
+                    loc(&b.id),
+                    format!("{owner}: a function has exactly one input"),
+                    Some("use `input: x`".into()),
+                );
+                return None;
+            }
+            let Some(fname) = &b.function else {
+                r.error(
+                    loc(&b.kind),
+                    format!("{owner}: a function block needs `fn`"),
+                    Some(format!("add `fn: <{}>`", function_names())),
+                );
+                return None;
+            };
+            let Some(f) = Function::from_name(fname.value.trim()) else {
+                let names: Vec<&str> = Function::ALL.iter().map(|(n, _)| *n).collect();
+                let help = match nearest(fname.value.trim(), names.iter().copied()) {
+                    Some(n) => format!("did you mean `{n}`? functions: {}", function_names()),
+                    None => format!("functions: {}", function_names()),
+                };
+                r.error(
+                    loc(fname),
+                    format!("{owner}: unknown function `{}`", fname.value),
+                    Some(help),
+                );
+                return None;
+            };
+            Kind::Function {
+                input: inputs.remove(0),
+                function: f,
+                function_at: loc(fname),
+            }
+        }
+        "constant" => {
+            let Some(v) = &b.value else {
+                r.error(
+                    loc(&b.kind),
+                    format!("{owner}: a constant needs `value`"),
+                    Some("add `value: <number, pot or expression>`".into()),
+                );
+                return None;
+            };
+            Kind::Constant { value: coef(v) }
+        }
+        _ => Kind::Time,
+    };
+    Some(Block {
+        id: id.to_string(),
+        kind,
+        max: b.max.as_ref().map(|m| m.value),
+        label: b.label.clone(),
+        at: loc(&b.id),
+        kind_at: loc(&b.kind),
+        max_at: b.max.as_ref().map(loc).unwrap_or_default(),
+    })
+}
+
+fn check_fields(r: &mut Reader, b: &BlockSpec, kind: &str) {
+    let present: [(&str, Option<Loc>); 7] = [
+        ("input", b.input.as_ref().map(loc)),
+        ("inputs", b.inputs.as_ref().and_then(|x| x.first()).map(loc)),
+        ("pot", b.pot.as_ref().map(loc)),
+        ("initial", b.initial.as_ref().map(loc)),
+        ("value", b.value.as_ref().map(loc)),
+        ("fn", b.function.as_ref().map(loc)),
+        ("max", b.max.as_ref().map(loc)),
+    ];
+    for (field, at) in present {
+        if let Some(at) = at
+            && !fields(kind).contains(&field)
+        {
+            r.error(
+                at,
+                format!(
+                    "block `{}`: field `{field}` does not apply to a {kind}",
+                    b.id.value
+                ),
+                Some(format!(
+                    "a {kind} takes: id, kind, {}",
+                    fields(kind).join(", ")
+                )),
+            );
+        }
+    }
+    if let Some(m) = &b.max
+        && !(m.value.is_finite() && m.value > 0.0)
+    {
+        r.error(
+            loc(m),
+            format!("block `{}`: max must be a finite number > 0", b.id.value),
+            None,
+        );
+    }
+}
+
+/// Read a pot file (`pots:` mapping names to values, optionally with a
+/// `source:` line): the pots as written, with positions.
+pub(crate) fn parse_pot_file(path: &Path, src: &str) -> Result<Vec<Pot>, Diagnostics> {
+    let spec: PotFileSpec =
+        serde_saphyr::from_str(src).map_err(|e| Diagnostics(vec![yaml_error(path, &e)]))?;
+    Ok(spec.pots.0.iter().map(|(k, v)| pot(k, v)).collect())
+}
+
+// ---- writing ---------------------------------------------------------------
+
+/// Quote a string for YAML (double quotes, backslash escapes; line breaks
+/// written as `\n` so that no value can start a new YAML line).
+fn q(s: &str) -> String {
+    format!(
+        "\"{}\"",
+        s.replace('\\', "\\\\")
+            .replace('"', "\\\"")
+            .replace('\n', "\\n")
+            .replace('\r', "\\r")
+    )
+}
+
+fn value(v: &Value) -> String {
+    match v {
+        Value::Number(x) => format!("{x:e}"),
+        Value::Expr(s) => q(s),
+    }
+}
+
+/// Comment lines: one `#` per line of `text` (a note can never end the
+/// comment and start YAML).
+fn comment(y: &mut String, indent: &str, text: &str) {
+    for line in text.lines() {
+        let _ = writeln!(y, "{indent}# {line}");
+    }
+}
+
+/// YAML text of a diagram, in the format of `diagrams/README.md` (blocks as
+/// flow mappings). `header` goes at the top as comment lines; `notes` puts
+/// comment lines above the block or pot with that id or name.
+pub fn write(d: &Diagram, header: &[String], notes: &[(String, String)]) -> String {
+    let mut y = String::new();
+    for h in header {
+        comment(&mut y, "", h);
+    }
+    let note = |y: &mut String, key: &str| {
+        for (k, n) in notes {
+            if k == key {
+                comment(y, "  ", n);
+            }
+        }
+    };
+    if let Some(n) = &d.name {
+        let _ = writeln!(y, "name: {}", q(n));
+    }
+    if let Some(t) = &d.description {
+        let _ = writeln!(y, "description: {}", q(t));
+    }
+    if let Some(u) = &d.units {
+        let _ = writeln!(y, "units: {}", q(u));
+    }
+    if let Some(e) = &d.extends {
+        let _ = writeln!(y, "extends: {}", q(&e.path));
+    }
+    if let Some(r) = &d.run {
+        let _ = write!(y, "run: {{t_end: {}, dt: {}", r.t_end, r.dt);
+        if let Some(s) = r.sample {
+            let _ = write!(y, ", sample: {s}");
+        }
+        if let Some(l) = r.limit {
+            let _ = write!(y, ", limit: {l:e}");
+        }
+        y.push_str("}\n");
+    }
+    y.push_str("\npots:\n");
+    for p in &d.pots {
+        note(&mut y, &p.name);
+        let _ = writeln!(y, "  {}", pot_entry(p));
+    }
+    if d.extends.is_some() && d.blocks.is_empty() && d.recorder.is_empty() {
+        return y;
+    }
+    y.push_str("\nblocks:\n");
+    for b in &d.blocks {
+        note(&mut y, &b.id);
+        let _ = writeln!(y, "  - {}", block_entry(b));
+    }
+    y.push_str("\nrecorder:\n");
+    for c in &d.recorder {
+        let _ = write!(y, "  - {{signal: {}", c.signal);
+        if let Some(n) = &c.name {
+            let _ = write!(y, ", name: {}", q(n));
+        }
+        if let Some(u) = &c.unit {
+            let _ = write!(y, ", unit: {}", q(u));
+        }
+        y.push_str("}\n");
+    }
+    y
+}
+
+fn pot_entry(p: &Pot) -> String {
+    let mut s = format!("{}: {{value: {}", p.name, value(&p.value));
+    if let Some(m) = p.min {
+        let _ = write!(s, ", min: {m:e}");
+    }
+    if let Some(m) = p.max {
+        let _ = write!(s, ", max: {m:e}");
+    }
+    if let Some(u) = &p.unit {
+        let _ = write!(s, ", unit: {}", q(u));
+    }
+    if let Some(t) = &p.description {
+        let _ = write!(s, ", description: {}", q(t));
+    }
+    s.push('}');
+    s
+}
+
+fn block_entry(b: &Block) -> String {
+    let mut s = format!("{{id: {}, kind: {}", b.id, b.kind.name());
+    let sig = |x: &Signal| q(&x.to_string());
+    match &b.kind {
+        Kind::Integrator { inputs, .. } | Kind::Summer { inputs } => {
+            if let [one] = inputs.as_slice() {
+                let _ = write!(s, ", input: {}", sig(one));
+            } else {
+                let list: Vec<String> = inputs.iter().map(sig).collect();
+                let _ = write!(s, ", inputs: [{}]", list.join(", "));
+            }
+        }
+        Kind::Pot { input, .. } | Kind::Function { input, .. } => {
+            let _ = write!(s, ", input: {}", sig(input));
+        }
+        Kind::Multiplier { inputs } => {
+            let _ = write!(s, ", inputs: [{}, {}]", sig(&inputs[0]), sig(&inputs[1]));
+        }
+        Kind::Constant { .. } | Kind::Time => {}
+    }
+    match &b.kind {
+        Kind::Function { function, .. } => {
+            let _ = write!(s, ", fn: {}", function.name());
+        }
+        Kind::Pot { coefficient, .. } => {
+            let text = match &coefficient.value {
+                Value::Number(x) => format!("{x:e}"),
+                Value::Expr(e) => e.clone(),
+            };
+            let _ = write!(s, ", pot: {}", q(&text));
+        }
+        Kind::Integrator {
+            initial: Some(v), ..
+        } => {
+            let _ = write!(s, ", initial: {}", value(&v.value));
+        }
+        Kind::Constant { value: v } => {
+            let _ = write!(s, ", value: {}", value(&v.value));
+        }
+        _ => {}
+    }
+    if let Some(m) = b.max {
+        let _ = write!(s, ", max: {m}");
+    }
+    if let Some(l) = &b.label {
+        let _ = write!(s, ", label: {}", q(l));
+    }
+    s.push('}');
+    s
+}
+
+/// One pot of a pot file: a name, a number, and what to say about it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PotEntry {
+    /// Pot name.
+    pub name: String,
+    /// Its value (must be finite).
+    pub value: f64,
+    /// Unit, when known.
+    pub unit: Option<String>,
+    /// Comment written after the value (e.g. "± 1.2 (1σ)").
+    pub comment: Option<String>,
+}
+
+/// Why a pot file cannot be written.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum WriteError {
+    /// A pot's value is NaN or infinite: a pot file holds finite numbers.
+    #[error("pot `{name}` is {value}: a pot file holds finite numbers only")]
+    NonFinite {
+        /// The pot.
+        name: String,
+        /// Its value.
+        value: f64,
+    },
+}
+
+impl crate::error::Classify for WriteError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Failed
+    }
+}
+
+/// YAML text of a pot file (what `--pots` loads): `header` as comment
+/// lines, then `pots:` with one `name: value` per line. Refuses a
+/// non-finite value rather than write one.
+pub fn write_pot_file(header: &[String], pots: &[PotEntry]) -> Result<String, WriteError> {
+    let mut y = String::new();
+    for h in header {
+        comment(&mut y, "", h);
+    }
+    y.push_str("pots:\n");
+    for p in pots {
+        if !p.value.is_finite() {
+            return Err(WriteError::NonFinite {
+                name: p.name.clone(),
+                value: p.value,
+            });
+        }
+        let _ = write!(y, "  {}: {}", p.name, p.value);
+        match (&p.unit, &p.comment) {
+            (Some(u), Some(c)) => {
+                let _ = write!(y, "   # {u}; {}", c.replace('\n', " "));
+            }
+            (Some(u), None) => {
+                let _ = write!(y, "   # {u}");
+            }
+            (None, Some(c)) => {
+                let _ = write!(y, "   # {}", c.replace('\n', " "));
+            }
+            (None, None) => {}
+        }
+        y.push('\n');
+    }
+    Ok(y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_written_diagram_reads_back_the_same() {
+        for f in [
+            "hallberg_complete.yaml",
+            "roll_decay.yaml",
+            "hallberg_waves.yaml",
+            "hallberg_simplified.yaml",
+            "damped_oscillator.yaml",
+        ] {
+            let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("diagrams")
+                .join(f);
+            let text = std::fs::read_to_string(&path).unwrap();
+            let d = read(&path, &text).unwrap();
+            let again = read(Path::new("x.yaml"), &write(&d, &["test".into()], &[])).unwrap();
+            let strip = |mut d: Diagram| {
+                d.sections = Sections::default();
+                if let Some(e) = &mut d.extends {
+                    e.at = Loc::NONE;
+                }
+                for p in &mut d.pots {
+                    p.at = Loc::NONE;
+                    p.value_at = Loc::NONE;
+                }
+                for b in &mut d.blocks {
+                    b.at = Loc::NONE;
+                    b.kind_at = Loc::NONE;
+                    b.max_at = Loc::NONE;
+                    for s in b.kind.inputs_mut() {
+                        s.at = Loc::NONE;
+                    }
+                    match &mut b.kind {
+                        Kind::Integrator {
+                            initial: Some(c), ..
+                        }
+                        | Kind::Constant { value: c }
+                        | Kind::Pot { coefficient: c, .. } => c.at = Loc::NONE,
+                        Kind::Function { function_at, .. } => *function_at = Loc::NONE,
+                        _ => {}
+                    }
+                }
+                for c in &mut d.recorder {
+                    c.signal_at = Loc::NONE;
+                    c.name_at = Loc::NONE;
+                }
+                if let Some(r) = &mut d.run {
+                    r.at = RunLocs::default();
+                }
+                d
+            };
+            assert_eq!(strip(d), strip(again), "{f}");
+        }
+    }
+
+    #[test]
+    fn a_newline_in_a_name_cannot_start_a_yaml_line() {
+        let mut d = Diagram {
+            name: Some("a\nblocks: []".into()),
+            ..Diagram::default()
+        };
+        d.pots.push(Pot::number("k", 1.0).described("x\n  evil: 1"));
+        let y = write(&d, &["header\nrun: {}".into()], &[]);
+        assert_eq!(y.lines().filter(|l| l.starts_with("blocks")).count(), 1);
+        assert!(!y.lines().any(|l| l.starts_with("run")));
+        assert!(!y.contains("\n  evil"));
+    }
+
+    #[test]
+    fn pot_files_refuse_non_finite_values() {
+        let ok = write_pot_file(
+            &["fitted".into()],
+            &[PotEntry {
+                name: "a_z".into(),
+                value: 57.0,
+                unit: Some("kp s²/m".into()),
+                comment: None,
+            }],
+        )
+        .unwrap();
+        let pots = parse_pot_file(Path::new("p.yaml"), &ok).unwrap();
+        assert_eq!(pots[0].value, Value::Number(57.0));
+        let bad = PotEntry {
+            name: "F_z".into(),
+            value: f64::NAN,
+            unit: None,
+            comment: None,
+        };
+        assert!(matches!(
+            write_pot_file(&[], &[bad]),
+            Err(WriteError::NonFinite { .. })
+        ));
+    }
+}
