@@ -162,7 +162,7 @@ fn coefficient_value(v: &Value, pot_value: &dyn Fn(&str) -> Option<f64>) -> Opti
     match v {
         Value::Number(x) => Some(*x),
         Value::Expr(s) => {
-            let e = crate::diagram::expr::Expr::parse(s).ok()?;
+            let e = crate::model::expr::Expr::parse(s).ok()?;
             let names: Vec<String> = e.names().iter().map(|s| s.to_string()).collect();
             let vals: Vec<f64> = names.iter().map(|n| pot_value(n)).collect::<Option<_>>()?;
             let r = e.resolve(&|n| names.iter().position(|x| x == n)).ok()?;
@@ -191,7 +191,7 @@ fn term_pots(
         return match &coefficient.value {
             Value::Number(_) => Some(Vec::new()),
             Value::Expr(e) => {
-                let e = crate::diagram::expr::Expr::parse(e).ok()?;
+                let e = crate::model::expr::Expr::parse(e).ok()?;
                 Some(e.names().iter().map(|n| n.to_string()).collect())
             }
         };

@@ -3,10 +3,10 @@
 //! expressions without circles, run settings, algebraic loops torn and
 //! ordered, linear blocks folded into the blocks they feed.
 
-use crate::diagram::expr::Expr;
 use crate::engine::program::{
     BlockInfo, Channel, LoopDef, Op, PotDef, Program, RunSettings, State, Term,
 };
+use crate::model::expr::Expr;
 use crate::model::yaml::{self, Parsed};
 use crate::model::{Coef, Diagram, Kind, Loc, Pot, Signal, Value};
 use crate::source::{Diagnostic, Diagnostics, Pos, nearest};

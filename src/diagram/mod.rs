@@ -7,7 +7,9 @@
 //! in `diagrams/README.md`.
 
 pub mod compile;
-pub mod expr;
+
+/// Pot expressions live in the model; kept here under their old path.
+pub use crate::model::expr;
 
 pub use compile::{Compiled, compile, compile_model, compile_parsed, compile_parsed_with};
 

@@ -12,18 +12,17 @@
 //!     .pot_block("kx", "x", "k")
 //!     .pot_block("cv", "v", "c")
 //!     .record("x", "m")
-//!     .build()
-//!     .unwrap();
+//!     .build();
+//! // validated and compiled in one place, as a file is
 //! let program = seda::diagram::compile_model(&diagram).unwrap().program;
 //! assert_eq!(program.states.len(), 2);
 //! ```
 //!
-//! [`DiagramBuilder::build`] validates the diagram as the compiler would a
-//! file, so a built diagram always compiles.
+//! A built diagram is validated where a read one is: by the compiler
+//! ([`crate::diagram::compile_model`]), so the model itself depends on
+//! nothing downstream.
 
 use super::{Block, Channel, Coef, Diagram, Function, Kind, Pot, Run, Sections, Signal, Value};
-use crate::source::Diagnostics;
-
 /// A diagram under construction.
 #[derive(Debug, Clone)]
 pub struct DiagramBuilder {
@@ -129,9 +128,8 @@ impl DiagramBuilder {
         self.d.recorder.push(Channel::new(signal, Some(unit)));
         self
     }
-    /// Validate (as the compiler validates a file) and return the diagram.
-    pub fn build(self) -> Result<Diagram, Diagnostics> {
-        crate::diagram::compile_model(&self.d)?;
-        Ok(self.d)
+    /// The diagram (validate it by compiling it).
+    pub fn build(self) -> Diagram {
+        self.d
     }
 }

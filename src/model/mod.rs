@@ -14,8 +14,14 @@
 //! Conventions: Hallberg's equations keep every term on the right-hand side
 //! (damping and restoring pots negative), in the units the diagram declares
 //! in [`Diagram::units`] (kp–m–s for his diagrams).
+//!
+//! The model depends on nothing else in seda but [`crate::source`] (positions
+//! and diagnostics); the compiler ([`crate::diagram`]) and the engine
+//! ([`crate::engine`]) depend on it, never the other way round.
 
 pub mod builder;
+pub mod expr;
+mod function;
 pub mod patch;
 mod schema;
 pub mod yaml;
@@ -23,7 +29,7 @@ pub mod yaml;
 pub use builder::DiagramBuilder;
 pub use patch::{Edit, Patch, PatchError};
 
-pub use crate::engine::program::Function;
+pub use function::Function;
 
 use std::fmt;
 

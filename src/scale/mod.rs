@@ -197,7 +197,7 @@ pub fn scale(file: &Diagram, time_scale: f64) -> Result<(ScaleReport, Diagram), 
     let k_of = |id: &str| block_index.get(id).map(|&i| k[i]).unwrap_or(1.0);
     // pot values by name, to evaluate coefficient expressions
     let eval = |expr: &str| -> f64 {
-        let Ok(e) = crate::diagram::expr::Expr::parse(expr) else {
+        let Ok(e) = crate::model::expr::Expr::parse(expr) else {
             return f64::NAN;
         };
         let Ok(r) = e.resolve(&|n| program.pot_index(n)) else {
