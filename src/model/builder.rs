@@ -133,3 +133,71 @@ impl DiagramBuilder {
         self.d
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// The shipped damped oscillator, built in code, compiles to the same
+    /// program as its YAML file, and runs to the closed-form solution
+    /// x(t) = x0 e^{−ζω0 t}(cos ω_d t + ζω0/ω_d sin ω_d t).
+    #[test]
+    fn built_in_code_is_the_same_machine_as_the_file() {
+        let built = DiagramBuilder::new("Damped linear oscillator")
+            .units("SI (per unit mass)")
+            .run(10.0, 0.001, Some(0.01))
+            .pot("a", 1.0)
+            .pot("n", -0.5)
+            .pot("b", -25.0)
+            .pot("x0", 0.1)
+            .integrator("xd", &["xdd"], None)
+            .block(Block::new(
+                "x",
+                Kind::Integrator {
+                    inputs: vec![Signal::of("xd")],
+                    initial: Some(Coef::expr("x0")),
+                },
+            ))
+            .pot_block("X_n", "xd", "n")
+            .pot_block("X_b", "x", "b")
+            .summer("X_sum", &["X_n", "X_b"])
+            .pot_block("xdd", "X_sum", "1/a")
+            .record("x", "m")
+            .record("xd", "m/s")
+            .build();
+        let from_code = crate::diagram::compile_model(&built).unwrap().program;
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("diagrams/damped_oscillator.yaml");
+        let from_file = crate::diagram::load(&path).unwrap().program;
+        assert_eq!(from_code.ops, from_file.ops);
+        assert_eq!(from_code.pot_values(&[]), from_file.pot_values(&[]));
+
+        let mut m = crate::engine::Machine::new(&from_code, from_code.pot_values(&[])).unwrap();
+        let x0 = m.initial_state();
+        let tr = crate::engine::simulate(&mut m, &x0, &from_code.run).unwrap();
+        let (w0, zeta) = (5.0f64, 0.05f64);
+        let wd = w0 * (1.0 - zeta * zeta).sqrt();
+        let x = tr.channel("x").unwrap();
+        for (t, v) in tr.t.iter().zip(x) {
+            let exact =
+                0.1 * (-zeta * w0 * t).exp() * ((wd * t).cos() + zeta * w0 / wd * (wd * t).sin());
+            assert!((v - exact).abs() < 1e-9, "t = {t}: {v} vs {exact}");
+        }
+    }
+
+    /// A built diagram with a wiring error is refused by the compiler with
+    /// the same message a file gets.
+    #[test]
+    fn a_built_diagram_is_validated_like_a_file() {
+        let d = DiagramBuilder::new("broken")
+            .run(1.0, 0.01, None)
+            .integrator("x", &["v"], Some(1.0))
+            .record("x", "m")
+            .build();
+        let err = crate::diagram::compile_model(&d).unwrap_err().to_string();
+        assert!(
+            err.contains("names the signal `v`, which no block defines"),
+            "{err}"
+        );
+    }
+}
