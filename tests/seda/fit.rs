@@ -1,7 +1,6 @@
 //! Potentiometer fitting and decay analysis against known answers.
 
-mod common;
-use common::*;
+use crate::common::*;
 use seda::engine::{Machine, RunSettings, simulate};
 use seda::fit::{FitOptions, fit};
 use seda::record::{Record, Selection, Trimmed};
@@ -16,7 +15,7 @@ fn record(
     noise: f64,
     seed: u64,
 ) -> Trimmed {
-    let p = common::diagram(diagram);
+    let p = crate::common::diagram(diagram);
     let mut m = Machine::new(&p, pots(&p, set)).unwrap();
     let x0 = m.initial_state();
     let run = RunSettings {

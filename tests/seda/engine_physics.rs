@@ -1,8 +1,7 @@
 //! The engine against known solutions: closed forms, an independent
 //! integration of the same equations, Hallberg's published numbers.
 
-mod common;
-use common::*;
+use crate::common::*;
 use seda::bench::{HallbergCoefficients, hallberg_state_indices};
 use seda::engine::{EngineError, Machine, RunSettings, simulate};
 

@@ -1,13 +1,6 @@
 //! The command line end to end: traces, pictures, JSON, overrides.
 
-mod common;
-use common::{root, seda};
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("seda-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
+use crate::common::{root, seda, tmp};
 
 #[test]
 fn run_writes_a_trace_a_picture_and_a_json_summary() {

@@ -1,8 +1,7 @@
 //! Analog scaling: the scaled machine program gives the physical solution
 //! back; every setting in [0, 1]; overloads found where they happen.
 
-mod common;
-use common::root;
+use crate::common::root;
 use seda::scale::{overload_check, scale};
 use std::path::Path;
 
@@ -140,32 +139,6 @@ fn an_underscaled_diagram_reports_the_overload_where_and_when() {
     assert!(over.iter().all(|o| o.block != "zd"));
 }
 
-/// Minimal well-formedness: every opened element is closed, in order.
-fn well_formed(svg: &str) -> bool {
-    let mut stack: Vec<String> = Vec::new();
-    let mut rest = svg;
-    while let Some(i) = rest.find('<') {
-        rest = &rest[i + 1..];
-        let Some(j) = rest.find('>') else {
-            return false;
-        };
-        let tag = &rest[..j];
-        rest = &rest[j + 1..];
-        if tag.starts_with('?') || tag.starts_with('!') {
-            continue;
-        }
-        if let Some(name) = tag.strip_prefix('/') {
-            if stack.pop().as_deref() != Some(name.trim()) {
-                return false;
-            }
-        } else if !tag.ends_with('/') {
-            let name = tag.split_whitespace().next().unwrap_or("").to_string();
-            stack.push(name);
-        }
-    }
-    stack.is_empty()
-}
-
 #[test]
 fn draw_writes_valid_svg_for_every_shipped_diagram() {
     let dir = root().join("diagrams");
@@ -174,12 +147,11 @@ fn draw_writes_valid_svg_for_every_shipped_diagram() {
         if path.extension().is_none_or(|e| e != "yaml") {
             continue;
         }
-        let out = std::env::temp_dir().join(format!(
-            "seda-draw-{}-{}.svg",
-            std::process::id(),
+        let out = crate::common::tmp(&format!(
+            "{}.svg",
             path.file_stem().unwrap().to_string_lossy()
         ));
-        let (code, _, err) = common::seda(&[
+        let (code, _, err) = crate::common::seda(&[
             "draw",
             path.to_str().unwrap(),
             "--out",
@@ -188,7 +160,7 @@ fn draw_writes_valid_svg_for_every_shipped_diagram() {
         assert_eq!(code, 0, "{err}");
         let svg = std::fs::read_to_string(&out).unwrap();
         assert!(
-            svg.starts_with("<svg") && well_formed(&svg),
+            svg.starts_with("<svg") && crate::svg::well_formed(&svg),
             "{}",
             path.display()
         );
@@ -207,8 +179,8 @@ fn draw_writes_valid_svg_for_every_shipped_diagram() {
 
 #[test]
 fn scale_command_writes_the_sheet_and_reports_overloads() {
-    let sheet = std::env::temp_dir().join(format!("seda-sheet-{}.md", std::process::id()));
-    let (code, out, err) = common::seda(&[
+    let sheet = crate::common::tmp("sheet.md");
+    let (code, out, err) = crate::common::seda(&[
         "scale",
         "diagrams/hallberg_simplified.yaml",
         "--time-scale",
@@ -220,7 +192,7 @@ fn scale_command_writes_the_sheet_and_reports_overloads() {
     assert!(out.contains("every amplifier stays within ±100 V"), "{out}");
     let md = std::fs::read_to_string(&sheet).unwrap();
     assert!(md.contains("| P01 |") && md.contains("scaled equation"));
-    let (code, out, err) = common::seda(&[
+    let (code, out, err) = crate::common::seda(&[
         "run",
         "diagrams/hallberg_simplified.yaml",
         "--machine-units",

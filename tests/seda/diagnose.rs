@@ -1,8 +1,7 @@
 //! Missing physics: every name of the library found where it is concealed,
 //! nothing found where nothing is missing.
 
-mod common;
-use common::root;
+use crate::common::root;
 use seda::diagnose::{DiagnoseOptions, DiagnoseReport, diagnose, library};
 use seda::record::Trimmed;
 use std::path::Path;

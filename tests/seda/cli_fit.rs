@@ -1,13 +1,6 @@
 //! `seda fit` and `seda decay` from the command line.
 
-mod common;
-use common::seda;
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("seda-cli-fit-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
+use crate::common::{seda, tmp};
 
 fn synthetic(name: &str, extra: &[&str]) -> std::path::PathBuf {
     let p = tmp(name);

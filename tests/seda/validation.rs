@@ -1,14 +1,11 @@
 //! Every class of bad input: a clear message at file:line:column, exit
 //! code 2, no panic, no output file.
 
-mod common;
-use common::seda;
+use crate::common::seda;
 use std::path::PathBuf;
 
 fn write(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("seda-validation-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
+    let p = crate::common::tmp(name);
     std::fs::write(&p, text).unwrap();
     p
 }
@@ -207,7 +204,7 @@ fn run_settings_must_be_positive() {
         "run.t_end must be a finite number > 0",
     );
     // and on the command line
-    let p = common::root().join("diagrams/damped_oscillator.yaml");
+    let p = crate::common::root().join("diagrams/damped_oscillator.yaml");
     let (code, _, err) = seda(&["run", p.to_str().unwrap(), "--dt=0"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("dt must be a finite number > 0"), "{err}");
@@ -228,7 +225,7 @@ fn recorder_channel_that_names_nothing() {
 
 #[test]
 fn set_and_pot_files_name_real_pots() {
-    let d = common::root().join("diagrams/damped_oscillator.yaml");
+    let d = crate::common::root().join("diagrams/damped_oscillator.yaml");
     let d = d.to_str().unwrap();
     let (code, _, err) = seda(&["run", d, "--set", "nn=3"]);
     assert_eq!(code, 2);
@@ -250,9 +247,9 @@ fn set_and_pot_files_name_real_pots() {
 
 #[test]
 fn bad_overlay_record_is_located_and_nothing_is_written() {
-    let d = common::root().join("diagrams/damped_oscillator.yaml");
+    let d = crate::common::root().join("diagrams/damped_oscillator.yaml");
     let rec = write("rec.csv", "t,x\n0,0.1\n0.1,abc\n");
-    let out = std::env::temp_dir().join(format!("seda-no-output-{}.svg", std::process::id()));
+    let out = crate::common::tmp("no-output.svg");
     let (code, _, err) = seda(&[
         "run",
         d.to_str().unwrap(),

@@ -1,21 +1,7 @@
 //! The strip-theory back end end to end: `seda strip`, `seda section`,
 //! pots emitted for a Hallberg diagram and run.
 
-mod common;
-use common::seda;
-use serde_json::Value;
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("seda-strip-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
-fn json(args: &[&str]) -> Value {
-    let (code, out, err) = seda(args);
-    assert_eq!(code, 0, "{err}");
-    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"))
-}
+use crate::common::{seda, seda_json as json, tmp};
 
 /// REFERENCE §1: the Canada model's natural heave period is 1.16 s. The
 /// pots emitted at ω = 5.4 rad/s for the simplified diagram give, run in

@@ -1,0 +1,39 @@
+//! seda's integration tests: one binary, one module per subject.
+//!
+//! Run them all with `cargo test --release`, one module with
+//! `cargo test --release --test seda diagnose::`, one test by name filter.
+//!
+//! To add a module: put `tests/seda/NAME.rs` next to this file, add
+//! `mod NAME;` below, and in it `use crate::common::{…};` for the helpers
+//! (never `mod common;`, which would compile the helpers twice). Reference
+//! tables go to `tests/data/*.csv` with a `#` header naming their source,
+//! read by [`common::table`]; pictures are checked with [`svg::Svg`].
+//! Write output files only under [`common::tmp`], which gives every call a
+//! fresh directory (the tests of all modules run in parallel in one
+//! process). Test the library directly where the command line adds
+//! nothing; `cli` keeps one smoke test per command through the binary.
+
+mod common;
+mod svg;
+
+/// One smoke test per command through the binary, and what the pictures
+/// of single commands show.
+mod cli;
+/// `seda fit`, `seda decay`, `seda diagnose` from the command line.
+mod cli_fit;
+/// Missing physics found where it is concealed, nothing where nothing is.
+mod diagnose;
+/// The complex exponential integral against mpmath (`tests/data/e1_mpmath.csv`).
+mod e1;
+/// The engine against closed forms, an independent integrator and Hallberg.
+mod engine_physics;
+/// Pot fitting and decay analysis against known answers.
+mod fit;
+/// Analog scaling and the wiring picture.
+mod scale;
+/// `seda strip` and `seda section` end to end.
+mod strip_cli;
+/// Hull files and hydrostatics.
+mod strip_hull;
+/// Bad input: positioned messages, exit 2, nothing written.
+mod validation;
