@@ -6,8 +6,17 @@ use seda::diagnose::{DiagnoseOptions, DiagnoseReport, diagnose, library};
 use seda::record::Trimmed;
 use std::path::Path;
 
-/// Records (tests 1 and 2, 6 s at 50 Hz, noise σ = 1e-4) of `diagram` with a
-/// hidden candidate term of the given values.
+/// Length of the synthetic records. Hallberg's records are 6 s; 3 s (2.6
+/// heave periods, the decay still well above the noise) carry the same
+/// concealed physics at half the cost of every fit. The standard errors grow
+/// with the shorter records and the tolerances in standard errors are kept
+/// as they were; at 6 s and at 3 s every case passes (measured: at 3 s every
+/// estimate within 1.5 σ of the truth, the baselines 2.3–4.7 σ off; at 6 s
+/// within 2.45 σ, Coulomb friction 4.1 σ against its bound of 6 σ).
+const T_END: f64 = 3.0;
+
+/// Records (tests 1 and 2, `T_END` at 50 Hz, noise σ = 1e-4) of `diagram`
+/// with a hidden candidate term of the given values.
 fn hidden(diagram: &str, physics: &str, equation: &str, values: &[f64], seed: u64) -> Vec<Trimmed> {
     let path = root().join(diagram);
     let flat = seda::diagram::load_flat(&path).unwrap();
@@ -46,7 +55,7 @@ fn records_of(file: &seda::diagram::schema::DiagramFile, seed: u64) -> Vec<Trimm
         let mut m = seda::Machine::new(&hp, hp.pot_values(&ov)).unwrap();
         let x0 = m.initial_state();
         let run = seda::engine::RunSettings {
-            t_end: 6.0,
+            t_end: T_END,
             dt: 0.005,
             sample: 0.02,
             limit: 1e9,
@@ -129,7 +138,8 @@ fn cubic_damping() {
 fn coulomb_friction() {
     // sign(z') switches inside RK4 steps, where the method is only first
     // order: at dt = 5 ms the friction force carries a discretisation bias
-    // of about 1.5 % that the statistical error (0.4 %) does not cover.
+    // of about 1.5 % that the statistical error (0.4 % on 6-s records; on
+    // the 3-s records about twice that) does not cover.
     concealed_within(S, "coulomb_friction", "z", &[-0.4], 6.0);
 }
 #[test]
