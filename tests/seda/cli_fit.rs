@@ -1,6 +1,7 @@
 //! `seda fit` and `seda decay` from the command line.
 
 use crate::common::{seda, tmp};
+use crate::svg::Svg;
 
 fn synthetic(name: &str, extra: &[&str]) -> std::path::PathBuf {
     let p = tmp(name);
@@ -79,10 +80,37 @@ fn fit_writes_a_pot_file_that_run_loads_and_a_json_report() {
     assert!(stdout.contains("\"channels\""));
     let s = std::fs::read_to_string(&svg).unwrap();
     assert!(s.contains("residual"));
+    // a lane per record and channel, each with its residual lane below
+    let pic = Svg::read(&svg);
+    assert_eq!(
+        pic.y_labels(),
+        [
+            "1: z [m]",
+            "residual [m]",
+            "1: theta [rad]",
+            "residual [rad]",
+            "2: z [m]",
+            "residual [m]",
+            "2: theta [rad]",
+            "residual [rad]"
+        ]
+    );
+    pic.assert_texts(&[
+        "fitted",
+        "tuned a_z, n_z, a_t, n_t",
+        "solution of the fitted equation of motion",
+        "model test result",
+        "t [s]",
+    ]);
+    assert_eq!(pic.plot_areas().len(), 8);
+    // the fitted solution and the residual, 301 samples each (6 s at 50 Hz)
+    let n = pic.assert_curves_inside(301, 0.95);
+    assert_eq!(n, 8);
 }
 
 #[test]
 fn decay_reports_the_decay_coefficients() {
+    let svg = tmp("decay.svg");
     let (code, stdout, err) = seda(&[
         "decay",
         "tests/data/kvlcc2/model_test_21337.csv",
@@ -91,6 +119,8 @@ fn decay_reports_the_decay_coefficients() {
         "--from",
         "release",
         "--json",
+        "--plot",
+        svg.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
     let j: serde_json::Value = serde_json::from_str(&stdout).unwrap();
@@ -109,6 +139,23 @@ fn decay_reports_the_decay_coefficients() {
     assert!((period - 2.54).abs() < 0.02, "{period}");
     // Bertin's N is given for angles
     assert!(j["equivalent"][0]["bertin_n"].as_f64().is_some());
+    // the decay curve Δ/x_m over the measured points, and the half periods
+    let pic = Svg::read(&svg);
+    assert_eq!(pic.y_labels(), ["Δ / x_m", "half period [s]"]);
+    pic.assert_texts(&[
+        "Decay of phi",
+        "Δ = a x_m + b x_m²",
+        "T = 2.54",
+        "mean amplitude x_m [rad]",
+    ]);
+    assert_eq!(pic.plot_areas().len(), 2);
+    assert_eq!(pic.assert_curves_inside(50, 0.5), 1);
+    let points = j["points"].as_array().unwrap().len();
+    assert!(
+        pic.circles >= points,
+        "{} dots for {points} points",
+        pic.circles
+    );
 }
 
 #[test]
@@ -164,6 +211,7 @@ fn bad_records_give_positioned_errors_and_exit_2() {
 #[test]
 fn diagnose_reports_in_json_and_writes_a_runnable_patched_diagram() {
     let out = tmp("diagnosed.yaml");
+    let svg = tmp("diagnosed.svg");
     let (code, stdout, err) = seda(&[
         "diagnose",
         "diagrams/hallberg_simplified.yaml",
@@ -175,6 +223,8 @@ fn diagnose_reports_in_json_and_writes_a_runnable_patched_diagram() {
         "0.005",
         "--out",
         out.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
         "--json",
     ]);
     assert_eq!(code, 0, "{err}");
@@ -205,4 +255,32 @@ fn diagnose_reports_in_json_and_writes_a_runnable_patched_diagram() {
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.contains("seda diagnose: coulomb_friction in the z equation"));
+    // before and after, with residuals, for each record and channel
+    let pic = Svg::read(&svg);
+    let lanes = pic.y_labels();
+    assert_eq!(lanes.len(), 16, "{lanes:?}");
+    for want in [
+        "1: z before [m]",
+        "1: z after [m]",
+        "2: theta before [rad]",
+        "2: theta after [rad]",
+    ] {
+        assert!(lanes.contains(&want), "{want} not in {lanes:?}");
+    }
+    pic.assert_texts(&[
+        "diagnosis",
+        "found: coulomb_friction (z)",
+        "model test result",
+    ]);
+    assert_eq!(pic.plot_areas().len(), 16);
+    assert_eq!(pic.assert_curves_inside(100, 0.95), 16);
+    // and the decay curves beside it: a panel per record and channel
+    let decay = Svg::read(&svg.with_file_name("diagnosed_decay.svg"));
+    assert_eq!(decay.y_labels(), ["Δ / x_m"; 4]);
+    decay.assert_texts(&[
+        "record 1: z",
+        "record 2: theta",
+        "dashed: the diagram as given",
+    ]);
+    assert!(decay.circles > 0);
 }

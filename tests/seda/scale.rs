@@ -166,6 +166,36 @@ fn draw_writes_valid_svg_for_every_shipped_diagram() {
         );
         // every block is drawn and labelled
         let flat = seda::diagram::load_flat(&path).unwrap();
+        // every connection is drawn: a wire, or for an integrator's input a
+        // return along the lanes below
+        let pic = crate::svg::Svg::read(&out);
+        let wires = pic
+            .paths
+            .iter()
+            .filter(|p| p.contains("fill=\"none\"") && p.contains("stroke-width=\"1.1\""))
+            .count();
+        let returns = pic.paths.iter().filter(|p| p.contains("#2e7d32")).count();
+        let connections: usize = flat
+            .blocks
+            .as_ref()
+            .unwrap()
+            .value
+            .iter()
+            .map(|b| b.input.iter().count() + b.inputs.as_ref().map_or(0, |v| v.len()))
+            .sum();
+        assert_eq!(wires + returns, connections, "{}", path.display());
+        let integrators = flat
+            .blocks
+            .as_ref()
+            .unwrap()
+            .value
+            .iter()
+            .filter(|b| b.kind.value == "integrator")
+            .count();
+        assert_eq!(returns, integrators, "{}", path.display());
+        if let Some(name) = &flat.name {
+            assert!(pic.has_text(name), "{} misses its title", path.display());
+        }
         for b in &flat.blocks.as_ref().unwrap().value {
             assert!(
                 svg.contains(&format!(">{}</text>", b.id.value)),

@@ -2,6 +2,7 @@
 //! pots emitted for a Hallberg diagram and run.
 
 use crate::common::{seda, seda_json as json, tmp};
+use crate::svg::Svg;
 
 /// REFERENCE §1: the Canada model's natural heave period is 1.16 s. The
 /// pots emitted at ω = 5.4 rad/s for the simplified diagram give, run in
@@ -197,6 +198,7 @@ fn wigley_coupling_vanishes_at_rest_and_follows_the_speed_terms() {
 /// infinite-frequency added mass, and the Lewis-range refusal.
 #[test]
 fn section_command_lewis_form() {
+    let svg = tmp("section.svg");
     let j = json(&[
         "section",
         "--lewis",
@@ -209,9 +211,27 @@ fn section_command_lewis_form() {
         "--sweep",
         "1:15:0.5",
         "--json",
+        "--plot",
+        svg.to_str().unwrap(),
     ]);
     let rows = j["frequencies"].as_array().unwrap();
     assert_eq!(rows.len(), 29);
+    // added mass, damping and radiated wave against ξ, a curve of the 29
+    // frequencies in each panel
+    let pic = Svg::read(&svg);
+    assert_eq!(
+        pic.y_labels(),
+        ["m′ / (ρπ(B/2)²/2)", "N′ / (ρπ(B/2)²/2 ω)", "Ā"]
+    );
+    pic.assert_texts(&[
+        "Ursell–Tasai",
+        "B = 0.5400 m, T = 0.2260 m, σ = 0.9500",
+        "heave added mass",
+        "heave damping",
+        "ξ = ω² (B/2) / g",
+    ]);
+    assert_eq!(pic.plot_areas().len(), 3);
+    assert_eq!(pic.assert_curves_inside(29, 0.9), 3);
     for r in rows {
         assert!(r["added_mass"].as_f64().unwrap() > 0.0 && r["damping"].as_f64().unwrap() > 0.0);
         assert!(r["energy_check"].as_f64().unwrap() < 0.01, "{r}");
@@ -347,4 +367,35 @@ fn strip_plot_with_a_fit_marked() {
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.contains("<svg") && text.contains("heave added mass") && text.contains("fit"));
+    // twelve panels, Beukelman's non-dimensional axes, one curve each over
+    // the 21 frequencies, the fit's four coefficients marked and labelled
+    let pic = Svg::read(&svg);
+    assert_eq!(
+        pic.y_labels(),
+        [
+            "A33/ρ∇",
+            "B33/ρ∇ √(L/g)",
+            "A35/ρ∇L",
+            "B35/ρ∇L √(L/g)",
+            "A53/ρ∇L",
+            "B53/ρ∇L √(L/g)",
+            "A55/ρ∇L²",
+            "B55/ρ∇L² √(L/g)",
+            "|F3| / ρgA_wζ",
+            "|F5| / ρgI_w kζ",
+            "|z| / ζ",
+            "|θ| / kζ"
+        ]
+    );
+    pic.assert_texts(&[
+        "M/S Canada",
+        "heave damping",
+        "pitch added inertia",
+        "pitch RAO",
+        "ω_e √(L/g)",
+    ]);
+    assert_eq!(pic.plot_areas().len(), 12);
+    assert_eq!(pic.assert_curves_inside(21, 0.9), 12);
+    assert_eq!(pic.circles, 4);
+    assert_eq!(pic.texts.iter().filter(|t| t.content == "fit").count(), 4);
 }

@@ -53,8 +53,8 @@ pub struct Svg {
     pub polylines: Vec<Vec<(f64, f64)>>,
     /// `<line>` elements as (x1, y1, x2, y2).
     pub lines: Vec<[f64; 4]>,
-    /// Number of `<path>` elements.
-    pub paths: usize,
+    /// The `<path …>` tags, attributes and all.
+    pub paths: Vec<String>,
     pub circles: usize,
 }
 
@@ -131,7 +131,7 @@ impl Svg {
             texts: Vec::new(),
             polylines: Vec::new(),
             lines: Vec::new(),
-            paths: 0,
+            paths: Vec::new(),
             circles: 0,
         };
         let mut rest = s;
@@ -174,7 +174,7 @@ impl Svg {
                     num(tag, "x2"),
                     num(tag, "y2"),
                 ]),
-                "path" => svg.paths += 1,
+                "path" => svg.paths.push(tag.to_string()),
                 "circle" => svg.circles += 1,
                 _ => {}
             }
@@ -216,8 +216,8 @@ impl Svg {
     }
 
     /// The plot areas: each pairs a group of vertical grid lines (same top
-    /// and bottom) with a group of horizontal ones (same left and right)
-    /// that lie inside each other; at least 40 px each way.
+    /// and bottom) with a group of horizontal ones (same left and right),
+    /// at least two of each inside the other; at least 40 px each way.
     pub fn plot_areas(&self) -> Vec<Area> {
         use std::collections::BTreeMap;
         let key = |a: f64, b: f64| {
@@ -240,9 +240,12 @@ impl Svg {
             let (top, bottom) = (t as f64 / 2.0, b as f64 / 2.0);
             for (&(l, r), ys) in &horiz {
                 let (left, right) = (l as f64 / 2.0, r as f64 / 2.0);
-                let xs_in = xs.iter().all(|&x| x >= left - 1.0 && x <= right + 1.0);
-                let ys_in = ys.iter().all(|&y| y >= top - 1.0 && y <= bottom + 1.0);
-                if xs_in && ys_in && xs.len() >= 2 && ys.len() >= 2 {
+                // panels side by side share a row's vertical extent, lanes
+                // one above another a column's horizontal one: take the
+                // lines of each group that fall inside the other
+                let xs_in = xs.iter().filter(|&&x| x >= left - 1.0 && x <= right + 1.0);
+                let ys_in = ys.iter().filter(|&&y| y >= top - 1.0 && y <= bottom + 1.0);
+                if xs_in.count() >= 2 && ys_in.count() >= 2 {
                     areas.push(Area {
                         left,
                         top,
@@ -291,5 +294,58 @@ impl Svg {
             assert!(y1 - y0 > 2.0, "curve {k} is flat");
         }
         curves.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A two-lane chart: vertical grid lines per lane, horizontal ones
+    /// shared by both lanes' width; one curve in each lane.
+    fn chart(second_curve: &str) -> String {
+        let mut s =
+            String::from(r#"<svg width="400" height="300" xmlns="http://www.w3.org/2000/svg">"#);
+        for (top, bottom) in [(10, 130), (160, 280)] {
+            for x in [50, 150, 250, 350] {
+                s += &format!(r#"<line x1="{x}" y1="{bottom}" x2="{x}" y2="{top}"/>"#);
+            }
+            for y in [top, (top + bottom) / 2, bottom] {
+                s += &format!(r#"<line x1="50" y1="{y}" x2="350" y2="{y}"/>"#);
+            }
+        }
+        s += r#"<text transform="rotate(270, 10, 70)">z [m]</text><text>t &amp; more</text>"#;
+        let first: String = (0..=30)
+            .map(|i| format!("{},{} ", 50 + 10 * i, 70 + (i % 5) * 10))
+            .collect();
+        s += &format!(r#"<polyline points="{first}"/><polyline points="{second_curve}"/></svg>"#);
+        s
+    }
+
+    #[test]
+    fn finds_lanes_labels_and_curves() {
+        let second: String = (0..=30)
+            .map(|i| format!("{},{} ", 50 + 10 * i, 200 + (i % 3) * 10))
+            .collect();
+        let svg = Svg::parse(&chart(&second));
+        assert_eq!(svg.plot_areas().len(), 2, "{:?}", svg.plot_areas());
+        assert_eq!(svg.y_labels(), ["z [m]"]);
+        assert!(svg.has_text("t & more"));
+        assert_eq!(svg.assert_curves_inside(20, 0.9), 2);
+    }
+
+    #[test]
+    #[should_panic(expected = "lies in no plot area")]
+    fn a_curve_across_two_lanes_is_refused() {
+        let second: String = (0..=30)
+            .map(|i| format!("{},{} ", 50 + 10 * i, 100 + i * 5))
+            .collect();
+        Svg::parse(&chart(&second)).assert_curves_inside(20, 0.9);
+    }
+
+    #[test]
+    #[should_panic(expected = "not well formed")]
+    fn an_unclosed_element_is_refused() {
+        Svg::parse(r#"<svg width="1" height="1"><g></svg>"#);
     }
 }
