@@ -584,53 +584,6 @@ mod tests {
         }
     }
 
-    /// A heaving semicircle against published values. Vugts (1968),
-    /// "The hydrodynamic coefficients for swaying, heaving and rolling
-    /// cylinders in a free surface", ISP 15(167), the analytical (Ursell)
-    /// curves, as digitised by R. Castro (github.com/rodpcastro,
-    /// rodpcastro.github.io, posts 0011 and 8, files azz_analytical.csv,
-    /// bzz_analytical.csv, wz_analytical.csv), interpolated at ξ = ω²R/g:
-    /// C = m′/(ρπR²/2), b* = N′√(R/g)/(ρπR²/2), Ā = wave/heave amplitude.
-    /// Read off a plot: ~1–2 % reading error, hence the 2 % tolerance and
-    /// ξ ≤ 2 (where the damping is still large enough to read).
-    pub(crate) const VUGTS_SEMICIRCLE: &[(f64, f64, f64, f64)] = &[
-        // ξ, C, b*, Ā
-        (0.10, 1.405, 0.539, 0.164),
-        (0.20, 0.997, 0.609, 0.292),
-        (0.30, 0.803, 0.615, 0.395),
-        (0.50, 0.645, 0.570, 0.564),
-        (0.75, 0.594, 0.481, 0.698),
-        (1.00, 0.605, 0.391, 0.790),
-        (1.25, 0.631, 0.316, 0.839),
-        (1.50, 0.666, 0.256, 0.864),
-        (2.00, 0.726, 0.168, 0.869),
-    ];
-
-    #[test]
-    fn heaving_semicircle_matches_vugts() {
-        let (rho, g, r) = (1000.0, 9.81, 0.5);
-        let map = Mapping::from_coefficients(r, &[]).unwrap();
-        let solver = HeaveSolver::for_mapping(&map);
-        let norm = rho * PI * r * r / 2.0;
-        for &(xi, c, b, abar) in VUGTS_SEMICIRCLE {
-            let omega = (xi * g / r).sqrt();
-            let s = solver.solve(omega, rho, g);
-            let cc = s.added_mass / norm;
-            let bb = s.damping * (r / g).sqrt() / norm;
-            assert!((cc / c - 1.0).abs() < 0.02, "ξ {xi}: C {cc} vs {c}");
-            // at ξ = 2 the damping has fallen to a quarter of its peak and
-            // the plot reading is coarser: 3 %
-            let tol = if xi > 1.75 { 0.03 } else { 0.02 };
-            assert!((bb / b - 1.0).abs() < tol, "ξ {xi}: b* {bb} vs {b}");
-            assert!(
-                (s.wave_ratio / abar - 1.0).abs() < 0.02,
-                "ξ {xi}: Ā {} vs {abar}",
-                s.wave_ratio
-            );
-            assert!(s.energy_error < 2e-3 && s.residual < 1e-3, "{s:?}");
-        }
-    }
-
     /// Limits valid for every section: m′ → the closed-form
     /// infinite-frequency value; in the low-frequency limit the radiated
     /// wave is that of a source of the section's flux, Ā → K B, so

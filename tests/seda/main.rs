@@ -35,5 +35,7 @@ mod scale;
 mod strip_cli;
 /// Hull files and hydrostatics.
 mod strip_hull;
+/// Sections against published values.
+mod strip_section;
 /// Bad input: positioned messages, exit 2, nothing written.
 mod validation;

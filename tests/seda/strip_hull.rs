@@ -5,8 +5,10 @@
 //! validation of broken hull files.
 
 use seda::source::Diagnostics;
+use seda::strip::hull::{Station, hydrostatics};
 use seda::strip::hullfile::{Hull, load_hull, parse_hull};
 use seda::strip::nonlinear::{self, Lever, NonlinearOptions};
+use seda::strip::section::Mapping;
 use std::path::Path;
 
 const RHO: f64 = 1000.0;
@@ -476,4 +478,57 @@ fn the_readme_example_loads() {
     assert!(rel(h.mass, 80.0) < 1e-12 && rel(h.kyy, 0.5) < 1e-12);
     assert!(rel(h.froude_number(), 0.2) < 1e-12);
     assert!(h.warnings.is_empty(), "{:?}", h.warnings);
+}
+
+/// Davidson-A's hydrostatics from Beukelman's Table 1
+/// (`tests/data/davidson_a_table1.csv`).
+#[test]
+fn davidson_a_hydrostatics_from_table_1() {
+    // REFERENCE §2: with stations equally spaced from the AP (0) to the
+    // FP (20) and Simpson's rule, A_wp 0.955 m² (printed 0.954), centre
+    // of the waterplane 0.267 m aft of L/2 (0.266), ∇ 0.0857 m³ (0.08845
+    // printed: 3 % low, the bulb sections 15–19 have area coefficients
+    // above 1).
+    let lpp = 3.481;
+    let table = crate::common::table("davidson_a_table1.csv");
+    assert_eq!(table.len(), 21);
+    let stations: Vec<Station> = table
+        .iter()
+        .enumerate()
+        .map(|(i, row)| {
+            assert_eq!(row[0], i as f64, "stations in order");
+            Station::new(
+                i as f64 * lpp / 20.0,
+                Mapping::from_coefficients(row[1], &row[2..]).unwrap(),
+            )
+        })
+        .collect();
+    let h = hydrostatics(&stations);
+    assert!((h.awp - 0.955).abs() < 0.002, "A_wp {}", h.awp);
+    assert!(
+        (lpp / 2.0 - h.lcf - 0.267).abs() < 0.002,
+        "LCF {} aft of L/2",
+        lpp / 2.0 - h.lcf
+    );
+    assert!((h.volume - 0.0857).abs() < 0.001, "volume {}", h.volume);
+    assert!((h.volume / 0.08845 - 1.0).abs() < 0.04);
+    // The printed longitudinal moment of inertia of the waterplane,
+    // 0.7519 m⁴, is matched neither about the centre of flotation
+    // (0.652 m⁴ from Table 1) nor exactly about midships (0.720 m⁴,
+    // 4 % low — like the volume, the mapped sections fall short of the
+    // model): its reference is not stated. About midships:
+    let il_mid = h.il + h.awp * (h.lcf - lpp / 2.0).powi(2);
+    assert!((h.il - 0.652).abs() < 0.002, "I_L about the LCF {}", h.il);
+    assert!(
+        (il_mid / 0.7519 - 1.0).abs() < 0.05,
+        "I_L about midships {il_mid}"
+    );
+    // sections 15–19 (the bulb) have area coefficients above 1
+    for s in &stations[15..20] {
+        assert!(
+            s.section.area_coefficient() > 1.0,
+            "{}",
+            s.section.area_coefficient()
+        );
+    }
 }
