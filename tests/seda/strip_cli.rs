@@ -282,40 +282,30 @@ fn section_command_lewis_form() {
 
 #[test]
 fn bad_strip_input_is_refused_with_exit_2() {
+    // The flags are refused whatever the hull; the command reads the hull
+    // before its flags, and Canada takes about 1 s to load (close-fit
+    // sections), the Davidson-A 0.04 s.
+    const HULL: &str = "diagrams/hulls/davidson_a.yaml";
+    let pots = tmp("x.yaml");
+    let pots = pots.to_str().unwrap();
     for (args, needle) in [
+        (vec!["strip", HULL, "--sweep", "5:1:0.1"], "FROM"),
+        (vec!["strip", HULL, "--sweep", "1-5"], "FROM:TO:STEP"),
+        (vec!["strip", HULL], "give a frequency"),
         (
-            vec!["strip", "diagrams/hulls/canada.yaml", "--sweep", "5:1:0.1"],
-            "FROM",
-        ),
-        (
-            vec!["strip", "diagrams/hulls/canada.yaml", "--sweep", "1-5"],
-            "FROM:TO:STEP",
-        ),
-        (
-            vec!["strip", "diagrams/hulls/canada.yaml"],
-            "give a frequency",
-        ),
-        (
-            vec![
-                "strip",
-                "diagrams/hulls/canada.yaml",
-                "--omega",
-                "5",
-                "--heading",
-                "beam",
-            ],
+            vec!["strip", HULL, "--omega", "5", "--heading", "beam"],
             "head or following",
         ),
         (
             vec![
                 "strip",
-                "diagrams/hulls/canada.yaml",
+                HULL,
                 "--omega",
                 "5",
                 "--omega",
                 "6",
                 "--emit-pots",
-                "/tmp/x.yaml",
+                pots,
                 "--for",
                 "diagrams/hallberg_simplified.yaml",
             ],
