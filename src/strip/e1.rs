@@ -7,7 +7,8 @@
 //! cancel catastrophically); elsewhere the continued fraction
 //! E1(z) = e^{−z} / (z + 1/(1 + 1/(z + 2/(1 + 2/(z + …))))) evaluated by the
 //! modified Lentz method. Tested against mpmath (30 digits) on a grid of
-//! moduli 1e-3 … 60 and arguments 0 … ±3.1 rad.
+//! moduli 1e-3 … 60 and arguments 0 … ±3.1 rad (`tests/data/e1_mpmath.csv`,
+//! checked by `tests/seda/e1.rs`).
 
 use nalgebra::Complex;
 
