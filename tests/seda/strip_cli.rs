@@ -1,21 +1,8 @@
 //! The strip-theory back end end to end: `seda strip`, `seda section`,
 //! pots emitted for a Hallberg diagram and run.
 
-mod common;
-use common::seda;
-use serde_json::Value;
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("seda-strip-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
-fn json(args: &[&str]) -> Value {
-    let (code, out, err) = seda(args);
-    assert_eq!(code, 0, "{err}");
-    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"))
-}
+use crate::common::{seda, seda_json as json, tmp};
+use crate::svg::Svg;
 
 /// REFERENCE §1: the Canada model's natural heave period is 1.16 s. The
 /// pots emitted at ω = 5.4 rad/s for the simplified diagram give, run in
@@ -211,6 +198,7 @@ fn wigley_coupling_vanishes_at_rest_and_follows_the_speed_terms() {
 /// infinite-frequency added mass, and the Lewis-range refusal.
 #[test]
 fn section_command_lewis_form() {
+    let svg = tmp("section.svg");
     let j = json(&[
         "section",
         "--lewis",
@@ -223,9 +211,27 @@ fn section_command_lewis_form() {
         "--sweep",
         "1:15:0.5",
         "--json",
+        "--plot",
+        svg.to_str().unwrap(),
     ]);
     let rows = j["frequencies"].as_array().unwrap();
     assert_eq!(rows.len(), 29);
+    // added mass, damping and radiated wave against ξ, a curve of the 29
+    // frequencies in each panel
+    let pic = Svg::read(&svg);
+    assert_eq!(
+        pic.y_labels(),
+        ["m′ / (ρπ(B/2)²/2)", "N′ / (ρπ(B/2)²/2 ω)", "Ā"]
+    );
+    pic.assert_texts(&[
+        "Ursell–Tasai",
+        "B = 0.5400 m, T = 0.2260 m, σ = 0.9500",
+        "heave added mass",
+        "heave damping",
+        "ξ = ω² (B/2) / g",
+    ]);
+    assert_eq!(pic.plot_areas().len(), 3);
+    assert_eq!(pic.assert_curves_inside(29, 0.9), 3);
     for r in rows {
         assert!(r["added_mass"].as_f64().unwrap() > 0.0 && r["damping"].as_f64().unwrap() > 0.0);
         assert!(r["energy_check"].as_f64().unwrap() < 0.01, "{r}");
@@ -276,40 +282,30 @@ fn section_command_lewis_form() {
 
 #[test]
 fn bad_strip_input_is_refused_with_exit_2() {
+    // The flags are refused whatever the hull; the command reads the hull
+    // before its flags, and Canada takes about 1 s to load (close-fit
+    // sections), the Davidson-A 0.04 s.
+    const HULL: &str = "diagrams/hulls/davidson_a.yaml";
+    let pots = tmp("x.yaml");
+    let pots = pots.to_str().unwrap();
     for (args, needle) in [
+        (vec!["strip", HULL, "--sweep", "5:1:0.1"], "FROM"),
+        (vec!["strip", HULL, "--sweep", "1-5"], "FROM:TO:STEP"),
+        (vec!["strip", HULL], "give a frequency"),
         (
-            vec!["strip", "diagrams/hulls/canada.yaml", "--sweep", "5:1:0.1"],
-            "FROM",
-        ),
-        (
-            vec!["strip", "diagrams/hulls/canada.yaml", "--sweep", "1-5"],
-            "FROM:TO:STEP",
-        ),
-        (
-            vec!["strip", "diagrams/hulls/canada.yaml"],
-            "give a frequency",
-        ),
-        (
-            vec![
-                "strip",
-                "diagrams/hulls/canada.yaml",
-                "--omega",
-                "5",
-                "--heading",
-                "beam",
-            ],
+            vec!["strip", HULL, "--omega", "5", "--heading", "beam"],
             "head or following",
         ),
         (
             vec![
                 "strip",
-                "diagrams/hulls/canada.yaml",
+                HULL,
                 "--omega",
                 "5",
                 "--omega",
                 "6",
                 "--emit-pots",
-                "/tmp/x.yaml",
+                pots,
                 "--for",
                 "diagrams/hallberg_simplified.yaml",
             ],
@@ -361,4 +357,35 @@ fn strip_plot_with_a_fit_marked() {
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.contains("<svg") && text.contains("heave added mass") && text.contains("fit"));
+    // twelve panels, Beukelman's non-dimensional axes, one curve each over
+    // the 21 frequencies, the fit's four coefficients marked and labelled
+    let pic = Svg::read(&svg);
+    assert_eq!(
+        pic.y_labels(),
+        [
+            "A33/ρ∇",
+            "B33/ρ∇ √(L/g)",
+            "A35/ρ∇L",
+            "B35/ρ∇L √(L/g)",
+            "A53/ρ∇L",
+            "B53/ρ∇L √(L/g)",
+            "A55/ρ∇L²",
+            "B55/ρ∇L² √(L/g)",
+            "|F3| / ρgA_wζ",
+            "|F5| / ρgI_w kζ",
+            "|z| / ζ",
+            "|θ| / kζ"
+        ]
+    );
+    pic.assert_texts(&[
+        "M/S Canada",
+        "heave damping",
+        "pitch added inertia",
+        "pitch RAO",
+        "ω_e √(L/g)",
+    ]);
+    assert_eq!(pic.plot_areas().len(), 12);
+    assert_eq!(pic.assert_curves_inside(21, 0.9), 12);
+    assert_eq!(pic.circles, 4);
+    assert_eq!(pic.texts.iter().filter(|t| t.content == "fit").count(), 4);
 }
