@@ -87,43 +87,131 @@ impl Func {
     }
 }
 
+/// Longest expression text the parser reads, in characters.
+pub const MAX_LENGTH: usize = 10_000;
+/// Deepest nesting (parentheses, signs, powers, function calls) the parser
+/// accepts: recursion in the parser stays bounded.
+pub const MAX_DEPTH: usize = 200;
+/// Most nodes (numbers, names, operators, calls) an expression may have: the
+/// depth of the tree, and so of every recursive walk over it (resolve, eval,
+/// display, drop), stays bounded even for a long sum.
+pub const MAX_NODES: usize = 1_000;
+
 /// A parse error at a character offset (0-based) in the expression text.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message} (at character {})", offset + 1)]
 pub struct ExprError {
+    /// 0-based character offset of the fault.
     pub offset: usize,
-    pub message: String,
+    /// What is wrong.
+    pub message: ExprProblem,
 }
 
-impl fmt::Display for ExprError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} (at character {})", self.message, self.offset + 1)
+/// What is wrong with an expression, with the data that says so.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExprProblem {
+    /// Nothing but white space.
+    #[error("empty expression")]
+    Empty,
+    /// A character left over after a complete expression.
+    #[error("unexpected `{0}`")]
+    Unexpected(char),
+    /// The text ends where a number, a name or `(` should come.
+    #[error("expression ends where a value was expected")]
+    EndsEarly,
+    /// A character that cannot start a value.
+    #[error("unexpected `{0}` where a value was expected")]
+    NotAValue(char),
+    /// `(` without its `)`.
+    #[error("missing `)`")]
+    MissingParen,
+    /// `f(x` without its `)`.
+    #[error("missing `)` after function argument")]
+    MissingArgParen,
+    /// Digits that do not make a number.
+    #[error("`{0}` is not a number")]
+    NotANumber(String),
+    /// A number too large for a 64-bit float, e.g. `1e999`.
+    #[error("`{0}` is not a finite number")]
+    NotFinite(String),
+    /// `name(` with a name that is not a function.
+    #[error(
+        "unknown function `{0}` (known: sqrt, abs, exp, ln, log10, sin, cos, tan, atan, tanh)"
+    )]
+    UnknownFunction(String),
+    /// Longer than [`MAX_LENGTH`] characters.
+    #[error("the expression is {length} characters long; at most {limit} are read")]
+    TooLong {
+        /// Characters in the text.
+        length: usize,
+        /// [`MAX_LENGTH`].
+        limit: usize,
+    },
+    /// Nested deeper than [`MAX_DEPTH`].
+    #[error("the expression nests deeper than {limit} levels")]
+    TooDeep {
+        /// [`MAX_DEPTH`].
+        limit: usize,
+    },
+    /// More than [`MAX_NODES`] numbers, names and operators.
+    #[error("the expression has more than {limit} terms and operators")]
+    TooManyTerms {
+        /// [`MAX_NODES`].
+        limit: usize,
+    },
+}
+
+/// A name in an expression that is not a pot (from [`Expr::resolve`]).
+/// Dereferences to the name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct UnknownName(pub String);
+
+impl std::ops::Deref for UnknownName {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.0
     }
 }
 
-struct Parser<'a> {
+struct Parser {
     chars: Vec<char>,
     i: usize,
-    _src: &'a str,
+    /// Current nesting depth.
+    depth: usize,
+    /// Nodes made so far.
+    nodes: usize,
 }
 
 impl Expr {
     pub fn parse(src: &str) -> Result<Expr, ExprError> {
+        let length = src.chars().count();
+        if length > MAX_LENGTH {
+            return Err(ExprError {
+                offset: MAX_LENGTH,
+                message: ExprProblem::TooLong {
+                    length,
+                    limit: MAX_LENGTH,
+                },
+            });
+        }
         let mut p = Parser {
             chars: src.chars().collect(),
             i: 0,
-            _src: src,
+            depth: 0,
+            nodes: 0,
         };
         p.skip_ws();
         if p.i >= p.chars.len() {
             return Err(ExprError {
                 offset: 0,
-                message: "empty expression".into(),
+                message: ExprProblem::Empty,
             });
         }
         let e = p.expr()?;
         p.skip_ws();
-        if p.i < p.chars.len() {
-            return Err(p.err(format!("unexpected `{}`", p.chars[p.i])));
+        if let Some(&c) = p.chars.get(p.i) {
+            return Err(p.err(ExprProblem::Unexpected(c)));
         }
         Ok(e)
     }
@@ -152,11 +240,11 @@ impl Expr {
     }
 
     /// Replace names by indices; `lookup` returns `None` for unknown names.
-    pub fn resolve(&self, lookup: &impl Fn(&str) -> Option<usize>) -> Result<Expr, String> {
+    pub fn resolve(&self, lookup: &impl Fn(&str) -> Option<usize>) -> Result<Expr, UnknownName> {
         Ok(match self {
             Expr::Num(v) => Expr::Num(*v),
             Expr::Var(i) => Expr::Var(*i),
-            Expr::Name(n) => Expr::Var(lookup(n).ok_or_else(|| n.clone())?),
+            Expr::Name(n) => Expr::Var(lookup(n).ok_or_else(|| UnknownName(n.clone()))?),
             Expr::Neg(a) => Expr::Neg(Box::new(a.resolve(lookup)?)),
             Expr::Call(f, a) => Expr::Call(*f, Box::new(a.resolve(lookup)?)),
             Expr::Bin(op, a, b) => Expr::Bin(
@@ -167,11 +255,12 @@ impl Expr {
         })
     }
 
-    /// Evaluate a resolved expression with pot values `vars`.
+    /// Evaluate a resolved expression with pot values `vars` (NaN for a
+    /// name not resolved or an index past `vars`).
     pub fn eval(&self, vars: &[f64]) -> f64 {
         match self {
             Expr::Num(v) => *v,
-            Expr::Var(i) => vars[*i],
+            Expr::Var(i) => vars.get(*i).copied().unwrap_or(f64::NAN),
             Expr::Name(_) => f64::NAN,
             Expr::Neg(a) => -a.eval(vars),
             Expr::Call(f, a) => f.apply(a.eval(vars)),
@@ -244,12 +333,23 @@ impl fmt::Display for ExprDisplay<'_> {
     }
 }
 
-impl Parser<'_> {
-    fn err(&self, message: String) -> ExprError {
+impl Parser {
+    fn err(&self, message: ExprProblem) -> ExprError {
         ExprError {
             offset: self.i,
             message,
         }
+    }
+    /// Count a node made at `offset`; an error past [`MAX_NODES`].
+    fn node(&mut self, offset: usize) -> Result<(), ExprError> {
+        self.nodes += 1;
+        if self.nodes > MAX_NODES {
+            return Err(ExprError {
+                offset,
+                message: ExprProblem::TooManyTerms { limit: MAX_NODES },
+            });
+        }
+        Ok(())
     }
     fn skip_ws(&mut self) {
         while self.i < self.chars.len() && self.chars[self.i].is_whitespace() {
@@ -263,6 +363,7 @@ impl Parser<'_> {
     fn expr(&mut self) -> Result<Expr, ExprError> {
         let mut lhs = self.term()?;
         while let Some(c @ ('+' | '-')) = self.peek() {
+            self.node(self.i)?;
             self.i += 1;
             let rhs = self.term()?;
             let op = if c == '+' { BinOp::Add } else { BinOp::Sub };
@@ -273,6 +374,7 @@ impl Parser<'_> {
     fn term(&mut self) -> Result<Expr, ExprError> {
         let mut lhs = self.unary()?;
         while let Some(c @ ('*' | '/')) = self.peek() {
+            self.node(self.i)?;
             self.i += 1;
             let rhs = self.unary()?;
             let op = if c == '*' { BinOp::Mul } else { BinOp::Div };
@@ -280,9 +382,22 @@ impl Parser<'_> {
         }
         Ok(lhs)
     }
+    /// Every recursion of the parser passes through here: the depth is
+    /// counted and bounded by [`MAX_DEPTH`].
     fn unary(&mut self) -> Result<Expr, ExprError> {
+        self.peek();
+        if self.depth >= MAX_DEPTH {
+            return Err(self.err(ExprProblem::TooDeep { limit: MAX_DEPTH }));
+        }
+        self.depth += 1;
+        let r = self.unary_inner();
+        self.depth -= 1;
+        r
+    }
+    fn unary_inner(&mut self) -> Result<Expr, ExprError> {
         match self.peek() {
             Some('-') => {
+                self.node(self.i)?;
                 self.i += 1;
                 Ok(Expr::Neg(Box::new(self.unary()?)))
             }
@@ -296,6 +411,7 @@ impl Parser<'_> {
     fn power(&mut self) -> Result<Expr, ExprError> {
         let base = self.atom()?;
         if self.peek() == Some('^') {
+            self.node(self.i)?;
             self.i += 1;
             let exp = self.unary()?;
             return Ok(Expr::Bin(BinOp::Pow, Box::new(base), Box::new(exp)));
@@ -304,13 +420,13 @@ impl Parser<'_> {
     }
     fn atom(&mut self) -> Result<Expr, ExprError> {
         let Some(c) = self.peek() else {
-            return Err(self.err("expression ends where a value was expected".into()));
+            return Err(self.err(ExprProblem::EndsEarly));
         };
         if c == '(' {
             self.i += 1;
             let e = self.expr()?;
             if self.peek() != Some(')') {
-                return Err(self.err("missing `)`".into()));
+                return Err(self.err(ExprProblem::MissingParen));
             }
             self.i += 1;
             return Ok(e);
@@ -336,11 +452,19 @@ impl Parser<'_> {
                     self.i = save;
                 }
             }
+            self.node(start)?;
             let text: String = self.chars[start..self.i].iter().collect();
-            return text.parse::<f64>().map(Expr::Num).map_err(|_| ExprError {
-                offset: start,
-                message: format!("`{text}` is not a number"),
-            });
+            return match text.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(Expr::Num(v)),
+                Ok(_) => Err(ExprError {
+                    offset: start,
+                    message: ExprProblem::NotFinite(text),
+                }),
+                Err(_) => Err(ExprError {
+                    offset: start,
+                    message: ExprProblem::NotANumber(text),
+                }),
+            };
         }
         if c.is_alphabetic() || c == '_' {
             let start = self.i;
@@ -349,20 +473,19 @@ impl Parser<'_> {
             {
                 self.i += 1;
             }
+            self.node(start)?;
             let name: String = self.chars[start..self.i].iter().collect();
             if self.peek() == Some('(') {
                 let Some(func) = Func::from_name(&name) else {
                     return Err(ExprError {
                         offset: start,
-                        message: format!(
-                            "unknown function `{name}` (known: sqrt, abs, exp, ln, log10, sin, cos, tan, atan, tanh)"
-                        ),
+                        message: ExprProblem::UnknownFunction(name),
                     });
                 };
                 self.i += 1;
                 let arg = self.expr()?;
                 if self.peek() != Some(')') {
-                    return Err(self.err("missing `)` after function argument".into()));
+                    return Err(self.err(ExprProblem::MissingArgParen));
                 }
                 self.i += 1;
                 return Ok(Expr::Call(func, Box::new(arg)));
@@ -372,7 +495,7 @@ impl Parser<'_> {
             }
             return Ok(Expr::Name(name));
         }
-        Err(self.err(format!("unexpected `{c}` where a value was expected")))
+        Err(self.err(ExprProblem::NotAValue(c)))
     }
 }
 
@@ -406,9 +529,32 @@ mod tests {
         let e = Expr::parse("1/(a_z").unwrap_err();
         assert_eq!(e.offset, 6);
         let e = Expr::parse("foo(2)").unwrap_err();
-        assert!(e.message.contains("unknown function"));
+        assert!(matches!(e.message, ExprProblem::UnknownFunction(ref n) if n == "foo"));
         let e = Expr::parse("2 $ 3").unwrap_err();
         assert_eq!(e.offset, 2);
         assert!(Expr::parse("  ").is_err());
+    }
+
+    #[test]
+    fn hostile_expressions_are_refused_with_a_position() {
+        let deep = format!("{}1{}", "(".repeat(10_000), ")".repeat(10_000));
+        let e = Expr::parse(&deep).unwrap_err();
+        assert!(matches!(e.message, ExprProblem::TooLong { .. }));
+        let deep = format!("{}1{}", "(".repeat(4_000), ")".repeat(4_000));
+        let e = Expr::parse(&deep).unwrap_err();
+        assert_eq!(e.message, ExprProblem::TooDeep { limit: MAX_DEPTH });
+        assert_eq!(e.offset, MAX_DEPTH);
+        let e = Expr::parse(&"-".repeat(5_000)).unwrap_err();
+        assert!(matches!(e.message, ExprProblem::TooDeep { .. }));
+        let sum = vec!["x"; 4_000].join("+");
+        let e = Expr::parse(&sum).unwrap_err();
+        assert!(matches!(e.message, ExprProblem::TooManyTerms { .. }));
+        let e = Expr::parse("2*1e999").unwrap_err();
+        assert_eq!((e.offset, e.message), (2, ExprProblem::NotFinite("1e999".into())));
+        // within the limits, long sums still parse and evaluate
+        let sum = vec!["1"; 400].join("+");
+        assert_eq!(ev(&sum, &[]), 400.0);
+        let e = Expr::parse("a+b").unwrap();
+        assert_eq!(e.resolve(&|_| None).unwrap_err().0, "a");
     }
 }
