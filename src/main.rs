@@ -472,6 +472,14 @@ fn render(d: &Diagnostics) -> String {
     out.join("\n")
 }
 
+/// A library error as a failure: its kind decides the exit code.
+fn classified<E: std::fmt::Display + seda::error::Classify>(e: E) -> Failure {
+    Failure {
+        code: e.kind().exit_code(),
+        text: format!("error: {e}"),
+    }
+}
+
 fn usage(msg: String) -> Failure {
     Failure {
         code: 2,
@@ -1998,7 +2006,7 @@ fn demo(diagrams: &Path, plots: &Path, data: &Path) -> Result<(), Failure> {
         let omegas: Vec<f64> = (0..=80)
             .filter_map(|i| model.wave_frequency((0.6 + 0.1 * i as f64) / t, Heading::Head))
             .collect();
-        let results = model.sweep(&omegas, Heading::Head);
+        let results = model.sweep(&omegas, Heading::Head).map_err(classified)?;
         let fit_marks: Vec<seda::strip::report::FitMark> = if marks {
             hallberg
                 .iter()
@@ -2142,7 +2150,7 @@ fn strip(a: &StripArgs) -> Result<(), Failure> {
         )));
     }
     let hydro = hull.hydrostatics();
-    let results = model.sweep(&omegas, heading);
+    let results = model.sweep(&omegas, heading).map_err(classified)?;
     let nonlinear = if a.nonlinear || a.emit_pots.is_some() {
         let opts = seda::strip::nonlinear::NonlinearOptions::for_hull(&hull);
         Some(seda::strip::nonlinear::fit(&hull, &opts).map_err(|e| {
@@ -2326,10 +2334,15 @@ fn section(a: &SectionArgs) -> Result<(), Failure> {
     let rows: Vec<_> = omegas
         .iter()
         .map(|&w| solver.solve(w, a.rho, a.g))
-        .collect();
+        .collect::<Result<_, _>>()
+        .map_err(classified)?;
     let sway_roll: Vec<seda::strip::multipole::SwayRollCoefficients> = if a.sway_roll {
         let s = seda::strip::multipole::SwayRollSolver::for_mapping(&map);
-        omegas.iter().map(|&w| s.solve(w, a.rho, a.g)).collect()
+        omegas
+            .iter()
+            .map(|&w| s.solve(w, a.rho, a.g))
+            .collect::<Result<_, _>>()
+            .map_err(classified)?
     } else {
         Vec::new()
     };
@@ -2525,7 +2538,7 @@ fn bench_strip(path: &Path, repeats: usize, json: bool) -> Result<(), Failure> {
     for _ in 0..repeats.max(1) {
         let t = Instant::now();
         let model = StripModel::from_hull(&hull);
-        let r = model.sweep(&omegas, Heading::Head);
+        let r = model.sweep(&omegas, Heading::Head).map_err(classified)?;
         let dt = t.elapsed().as_secs_f64();
         sections = model.strips.iter().filter(|s| s.mapping.is_some()).count();
         assert_eq!(r.len(), omegas.len());

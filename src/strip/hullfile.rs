@@ -8,7 +8,7 @@
 //! multi-coefficient mappings, REFERENCE §2, Table 1). Every error found
 //! is reported, not only the first; unknown keys get a "did you mean".
 
-use super::section::Mapping;
+use super::section::{Mapping, SectionError};
 use crate::source::{Diagnostic, Diagnostics, Pos, nearest};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
@@ -1196,13 +1196,10 @@ fn best_close_fit(pts: &[(f64, f64)], terms: usize) -> FitResult {
                 }
             }
             Err(e) if n == terms => {
-                // the message carries the fit error of the looping mapping
-                let msg = e.to_string();
-                let err = msg
-                    .split("fit error ")
-                    .nth(1)
-                    .and_then(|r| r.trim_end_matches(" m)").parse::<f64>().ok());
-                failed = Some(err);
+                failed = Some(match e {
+                    SectionError::CloseFitLoops { fit_error, .. } => Some(fit_error),
+                    _ => None,
+                });
             }
             Err(_) => {}
         }

@@ -38,7 +38,7 @@
 //! far from a circle, these grow and a warning is due).
 
 use super::e1::e1;
-use super::section::Mapping;
+use super::section::{Mapping, SectionError};
 use nalgebra::{Complex, DMatrix};
 use std::f64::consts::PI;
 
@@ -152,7 +152,11 @@ impl HeaveSolver {
 
     /// Heave added mass and damping at ω (rad/s) for water of density ρ
     /// (kg/m³) and gravity g (m/s²).
-    pub fn solve(&self, omega: f64, rho: f64, g: f64) -> SectionCoefficients {
+    ///
+    /// An error when ω, ρ or g is not a finite number > 0, or when the
+    /// solution is not finite (beyond the solver's frequency range).
+    pub fn solve(&self, omega: f64, rho: f64, g: f64) -> Result<SectionCoefficients, SectionError> {
+        check_inputs(omega, rho, g)?;
         let k = omega * omega / g;
         let np = self.w.len();
         let nm = self.psi_p.ncols();
@@ -205,13 +209,27 @@ impl HeaveSolver {
         let wave_ratio = k * PI * amp.norm();
         let far = rho * g * g * wave_ratio * wave_ratio / omega.powi(3);
         let energy_error = (damping - far).abs() / force.norm();
-        SectionCoefficients {
+        let residual = (misfit / (0.5 * PI)).sqrt() / self.half_breadth;
+        if ![added_mass, damping, wave_ratio, energy_error, residual]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return Err(self.no_solution(omega, g));
+        }
+        Ok(SectionCoefficients {
             omega,
             added_mass,
             damping,
             wave_ratio,
             energy_error,
-            residual: (misfit / (0.5 * PI)).sqrt() / self.half_breadth,
+            residual,
+        })
+    }
+
+    fn no_solution(&self, omega: f64, g: f64) -> SectionError {
+        SectionError::NoSolution {
+            omega,
+            xi: omega * omega * self.half_breadth / g,
         }
     }
 }
@@ -327,8 +345,15 @@ impl SwayRollSolver {
         Self::new(map, multipoles, points)
     }
 
-    /// Sway and roll added mass and damping at ω.
-    pub fn solve(&self, omega: f64, rho: f64, g: f64) -> SwayRollCoefficients {
+    /// Sway and roll added mass and damping at ω; errors as
+    /// [`HeaveSolver::solve`].
+    pub fn solve(
+        &self,
+        omega: f64,
+        rho: f64,
+        g: f64,
+    ) -> Result<SwayRollCoefficients, SectionError> {
+        check_inputs(omega, rho, g)?;
         let k = omega * omega / g;
         let np = self.w.len();
         let nm = self.psi_p.ncols();
@@ -404,15 +429,38 @@ impl SwayRollSolver {
                 energy = energy.max((damping[mode][mode] - far).abs() / own.norm());
             }
         }
-        SwayRollCoefficients {
+        let finite = added_mass
+            .iter()
+            .chain(&damping)
+            .flatten()
+            .chain(&wave_ratio)
+            .chain([&energy, &residual])
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(SectionError::NoSolution {
+                omega,
+                xi: omega * omega * self.size / g,
+            });
+        }
+        Ok(SwayRollCoefficients {
             omega,
             added_mass,
             damping,
             wave_ratio,
             energy_error: energy,
             residual,
+        })
+    }
+}
+
+/// ω, ρ and g must be finite and > 0, and K = ω²/g finite.
+fn check_inputs(omega: f64, rho: f64, g: f64) -> Result<(), SectionError> {
+    for (name, value) in [("ω", omega), ("ρ", rho), ("g", g), ("K = ω²/g", omega * omega / g)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(SectionError::NotPositive { name, value });
         }
     }
+    Ok(())
 }
 
 /// Multipoles and Gauss points for a mapping of n coefficients: 12 + 2n
@@ -466,6 +514,11 @@ fn solve_least_squares(a: DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
         && x.iter().all(|v| v.is_finite())
     {
         return x;
+    }
+    // the SVD of a matrix with NaN or infinite entries does not converge
+    // (nalgebra iterates for ever): no solution, NaN, for the caller to see
+    if !(a.iter().all(|v| v.is_finite()) && b.iter().all(|v| v.is_finite())) {
+        return DMatrix::from_element(n, b.ncols(), f64::NAN);
     }
     a.svd(true, true)
         .solve(b, 1e-13)
@@ -614,7 +667,7 @@ mod tests {
         let norm = rho * PI * r * r / 2.0;
         for &(xi, c, b, abar) in VUGTS_SEMICIRCLE {
             let omega = (xi * g / r).sqrt();
-            let s = solver.solve(omega, rho, g);
+            let s = solver.solve(omega, rho, g).unwrap();
             let cc = s.added_mass / norm;
             let bb = s.damping * (r / g).sqrt() / norm;
             assert!((cc / c - 1.0).abs() < 0.02, "ξ {xi}: C {cc} vs {c}");
@@ -649,20 +702,20 @@ mod tests {
             let solver = HeaveSolver::for_mapping(&map);
             let inf = added_mass_infinite_frequency(&map, rho);
             let om = |kb: f64| (kb * g / b).sqrt();
-            let hi = solver.solve(om(100.0), rho, g);
+            let hi = solver.solve(om(100.0), rho, g).unwrap();
             assert!(
                 (hi.added_mass / inf - 1.0).abs() < 0.01,
                 "{b} {sigma}: {} vs {inf}",
                 hi.added_mass
             );
-            let lo = solver.solve(om(1e-4), rho, g);
+            let lo = solver.solve(om(1e-4), rho, g).unwrap();
             let n0 = rho * om(1e-4) * b * b;
             assert!(
                 (lo.damping / n0 - 1.0).abs() < 0.005,
                 "{b} {sigma}: N′ {} vs ρωB² {n0}",
                 lo.damping
             );
-            let lo2 = solver.solve(om(1e-5), rho, g);
+            let lo2 = solver.solve(om(1e-5), rho, g).unwrap();
             let slope = (lo2.added_mass - lo.added_mass) / -(10f64.ln());
             let expect = -rho * b * b / PI;
             assert!(
@@ -697,7 +750,7 @@ mod tests {
         ] {
             let solver = HeaveSolver::for_mapping(&map);
             for kb2 in [0.05, 0.3, 1.0, 2.0, 4.0] {
-                let s = solver.solve((kb2 * g / map.half_breadth()).sqrt(), rho, g);
+                let s = solver.solve((kb2 * g / map.half_breadth()).sqrt(), rho, g).unwrap();
                 assert!(s.damping > 0.0 && s.added_mass > 0.0, "{s:?}");
                 assert!(s.energy_error < 5e-3, "{kb2}: {s:?}");
             }
@@ -717,7 +770,7 @@ mod tests {
         let circle = Mapping::from_coefficients(1.0, &[]).unwrap();
         let s = SwayRollSolver::for_mapping(&circle);
         for xi in [0.1, 0.5, 1.0, 2.0] {
-            let c = s.solve((xi * g).sqrt(), rho, g);
+            let c = s.solve((xi * g).sqrt(), rho, g).unwrap();
             let scale = c.added_mass[0][0].abs() + c.damping[0][0].abs();
             for v in [
                 c.added_mass[1][1],
@@ -736,7 +789,7 @@ mod tests {
         ] {
             let s = SwayRollSolver::for_mapping(&map);
             let b2 = map.half_breadth();
-            let lo = s.solve((1e-4 * g / b2).sqrt(), rho, g);
+            let lo = s.solve((1e-4 * g / b2).sqrt(), rho, g).unwrap();
             let m0 = sway_added_mass_zero_frequency(&map, rho);
             assert!(
                 (lo.added_mass[0][0] / m0 - 1.0).abs() < 1e-3,
@@ -746,7 +799,7 @@ mod tests {
                 continue;
             }
             for xi in [0.2, 0.8, 1.5, 3.0] {
-                let c = s.solve((xi * g / b2).sqrt(), rho, g);
+                let c = s.solve((xi * g / b2).sqrt(), rho, g).unwrap();
                 let (m, n) = (c.added_mass, c.damping);
                 assert!(c.energy_error < 5e-3 && c.residual < 1e-3, "{c:?}");
                 assert!(m[0][0] > 0.0 && m[1][1] > 0.0 && n[0][0] > 0.0 && n[1][1] > 0.0);

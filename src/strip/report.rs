@@ -677,7 +677,7 @@ mod tests {
             })
             .collect();
         let model = StripModel::new(strips, 60.0, 60.0 * 0.25, 1000.0, 9.80665, 0.0, 2.0);
-        let r = model.at(5.0, Heading::Head);
+        let r = model.at(5.0, Heading::Head).unwrap();
         let names: Vec<String> = ["a_z", "n_z", "p_z", "F_z", "eps_z", "F_t", "eps_t", "x_a"]
             .iter()
             .map(|s| s.to_string())

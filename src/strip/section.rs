@@ -34,19 +34,108 @@ pub enum SectionError {
         lo: f64,
         hi: f64,
     },
-    #[error("invalid section: {0}")]
-    Invalid(String),
+    /// A Lewis form asked for with dimensions out of range.
+    #[error(
+        "beam {beam}, draught {draught}, area coefficient {sigma}: beam and draught must be positive and the area coefficient S/(B T) in (0, 1]"
+    )]
+    LewisInput {
+        /// Beam B (m).
+        beam: f64,
+        /// Draught T (m).
+        draught: f64,
+        /// Area coefficient σ.
+        sigma: f64,
+    },
+    /// Mapping coefficients that give no section.
+    #[error(
+        "invalid section: half-breadth {half_breadth} m with 1 + Σa = {sum}: the half-breadth must be a finite number > 0 and 1 + a1 + a3 + … > 0"
+    )]
+    NotASection {
+        /// The half-breadth at the waterline (m).
+        half_breadth: f64,
+        /// 1 + a1 + a3 + ….
+        sum: f64,
+    },
+    /// A mapping coefficient that is NaN or infinite.
+    #[error("mapping coefficient a{index} is {value}, not a finite number")]
+    CoefficientNotFinite {
+        /// The odd index of the coefficient (1 for a1, 3 for a3, …).
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// Too few offset points for the close fit asked for.
+    #[error("invalid section: {points} offset points for {terms} mapping coefficients")]
+    TooFewPoints {
+        /// Offset points given.
+        points: usize,
+        /// Coefficients asked for.
+        terms: usize,
+    },
+    /// Offsets off the half plane below the waterline, or not finite.
+    #[error(
+        "invalid section: offsets must be finite, have y ≥ 0 and lie at or below the waterline (z ≤ 0)"
+    )]
+    OffsetsOutOfRange,
+    /// The least-squares problem of the close fit is singular.
+    #[error("invalid section: the offsets do not determine a mapping")]
+    Undetermined,
+    /// The close fit's scale factor went to zero or below.
+    #[error("invalid section: the close fit collapsed (M ≤ 0)")]
+    Collapsed,
+    /// The close fit converged to a mapping whose contour loops.
+    #[error(
+        "invalid section: the {terms}-term close fit has loops; use fewer terms (fit error {fit_error:.2e} m)"
+    )]
+    CloseFitLoops {
+        /// Coefficients of the fit.
+        terms: usize,
+        /// RMS distance of the offsets from the looping contour (m).
+        fit_error: f64,
+    },
+    /// A frequency, density or gravity that is not a finite number > 0.
+    #[error("{name} is {value}; it must be a finite number > 0")]
+    NotPositive {
+        /// Which input (`ω`, `ρ`, `g`).
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The multipole solution is not finite (the wave source overflows at
+    /// very high frequency, ξ = ω²(B/2)/g of the order of 1000).
+    #[error(
+        "the multipole solution at ω = {omega} rad/s (ξ = ω²(B/2)/g = {xi:.4}) is not finite: the frequency is beyond the solver's range (there the added mass is close to its infinite-frequency value and the damping close to 0)"
+    )]
+    NoSolution {
+        /// Frequency (rad/s).
+        omega: f64,
+        /// Non-dimensional frequency ω²(B/2)/g.
+        xi: f64,
+    },
+}
+
+impl crate::error::Classify for SectionError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            SectionError::NoSolution { .. } => crate::error::ErrorKind::Failed,
+            _ => crate::error::ErrorKind::Input,
+        }
+    }
 }
 
 impl Mapping {
     /// From Beukelman-style coefficients: the half-breadth at the waterline
     /// and a1, a3, … (M follows from y_w = M Σ a).
     pub fn from_coefficients(half_breadth: f64, a: &[f64]) -> Result<Mapping, SectionError> {
+        if let Some((i, &value)) = a.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(SectionError::CoefficientNotFinite {
+                index: 2 * i + 1,
+                value,
+            });
+        }
         let sum: f64 = 1.0 + a.iter().sum::<f64>();
-        if !(half_breadth.is_finite() && half_breadth > 0.0) || sum <= 0.0 {
-            return Err(SectionError::Invalid(format!(
-                "half-breadth {half_breadth} m with 1 + Σa = {sum}"
-            )));
+        if !(half_breadth.is_finite() && half_breadth > 0.0) || !(sum.is_finite() && sum > 0.0) {
+            return Err(SectionError::NotASection { half_breadth, sum });
         }
         Ok(Mapping {
             m: half_breadth / sum,
@@ -58,10 +147,18 @@ impl Mapping {
     /// coefficient σ = S/(B T); an error (with the valid range of σ) when no
     /// Lewis form without loops has these proportions.
     pub fn lewis(beam: f64, draught: f64, sigma: f64) -> Result<Mapping, SectionError> {
-        if !(beam > 0.0 && draught > 0.0 && sigma > 0.0 && sigma <= 1.0) {
-            return Err(SectionError::Invalid(format!(
-                "beam {beam}, draught {draught}, area coefficient {sigma}: beam and draught must be positive and the area coefficient S/(B T) in (0, 1]"
-            )));
+        if !(beam.is_finite()
+            && draught.is_finite()
+            && beam > 0.0
+            && draught > 0.0
+            && sigma > 0.0
+            && sigma <= 1.0)
+        {
+            return Err(SectionError::LewisInput {
+                beam,
+                draught,
+                sigma,
+            });
         }
         let h = beam / (2.0 * draught);
         let (lo, hi) = lewis_sigma_range(h);
@@ -229,18 +326,16 @@ impl Mapping {
     /// of the points from its contour (m): the fit error to report.
     pub fn close_fit(points: &[(f64, f64)], terms: usize) -> Result<(Mapping, f64), SectionError> {
         if points.len() < terms + 2 {
-            return Err(SectionError::Invalid(format!(
-                "{} offset points for {terms} mapping coefficients",
-                points.len()
-            )));
+            return Err(SectionError::TooFewPoints {
+                points: points.len(),
+                terms,
+            });
         }
         if points
             .iter()
             .any(|&(y, z)| !(y.is_finite() && z.is_finite()) || y < 0.0 || z > 1e-12)
         {
-            return Err(SectionError::Invalid(
-                "offsets must have y ≥ 0 and lie at or below the waterline (z ≤ 0)".into(),
-            ));
+            return Err(SectionError::OffsetsOutOfRange);
         }
         // start: θ from the polar angle of each point (0 at the waterline,
         // π/2 at the keel)
@@ -280,14 +375,13 @@ impl Mapping {
                 }
             });
             let Some(c) = (a.transpose() * &a).lu().solve(&(a.transpose() * rhs)) else {
-                return Err(SectionError::Invalid(
-                    "the offsets do not determine a mapping".into(),
-                ));
+                return Err(SectionError::Undetermined);
             };
+            if !c.iter().all(|v| v.is_finite()) {
+                return Err(SectionError::Undetermined);
+            }
             if c[0] <= 0.0 {
-                return Err(SectionError::Invalid(
-                    "the close fit collapsed (M ≤ 0)".into(),
-                ));
+                return Err(SectionError::Collapsed);
             }
             let map = Mapping {
                 m: c[0],
@@ -328,11 +422,14 @@ impl Mapping {
                 break;
             }
         }
-        let (map, rms) = best.expect("at least one iteration");
+        let Some((map, rms)) = best else {
+            return Err(SectionError::Undetermined);
+        };
         if !map.is_regular() {
-            return Err(SectionError::Invalid(format!(
-                "the {terms}-term close fit has loops; use fewer terms (fit error {rms:.2e} m)"
-            )));
+            return Err(SectionError::CloseFitLoops {
+                terms,
+                fit_error: rms,
+            });
         }
         Ok((map, rms))
     }

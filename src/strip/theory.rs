@@ -54,10 +54,69 @@
 //! relative-motion approach.
 
 use super::multipole::{HeaveSolver, SectionCoefficients};
-use super::section::Mapping;
+use super::section::{Mapping, SectionError};
+use crate::error::{Classify, ErrorKind};
 use nalgebra::{Complex, Matrix2, Vector2};
 
 type C64 = Complex<f64>;
+
+/// Why strip theory gave no result at a frequency.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StripError {
+    /// An input of the model or of the frequency (ω, speed, ρ, g, mass,
+    /// inertia) is NaN, infinite or out of range.
+    #[error("{name} is {value}; it must be a finite number{}", if *.zero_allowed { " ≥ 0" } else { " > 0" })]
+    BadInput {
+        /// Which input.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// Whether 0 is allowed (speed).
+        zero_allowed: bool,
+    },
+    /// The 2-D solution of a strip failed.
+    #[error("strip {strip} (x = {x:.4} m from the CG), encounter frequency {omega_e:.6e} rad/s: {source}")]
+    Section {
+        /// Index of the strip, aft to forward.
+        strip: usize,
+        /// Its position (m from the CG).
+        x: f64,
+        /// Encounter frequency (rad/s).
+        omega_e: f64,
+        /// The section's error.
+        #[source]
+        source: SectionError,
+    },
+    /// Following waves met at zero encounter frequency: no periodic
+    /// response, no coefficients.
+    #[error(
+        "waves of ω = {omega} rad/s are met at encounter frequency 0 (following waves at ω = g/V): there is no periodic response; choose another frequency"
+    )]
+    ZeroEncounter {
+        /// Wave frequency (rad/s).
+        omega: f64,
+    },
+    /// The coefficients or wave forces came out NaN or infinite.
+    #[error(
+        "the strip-theory coefficients or wave forces at ω = {omega} rad/s (ω_e = {omega_e:.6e} rad/s) are not finite: the frequency or speed is beyond strip theory's range"
+    )]
+    NotFinite {
+        /// Wave frequency (rad/s).
+        omega: f64,
+        /// Encounter frequency (rad/s).
+        omega_e: f64,
+    },
+}
+
+impl Classify for StripError {
+    fn kind(&self) -> ErrorKind {
+        match self {
+            StripError::BadInput { .. } | StripError::ZeroEncounter { .. } => ErrorKind::Input,
+            StripError::Section { source, .. } => source.kind(),
+            StripError::NotFinite { .. } => ErrorKind::Failed,
+        }
+    }
+}
 
 /// Wave direction relative to the ship.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -224,12 +283,68 @@ impl StripModel {
         (w > 0.0).then_some(w)
     }
 
-    /// Sectional added mass and damping of every strip at |ω_e|.
-    pub fn sections(&self, omega_e: f64) -> Vec<Option<SectionCoefficients>> {
+    /// Sectional added mass and damping of every strip at |ω_e|; an error
+    /// names the strip whose 2-D solution failed.
+    pub fn sections(&self, omega_e: f64) -> Result<Vec<Option<SectionCoefficients>>, StripError> {
         self.solvers
             .iter()
-            .map(|s| s.as_ref().map(|s| s.solve(omega_e.abs(), self.rho, self.g)))
+            .enumerate()
+            .map(|(i, s)| {
+                s.as_ref()
+                    .map(|s| s.solve(omega_e.abs(), self.rho, self.g))
+                    .transpose()
+                    .map_err(|source| StripError::Section {
+                        strip: i,
+                        x: self.strips[i].x,
+                        omega_e,
+                        source,
+                    })
+            })
             .collect()
+    }
+
+    /// The model's own inputs and ω must be finite (ω, ρ, g, mass, inertia
+    /// > 0; speed ≥ 0), and so must the encounter frequency.
+    fn check(&self, omega: f64, omega_e: f64) -> Result<(), StripError> {
+        let positive = [
+            ("ω", omega),
+            ("ρ", self.rho),
+            ("g", self.g),
+            ("mass", self.mass),
+            ("pitch inertia", self.inertia),
+            ("L_pp", self.lpp),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(StripError::BadInput {
+                    name,
+                    value,
+                    zero_allowed: false,
+                });
+            }
+        }
+        for (name, value) in [("speed", self.speed), ("|ω_e|", omega_e.abs())] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(StripError::BadInput {
+                    name,
+                    value,
+                    zero_allowed: true,
+                });
+            }
+        }
+        if let Some(s) = self
+            .strips
+            .iter()
+            .find(|s| !(s.x.is_finite() && s.half_breadth.is_finite()))
+        {
+            let value = if s.x.is_finite() { s.half_breadth } else { s.x };
+            return Err(StripError::BadInput {
+                name: "a strip's position or half-breadth",
+                value,
+                zero_allowed: true,
+            });
+        }
+        Ok(())
     }
 
     fn integral(&self, f: &[f64]) -> f64 {
@@ -344,12 +459,17 @@ impl StripModel {
         ((f3, f5), (f3_fk, f5_fk), failed)
     }
 
-    /// Everything at wave frequency ω (rad/s).
-    pub fn at(&self, omega: f64, heading: Heading) -> FrequencyResult {
+    /// Everything at wave frequency ω (rad/s); an error for inputs that
+    /// are not finite, a failed 2-D solution or results that are not finite.
+    pub fn at(&self, omega: f64, heading: Heading) -> Result<FrequencyResult, StripError> {
         let k = omega * omega / self.g;
         let omega_e = self.encounter(omega, heading);
+        self.check(omega, omega_e)?;
         let mut warnings = Vec::new();
-        let sections = self.sections(omega_e);
+        if omega_e.abs() < 1e-9 {
+            return Err(StripError::ZeroEncounter { omega });
+        }
+        let sections = self.sections(omega_e)?;
         let m: Vec<f64> = sections
             .iter()
             .map(|s| s.map_or(0.0, |s| s.added_mass))
@@ -407,7 +527,17 @@ impl StripModel {
         } else {
             self.respond(&coefficients, omega_e, f3, f5)
         };
-        FrequencyResult {
+        let c = &coefficients;
+        let finite = [
+            c.a33, c.b33, c.c33, c.a35, c.b35, c.c35, c.a53, c.b53, c.c53, c.a55, c.b55, c.c55,
+        ]
+        .into_iter()
+        .chain([f3, f5, f3_fk, f5_fk].iter().flat_map(|z| [z.re, z.im]))
+        .all(f64::is_finite);
+        if !finite {
+            return Err(StripError::NotFinite { omega, omega_e });
+        }
+        Ok(FrequencyResult {
             omega,
             omega_e,
             k,
@@ -420,7 +550,7 @@ impl StripModel {
             pitch,
             section_check: check,
             warnings,
-        }
+        })
     }
 
     /// Solve the coupled equations for the complex heave and pitch.
@@ -440,8 +570,13 @@ impl StripModel {
         }
     }
 
-    /// A sweep over wave frequencies, on all available cores.
-    pub fn sweep(&self, omegas: &[f64], heading: Heading) -> Vec<FrequencyResult> {
+    /// A sweep over wave frequencies, on all available cores; the first
+    /// error of [`StripModel::at`] if any.
+    pub fn sweep(
+        &self,
+        omegas: &[f64],
+        heading: Heading,
+    ) -> Result<Vec<FrequencyResult>, StripError> {
         let threads = std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1)
@@ -461,10 +596,14 @@ impl StripModel {
                     })
                 })
                 .collect();
-            handles
-                .into_iter()
-                .flat_map(|h| h.join().expect("strip sweep thread"))
-                .collect()
+            let mut out = Vec::with_capacity(omegas.len());
+            for h in handles {
+                match h.join() {
+                    Ok(part) => out.extend(part),
+                    Err(panic) => std::panic::resume_unwind(panic),
+                }
+            }
+            out.into_iter().collect()
         })
     }
 }
@@ -584,8 +723,8 @@ mod tests {
         let map = Mapping::lewis(b, t, sigma).unwrap();
         let solver = HeaveSolver::for_mapping(&map);
         for omega in [2.0, 5.0, 9.0] {
-            let s = solver.solve(omega, RHO, G);
-            let r = model.at(omega, Heading::Head);
+            let s = solver.solve(omega, RHO, G).unwrap();
+            let r = model.at(omega, Heading::Head).unwrap();
             let c = r.coefficients;
             assert!((c.a33 / (l * s.added_mass) - 1.0).abs() < 1e-10);
             assert!((c.b33 / (l * s.damping) - 1.0).abs() < 1e-10);
@@ -611,7 +750,7 @@ mod tests {
             // Wigley-like waterline; from = −0.7 cuts the stern: a transom
             let model = lewis_hull(l, 61, |xi| 0.3 * (1.0 - xi * xi), 0.15, 0.85, v, from);
             let omega_e = 6.0;
-            let sec = model.sections(omega_e);
+            let sec = model.sections(omega_e).unwrap();
             let m: Vec<f64> = sec
                 .iter()
                 .map(|s| s.map_or(0.0, |s| s.added_mass))
@@ -676,7 +815,7 @@ mod tests {
                 v,
                 -1.0,
             );
-            let r = model.at(0.3, Heading::Head);
+            let r = model.at(0.3, Heading::Head).unwrap();
             let (h, hp) = r.rao_heave();
             let (p, pp) = r.rao_pitch();
             assert!(
