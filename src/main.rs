@@ -2014,7 +2014,7 @@ fn demo(diagrams: &Path, plots: &Path, data: &Path) -> Result<(), Failure> {
                     let pots: Vec<(String, f64)> =
                         pots.iter().map(|(n, v)| (n.to_string(), *v)).collect();
                     seda::strip::report::FitMark::from_pots(label, &pots, Some(5.4), &model)
-                        .map_err(usage)
+                        .map_err(classified)
                 })
                 .collect::<Result<_, _>>()?
         } else {
@@ -2211,7 +2211,8 @@ fn strip(a: &StripArgs) -> Result<(), Failure> {
             &settings,
             &left,
             &d.display().to_string(),
-        );
+        )
+        .map_err(classified)?;
         write_atomic(file, text.as_bytes())
             .map_err(|e| usage(format!("cannot write {}: {e}", file.display())))?;
         eprintln!(

@@ -204,9 +204,20 @@ impl Ctx<'_> {
         Some(out)
     }
 
-    /// A finite number.
+    /// A finite number of a size a hull can have: |v| ≤ 10¹⁵ for a mass
+    /// in kg, ≤ 10⁶ for anything else (lengths in m, speeds, ratios), so
+    /// that the hydrostatics (volumes, moments of inertia) stay finite.
     fn number(&mut self, node: &SNode, what: &str, unit: &str) -> Option<f64> {
+        let limit = if unit == "kg" { 1e15 } else { 1e6 };
         match &node.value {
+            Node::Num(v) if v.is_finite() && v.abs() > limit => {
+                self.error(
+                    &node.referenced,
+                    format!("{what} is {v} {unit}, beyond any hull (at most {limit:e} in size)"),
+                    format!("check the value and its unit ({unit})"),
+                );
+                None
+            }
             Node::Num(v) if v.is_finite() => Some(*v),
             Node::Num(v) => {
                 self.error(
@@ -683,6 +694,17 @@ fn read_hull(ctx: &mut Ctx, root: &SNode) -> Option<Hull> {
     };
     hull.lcg = lcg_value.unwrap_or(0.5 * (xs[0] + xs[xs.len() - 1]));
     let h = hull.hydrostatics();
+    if ![h.volume, h.buoyant_mass, h.lcb].iter().all(|v| v.is_finite()) {
+        ctx.error(
+            &top,
+            format!(
+                "the hydrostatics of the hull are not finite (volume {} m³, LCB {} m)",
+                h.volume, h.lcb
+            ),
+            "check the offsets and dimensions for absurd values",
+        );
+        return None;
+    }
     if h.volume <= 0.0 {
         ctx.error(
             &top,

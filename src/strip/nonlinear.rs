@@ -92,10 +92,44 @@ impl NonlinearOptions {
 
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum NonlinearError {
-    #[error("invalid grid: {0}")]
-    Grid(String),
+    /// The heave or pitch range of the grid is not a finite number > 0.
+    #[error("invalid grid: ranges z ±{z_max} m, θ ±{theta_max} rad must be positive")]
+    Range {
+        /// Heave range (m).
+        z_max: f64,
+        /// Pitch range (rad).
+        theta_max: f64,
+    },
+    /// Fewer than 4 grid points in a direction.
+    #[error("invalid grid: {nz} × {ntheta} points; a cubic needs at least 4 in each direction")]
+    TooFewPoints {
+        /// Points in heave.
+        nz: usize,
+        /// Points in pitch.
+        ntheta: usize,
+    },
+    /// A pitch range beyond small angles.
+    #[error("invalid grid: θ up to {theta_max} rad is not a small pitch")]
+    PitchTooLarge {
+        /// Pitch range (rad).
+        theta_max: f64,
+    },
     #[error("the hull displaces no water at its draught")]
     NoDisplacement,
+    /// The sampled forces or the fitted coefficients are not finite.
+    #[error(
+        "the non-linear hydrostatics are not finite (the hull's dimensions or mass are beyond any ship)"
+    )]
+    NotFinite,
+}
+
+impl crate::error::Classify for NonlinearError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            NonlinearError::NotFinite => crate::error::ErrorKind::Failed,
+            _ => crate::error::ErrorKind::Input,
+        }
+    }
 }
 
 /// Coefficient names, in the order of [`NonlinearHydrostatics::values`].
@@ -221,22 +255,21 @@ pub fn force_moment(hull: &Hull, z: f64, theta: f64, lever: Lever) -> (f64, f64)
 pub fn fit(hull: &Hull, opts: &NonlinearOptions) -> Result<NonlinearHydrostatics, NonlinearError> {
     let ok = |v: f64| v > 0.0 && v.is_finite();
     if !(ok(opts.z_max) && ok(opts.theta_max)) {
-        return Err(NonlinearError::Grid(format!(
-            "ranges z ±{} m, θ ±{} rad must be positive",
-            opts.z_max, opts.theta_max
-        )));
+        return Err(NonlinearError::Range {
+            z_max: opts.z_max,
+            theta_max: opts.theta_max,
+        });
     }
     if opts.nz < 4 || opts.ntheta < 4 {
-        return Err(NonlinearError::Grid(format!(
-            "{} × {} points; a cubic needs at least 4 in each direction",
-            opts.nz, opts.ntheta
-        )));
+        return Err(NonlinearError::TooFewPoints {
+            nz: opts.nz,
+            ntheta: opts.ntheta,
+        });
     }
     if opts.theta_max >= 0.5 {
-        return Err(NonlinearError::Grid(format!(
-            "θ up to {} rad is not a small pitch",
-            opts.theta_max
-        )));
+        return Err(NonlinearError::PitchTooLarge {
+            theta_max: opts.theta_max,
+        });
     }
     let rg = hull.rho * hull.g;
     let (v0, mx0, _, _) = submerged(hull, 0.0, 0.0);
@@ -273,6 +306,15 @@ pub fn fit(hull: &Hull, opts: &NonlinearOptions) -> Result<NonlinearHydrostatics
     // (power of z, power of θ) of each basis function
     const FB: [(i32, i32); 6] = [(1, 0), (2, 0), (3, 0), (0, 1), (0, 2), (1, 1)];
     const MB: [(i32, i32); 6] = [(0, 1), (0, 2), (0, 3), (1, 0), (2, 0), (1, 1)];
+    // the SVD of a matrix with NaN or infinite entries does not converge
+    if !force
+        .iter()
+        .chain(&moment)
+        .flatten()
+        .all(|v| v.is_finite())
+    {
+        return Err(NonlinearError::NotFinite);
+    }
     let solve = |basis: &[(i32, i32); 6], data: &[Vec<f64>]| -> ([f64; 6], f64) {
         let rows = zs.len() * ts.len();
         let a = nalgebra::DMatrix::from_fn(rows, 6, |r, c| {
@@ -306,6 +348,9 @@ pub fn fit(hull: &Hull, opts: &NonlinearOptions) -> Result<NonlinearHydrostatics
     let mut values = [0.0; 12];
     values[..6].copy_from_slice(&fc);
     values[6..].copy_from_slice(&mc);
+    if !(values.iter().all(|v| v.is_finite()) && frel.is_finite() && mrel.is_finite()) {
+        return Err(NonlinearError::NotFinite);
+    }
     Ok(NonlinearHydrostatics {
         values,
         force_rms_rel: frel,

@@ -167,6 +167,49 @@ pub fn nonlinear_json(n: &NonlinearHydrostatics) -> Value {
     })
 }
 
+/// Why a strip report (pot file, fit marks) cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReportError {
+    /// A pot setting came out NaN or infinite: the pot file is not written.
+    #[error(
+        "pot `{name}` would be set to {value}: refusing to write a pot file with a value that is not finite (check the wave amplitude and the frequency)"
+    )]
+    NonFinitePot {
+        /// The pot.
+        name: String,
+        /// Its value.
+        value: f64,
+    },
+    /// No mass and restoring pots to find the natural frequency from.
+    #[error(
+        "no a_z and b_z among the fitted pots to find the natural frequency; give --mark-omega"
+    )]
+    NoNaturalFrequency,
+    /// Mass and restoring pots that give no oscillation.
+    #[error("a_z {a}, b_z {b}: no natural frequency; give --mark-omega")]
+    NotOscillatory {
+        /// The mass pot a_z.
+        a: f64,
+        /// The restoring pot b_z.
+        b: f64,
+    },
+    /// The frequency of the mark is not a finite number > 0.
+    #[error("the frequency of the mark, {0} rad/s, must be a finite number > 0")]
+    BadOmega(f64),
+    /// None of the coefficients the plot can mark.
+    #[error("none of a_z, n_z, a_t, n_t, q_z1, q_z2, q_t1, q_t2 among the fitted pots")]
+    NoCoefficients,
+}
+
+impl crate::error::Classify for ReportError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            ReportError::NonFinitePot { .. } => crate::error::ErrorKind::Failed,
+            _ => crate::error::ErrorKind::Input,
+        }
+    }
+}
+
 /// A pot value with where it came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PotSetting {
@@ -266,7 +309,8 @@ pub fn pot_settings(
     (out, left)
 }
 
-/// The pot file (YAML, loadable with `seda run --pots`).
+/// The pot file (YAML, loadable with `seda run --pots`); an error, and no
+/// text, if any setting is not finite.
 pub fn pot_file(
     hull: &Hull,
     heading: Heading,
@@ -274,7 +318,13 @@ pub fn pot_file(
     settings: &[PotSetting],
     left: &[String],
     diagram: &str,
-) -> String {
+) -> Result<String, ReportError> {
+    if let Some(p) = settings.iter().find(|p| !p.value.is_finite()) {
+        return Err(ReportError::NonFinitePot {
+            name: p.name.clone(),
+            value: p.value,
+        });
+    }
     let mut s = String::new();
     s.push_str(&format!(
         "# Pot settings for {diagram} from seda's strip-theory back end\n# hull: {} ({}), V = {:.3} m/s, {} waves, ω = {:.4} rad/s, ω_e = {:.4} rad/s\n# units kp–m–s, every term on the right-hand side (1 kp = {KP} N)\n",
@@ -308,7 +358,7 @@ pub fn pot_file(
             fmt_num(p.value)
         ));
     }
-    s
+    Ok(s)
 }
 
 fn fmt_num(v: f64) -> String {
@@ -505,7 +555,7 @@ impl FitMark {
         pots: &[(String, f64)],
         omega: Option<f64>,
         model: &StripModel,
-    ) -> Result<FitMark, String> {
+    ) -> Result<FitMark, ReportError> {
         let get = |names: &[&str]| {
             names
                 .iter()
@@ -515,16 +565,17 @@ impl FitMark {
             Some(w) => w,
             None => {
                 let (Some(a), Some(b)) = (get(&["a_z"]), get(&["b_z", "b_z1"])) else {
-                    return Err("no a_z and b_z among the fitted pots to find the natural frequency; give --mark-omega".into());
+                    return Err(ReportError::NoNaturalFrequency);
                 };
-                if a <= 0.0 || b >= 0.0 {
-                    return Err(format!(
-                        "a_z {a}, b_z {b}: no natural frequency; give --mark-omega"
-                    ));
+                if !(a > 0.0 && b < 0.0) {
+                    return Err(ReportError::NotOscillatory { a, b });
                 }
                 (-b / a).sqrt()
             }
         };
+        if !(omega.is_finite() && omega > 0.0) {
+            return Err(ReportError::BadOmega(omega));
+        }
         let mut values = Vec::new();
         let mut push = |name: &'static str, v: Option<f64>| {
             if let Some(v) = v {
@@ -540,9 +591,7 @@ impl FitMark {
         push("A53", get(&["q_t2"]).map(|q| -q * KP));
         push("B53", get(&["q_t1"]).map(|q| -q * KP));
         if values.is_empty() {
-            return Err(
-                "none of a_z, n_z, a_t, n_t, q_z1, q_z2, q_t1, q_t2 among the fitted pots".into(),
-            );
+            return Err(ReportError::NoCoefficients);
         }
         Ok(FitMark {
             label: label.to_string(),
