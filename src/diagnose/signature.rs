@@ -110,7 +110,8 @@ pub fn signatures(
             let win = period
                 .map(|p| (p / dts).round() as usize)
                 .unwrap_or(50)
-                .clamp(5, ch.t.len() / 2 + 1);
+                .max(5)
+                .min(ch.t.len() / 2 + 1);
             let mov: Vec<f64> = (0..res.len())
                 .map(|i| {
                     let (a, b) = (i.saturating_sub(win / 2), (i + win / 2 + 1).min(res.len()));

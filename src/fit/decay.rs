@@ -216,7 +216,8 @@ pub fn extremes(t: &[f64], v: &[f64], noise: f64) -> (f64, Vec<Extreme>) {
                 continue;
             };
             let (t_v, x_v) = if c[2] != 0.0 {
-                let tau = (-c[1] / (2.0 * c[2])).clamp(xs[0], xs[xs.len() - 1]);
+                // max/min, not clamp: no panic on a NaN vertex or bounds
+                let tau = (-c[1] / (2.0 * c[2])).max(xs[0]).min(xs[xs.len() - 1]);
                 (tc + tau, c[0] + c[1] * tau + c[2] * tau * tau)
             } else {
                 (tc, v[imax] - level)
@@ -244,14 +245,70 @@ pub fn extremes(t: &[f64], v: &[f64], noise: f64) -> (f64, Vec<Extreme>) {
                 // the mean of a decaying oscillation is biased toward the
                 // first extreme's side; keep the crossing-based level if
                 // the correction is within the noise
-                level = mid.clamp(
-                    level - 0.05 * ext[0].value.abs(),
-                    level + 0.05 * ext[0].value.abs(),
-                );
+                let d = 0.05 * ext[0].value.abs();
+                level = mid.max(level - d).min(level + d);
             }
         }
     }
     (level, ext)
+}
+
+/// Why a decay record cannot be analysed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DecayError {
+    /// Times and values of different lengths.
+    #[error("{times} times but {values} values")]
+    Lengths {
+        /// Sample times.
+        times: usize,
+        /// Values.
+        values: usize,
+    },
+    /// A time or value that is NaN or infinite (sample index).
+    #[error("sample {index}: t = {t}, value = {value}: not finite numbers")]
+    NotFinite {
+        /// Index of the sample.
+        index: usize,
+        /// Its time.
+        t: f64,
+        /// Its value.
+        value: f64,
+    },
+    /// Times that do not increase (sample index).
+    #[error("sample {index}: t = {t} s does not follow t = {previous} s; times must increase")]
+    TimeNotIncreasing {
+        /// Index of the sample.
+        index: usize,
+        /// Its time.
+        t: f64,
+        /// The time before.
+        previous: f64,
+    },
+    /// The noise estimate is NaN, infinite or negative.
+    #[error("noise σ = {0} is not a finite number ≥ 0")]
+    BadNoise(f64),
+    /// The least-squares fit of the decay curve is singular.
+    #[error("the decay points do not determine a, b")]
+    Undetermined,
+    /// Too few extremes for a decay curve.
+    #[error(
+        "only {found} extremes above the noise (σ = {noise:.3e}): too few for a decay curve; trim the record to the free decay (--from release) or check the channel"
+    )]
+    TooFewExtremes {
+        /// Extremes found.
+        found: usize,
+        /// The noise σ.
+        noise: f64,
+    },
+}
+
+impl crate::error::Classify for DecayError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            DecayError::Undetermined => crate::error::ErrorKind::Failed,
+            _ => crate::error::ErrorKind::Input,
+        }
+    }
 }
 
 /// Analyse a decay record (t from the release, values in the channel unit).
@@ -262,13 +319,38 @@ pub fn analyse(
     v: &[f64],
     noise: f64,
     o: &DecayOptions,
-) -> Result<DecayReport, String> {
+) -> Result<DecayReport, DecayError> {
+    if t.len() != v.len() {
+        return Err(DecayError::Lengths {
+            times: t.len(),
+            values: v.len(),
+        });
+    }
+    for (index, (&ti, &vi)) in t.iter().zip(v).enumerate() {
+        if !(ti.is_finite() && vi.is_finite()) {
+            return Err(DecayError::NotFinite {
+                index,
+                t: ti,
+                value: vi,
+            });
+        }
+        if index > 0 && ti <= t[index - 1] {
+            return Err(DecayError::TimeNotIncreasing {
+                index,
+                t: ti,
+                previous: t[index - 1],
+            });
+        }
+    }
+    if !(noise.is_finite() && noise >= 0.0) {
+        return Err(DecayError::BadNoise(noise));
+    }
     let (level, ext) = extremes(t, v, noise);
     if ext.len() < 4 {
-        return Err(format!(
-            "only {} extremes above the noise (σ = {noise:.3e}): too few for a decay curve; trim the record to the free decay (--from release) or check the channel",
-            ext.len()
-        ));
+        return Err(DecayError::TooFewExtremes {
+            found: ext.len(),
+            noise,
+        });
     }
     let mut warnings = Vec::new();
     let points: Vec<DecayPoint> = ext
@@ -299,7 +381,7 @@ pub fn analyse(
     } else {
         vec![|x| x, |x| x * x]
     };
-    let (c, se) = lsq(&xs, &ds, &basis).ok_or("the decay points do not determine a, b")?;
+    let (c, se) = lsq(&xs, &ds, &basis).ok_or(DecayError::Undetermined)?;
     let (a, b, cc) = (c[0], c[1], if cubic { c[2] } else { 0.0 });
     let (a_se, b_se, c_se) = (se[0], se[1], if cubic { se[2] } else { 0.0 });
     let half: Vec<f64> = points.iter().map(|p| p.half_period).collect();

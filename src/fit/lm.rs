@@ -46,9 +46,68 @@ pub struct Outcome {
     pub reason: String,
 }
 
+/// Why the minimiser could not start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LmError {
+    /// The bounds are not one lower ≤ upper pair per parameter, or NaN.
+    #[error(
+        "parameter {index}: bounds [{lower}, {upper}] are not an interval (lower ≤ upper, not NaN)"
+    )]
+    BadBounds {
+        /// The parameter.
+        index: usize,
+        /// Its lower bound.
+        lower: f64,
+        /// Its upper bound.
+        upper: f64,
+    },
+    /// As many bounds as parameters are needed.
+    #[error("{parameters} parameters but {lower} lower and {upper} upper bounds")]
+    BoundCount {
+        /// Parameters.
+        parameters: usize,
+        /// Lower bounds given.
+        lower: usize,
+        /// Upper bounds given.
+        upper: usize,
+    },
+    /// A start value is NaN or infinite.
+    #[error("parameter {index}: start value {value} is not finite")]
+    BadStart {
+        /// The parameter.
+        index: usize,
+        /// Its start value.
+        value: f64,
+    },
+    /// The residuals cannot be evaluated at the start.
+    #[error("the model cannot be evaluated at the start values (the solution diverges)")]
+    StartNotEvaluable,
+    /// The Jacobian cannot be evaluated at the start.
+    #[error("the Jacobian cannot be evaluated at the start")]
+    JacobianNotEvaluable,
+    /// The Jacobian cannot be evaluated at the optimum found.
+    #[error("the Jacobian cannot be evaluated at the optimum")]
+    JacobianAtOptimum,
+}
+
+impl crate::error::Classify for LmError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            LmError::StartNotEvaluable
+            | LmError::JacobianNotEvaluable
+            | LmError::JacobianAtOptimum => {
+                crate::error::ErrorKind::Failed
+            }
+            _ => crate::error::ErrorKind::Input,
+        }
+    }
+}
+
+/// Bounds checked by [`minimise`]: lower ≤ upper, neither NaN, so that
+/// `f64::clamp` cannot panic.
 fn clamp(u: &mut [f64], lo: &[f64], hi: &[f64]) {
     for ((x, l), h) in u.iter_mut().zip(lo).zip(hi) {
-        *x = x.clamp(*l, *h);
+        *x = x.max(*l).min(*h);
     }
 }
 
@@ -88,16 +147,33 @@ fn jacobian<P: Problem>(
 }
 
 /// Minimise ½‖r(u)‖² from `u0` within the bounds.
-pub fn minimise<P: Problem>(p: &mut P, u0: &[f64], o: &Options) -> Result<Outcome, String> {
+pub fn minimise<P: Problem>(p: &mut P, u0: &[f64], o: &Options) -> Result<Outcome, LmError> {
     let n = u0.len();
+    if o.lower.len() != n || o.upper.len() != n {
+        return Err(LmError::BoundCount {
+            parameters: n,
+            lower: o.lower.len(),
+            upper: o.upper.len(),
+        });
+    }
+    for (index, (&lower, &upper)) in o.lower.iter().zip(&o.upper).enumerate() {
+        if lower.is_nan() || upper.is_nan() || lower > upper {
+            return Err(LmError::BadBounds {
+                index,
+                lower,
+                upper,
+            });
+        }
+    }
+    if let Some((index, &value)) = u0.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(LmError::BadStart { index, value });
+    }
     let mut u = u0.to_vec();
     clamp(&mut u, &o.lower, &o.upper);
     let mut evals = 1;
     let mut r = Vec::new();
     if !p.residuals(&u, &mut r) {
-        return Err(
-            "the model cannot be evaluated at the start values (the solution diverges)".into(),
-        );
+        return Err(LmError::StartNotEvaluable);
     }
     let mut cost = 0.5 * r.iter().map(|x| x * x).sum::<f64>();
     let mut lambda = -1.0;
@@ -106,7 +182,7 @@ pub fn minimise<P: Problem>(p: &mut P, u0: &[f64], o: &Options) -> Result<Outcom
     let mut converged = false;
     let mut reason = String::from("iteration limit reached");
     let mut jac = jacobian(p, &u, &r, o, &mut evals)
-        .ok_or("the Jacobian cannot be evaluated at the start")?;
+        .ok_or(LmError::JacobianNotEvaluable)?;
     let mut r_new = Vec::new();
     while iterations < o.max_iterations {
         iterations += 1;
@@ -202,7 +278,7 @@ pub fn minimise<P: Problem>(p: &mut P, u0: &[f64], o: &Options) -> Result<Outcom
             break;
         }
         jac = jacobian(p, &u, &r, o, &mut evals)
-            .ok_or("the Jacobian cannot be evaluated at the optimum")?;
+            .ok_or(LmError::JacobianAtOptimum)?;
         if converged {
             break;
         }

@@ -48,10 +48,104 @@ pub enum FitError {
         lo: f64,
         hi: f64,
     },
+    /// A pot named twice in the pots to tune.
+    #[error("`{0}` is given twice in the pots to tune")]
+    DuplicateTune(String),
+    /// Bounds that are NaN or not an interval.
+    #[error("bounds of `{name}`: [{lo}, {hi}] is not an interval (lower ≤ upper, neither NaN)")]
+    BadBounds {
+        /// The pot.
+        name: String,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+    /// A start value of a tuned pot that is NaN or infinite.
+    #[error("the start value of `{name}` is {value}, not a finite number")]
+    StartNotFinite {
+        /// The pot.
+        name: String,
+        /// Its value.
+        value: f64,
+    },
+    /// The RK4 step is not a finite number > 0.
+    #[error("the time step dt = {0} s must be a finite number > 0")]
+    BadStep(f64),
+    /// A continuation stage is not a fraction in (0, 1], or there is none.
+    #[error(
+        "record-length stages {0:?}: give at least one fraction of the record, each in (0, 1]"
+    )]
+    BadStages(Vec<f64>),
+    /// A record with no channel, or no samples.
+    #[error("{record}: the record has no samples of any channel the diagram records")]
+    EmptyRecord {
+        /// The record file.
+        record: String,
+    },
+    /// A record channel the diagram does not record.
+    #[error("{record}: channel `{channel}` is not a channel of the diagram's recorder")]
+    UnknownChannel {
+        /// The record file.
+        record: String,
+        /// The channel.
+        channel: String,
+    },
+    /// A channel whose samples do not line up with the record's time.
+    #[error(
+        "{record}: channel `{channel}` has {values} values for {times} times (every channel of a record must have the record's samples)"
+    )]
+    RaggedChannel {
+        /// The record file.
+        record: String,
+        /// The channel.
+        channel: String,
+        /// Sample times.
+        times: usize,
+        /// Values.
+        values: usize,
+    },
+    /// A channel with NaN or infinite samples or times.
+    #[error("{record}: channel `{channel}` has samples that are not finite numbers")]
+    NonFiniteChannel {
+        /// The record file.
+        record: String,
+        /// The channel.
+        channel: String,
+    },
+    /// A constant channel carries no information on the motion: its noise
+    /// (and so its weight) cannot be estimated.
+    #[error(
+        "{record}: channel `{channel}` is constant ({value}) over the part fitted: it says nothing about the motion and its noise cannot be estimated; trim the record to the decay or leave the channel out"
+    )]
+    ConstantChannel {
+        /// The record file.
+        record: String,
+        /// The channel.
+        channel: String,
+        /// Its value.
+        value: f64,
+    },
     #[error("{0}")]
     Engine(#[from] EngineError),
     #[error("the fit failed: {0}")]
-    Minimiser(String),
+    Minimiser(#[from] lm::LmError),
+}
+
+impl crate::error::Classify for FitError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        use crate::error::ErrorKind;
+        match self {
+            // as main.rs decides today; `e.kind()` once EngineError
+            // implements Classify (cli branch)
+            FitError::Engine(EngineError::Diverged { .. } | EngineError::LoopNotConverged { .. }) => {
+                ErrorKind::Failed
+            }
+            FitError::Engine(_) => ErrorKind::Input,
+            FitError::Minimiser(e) => e.kind(),
+            _ => ErrorKind::Input,
+        }
+    }
 }
 
 /// What to fit and how.
@@ -257,6 +351,54 @@ pub fn default_tune(program: &Program) -> Vec<String> {
     hallberg
 }
 
+/// Every record has a channel, every channel is one of the diagram's, has
+/// the record's samples, finite, and is not constant.
+fn check_records(program: &Program, records: &[Trimmed]) -> Result<(), FitError> {
+    for rec in records {
+        let record = || rec.path.display().to_string();
+        let Some(first) = rec.channels.first() else {
+            return Err(FitError::EmptyRecord { record: record() });
+        };
+        if first.t.is_empty() {
+            return Err(FitError::EmptyRecord { record: record() });
+        }
+        for ch in &rec.channels {
+            if !program.channels.iter().any(|c| c.name == ch.name) {
+                return Err(FitError::UnknownChannel {
+                    record: record(),
+                    channel: ch.name.clone(),
+                });
+            }
+            if ch.v.len() != ch.t.len() || ch.t.len() != first.t.len() {
+                return Err(FitError::RaggedChannel {
+                    record: record(),
+                    channel: ch.name.clone(),
+                    times: first.t.len(),
+                    values: ch.v.len(),
+                });
+            }
+            if !ch.t.iter().chain(&ch.v).all(|x| x.is_finite()) || !ch.noise.is_finite() {
+                return Err(FitError::NonFiniteChannel {
+                    record: record(),
+                    channel: ch.name.clone(),
+                });
+            }
+            let (lo, hi) = ch
+                .v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+            if hi <= lo {
+                return Err(FitError::ConstantChannel {
+                    record: record(),
+                    channel: ch.name.clone(),
+                    value: lo,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Fit `options.tune` of `program` (starting from `start`, values by pot
 /// index) to `records`. `progress` hears (evaluations, cost) as it works.
 pub fn fit(
@@ -271,7 +413,10 @@ pub fn fit(
         return Err(FitError::NothingToTune);
     }
     let mut tuned = Vec::new();
-    for name in &options.tune {
+    for (k, name) in options.tune.iter().enumerate() {
+        if options.tune[..k].contains(name) {
+            return Err(FitError::DuplicateTune(name.clone()));
+        }
         let Some(i) = program.pot_index(name) else {
             return Err(FitError::UnknownPot {
                 name: name.clone(),
@@ -282,8 +427,25 @@ pub fn fit(
         if program.pots[i].derived {
             return Err(FitError::DerivedPot(name.clone()));
         }
+        match start.get(i) {
+            Some(v) if v.is_finite() => {}
+            v => {
+                return Err(FitError::StartNotFinite {
+                    name: name.clone(),
+                    value: v.copied().unwrap_or(f64::NAN),
+                });
+            }
+        }
         tuned.push(i);
     }
+    let dt = options.dt.unwrap_or(program.run.dt);
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(FitError::BadStep(dt));
+    }
+    if options.stages.is_empty() || options.stages.iter().any(|f| !(*f > 0.0 && *f <= 1.0)) {
+        return Err(FitError::BadStages(options.stages.clone()));
+    }
+    check_records(program, records)?;
     // Initial conditions from the records.
     let mut setups = Vec::new();
     for rec in records {
@@ -293,11 +455,12 @@ pub fn fit(
             weight: Vec::new(),
         };
         for (rc, ch) in rec.channels.iter().enumerate() {
-            let tc = program
-                .channels
-                .iter()
-                .position(|c| c.name == ch.name)
-                .expect("records are selected by the diagram's channels");
+            let Some(tc) = program.channels.iter().position(|c| c.name == ch.name) else {
+                return Err(FitError::UnknownChannel {
+                    record: rec.path.display().to_string(),
+                    channel: ch.name.clone(),
+                });
+            };
             let slot = program.channels[tc].slot;
             // The recorded signal is an integrator, or a summer of one (e.g.
             // a state plus a sensor offset): the state starts at the record.
@@ -362,6 +525,13 @@ pub fn fit(
             lo = *l;
             hi = *h;
         }
+        if lo.is_nan() || hi.is_nan() || lo > hi {
+            return Err(FitError::BadBounds {
+                name: p.name.clone(),
+                lo,
+                hi,
+            });
+        }
         if start[i] < lo || start[i] > hi {
             return Err(FitError::StartOutOfBounds {
                 name: p.name.clone(),
@@ -405,7 +575,6 @@ pub fn fit(
             params: n_params,
         });
     }
-    let dt = options.dt.unwrap_or(program.run.dt);
     let mut problem = Problem {
         program,
         base: start.clone(),
@@ -441,12 +610,14 @@ pub fn fit(
                 upper: upper.clone(),
             },
         )
-        .map_err(FitError::Minimiser)?;
+?;
         iterations += o.iterations;
         u = o.u.clone();
         outcome = Some(o);
     }
-    let o = outcome.expect("at least one stage");
+    let Some(o) = outcome else {
+        return Err(FitError::BadStages(options.stages.clone()));
+    };
     let m = o.residuals.len();
     let chi2_reduced = 2.0 * o.cost / (m - n_params).max(1) as f64;
     // Covariance of the scaled parameters.

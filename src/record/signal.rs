@@ -44,7 +44,12 @@ pub fn noise_sigma(v: &[f64]) -> f64 {
     let dev: Vec<f64> = d4.iter().map(|x| (x - med).abs()).collect();
     let sigma = 1.4826 * median(&dev) / 70f64.sqrt();
     let q = quantum(v);
-    let q_floor = if q.is_finite() { q / 12f64.sqrt() } else { 0.0 };
+    // a constant record has no step: quantum() gives f64::MAX, no floor
+    let q_floor = if q.is_finite() && q < f64::MAX {
+        q / 12f64.sqrt()
+    } else {
+        0.0
+    };
     sigma.max(q_floor)
 }
 
