@@ -135,6 +135,14 @@ impl Diagnostics {
     }
 }
 
+/// Findings about an input file (a hull file, a diagram, a pot file) are
+/// always bad input.
+impl crate::error::Classify for Diagnostics {
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Input
+    }
+}
+
 impl fmt::Display for Diagnostics {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for (i, d) in self.0.iter().enumerate() {

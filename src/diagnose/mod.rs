@@ -25,7 +25,8 @@ pub mod library;
 pub mod signature;
 
 use crate::diagram::schema::DiagramFile;
-use crate::fit::{FitOptions, FitReport, fit, solution_at_records};
+use crate::error::{Classify, ErrorKind};
+use crate::fit::{FitError, FitOptions, FitReport, fit, solution_at_records};
 use crate::record::Trimmed;
 use library::{Candidate, Dof};
 use serde::Serialize;
@@ -131,14 +132,81 @@ pub struct DiagnoseReport {
     pub baseline_report: Option<FitReport>,
 }
 
+/// Samples per channel below which diagnosis is not attempted: the
+/// signatures need a moving window of at least 5 samples over a period.
+pub const MIN_SAMPLES: usize = 16;
+
 #[derive(Debug, thiserror::Error)]
 pub enum DiagnoseError {
+    /// The diagram as given could not be compiled or fitted.
     #[error("the diagram as given cannot be fitted: {0}")]
-    Baseline(String),
+    Baseline(#[source] ModelError),
     #[error(
         "no recorded channel of the diagram is a position integrator fed by a velocity integrator; seda cannot tell which equation to patch"
     )]
     NoDof,
+    /// A record without channels.
+    #[error("{record}: the record has no channel the diagram records")]
+    EmptyRecord {
+        /// The record file.
+        record: String,
+    },
+    /// A record too short to diagnose.
+    #[error(
+        "{record}: {samples} samples; diagnosis needs at least {min} per channel (trim less, or record longer)"
+    )]
+    TooFewSamples {
+        /// The record file.
+        record: String,
+        /// Samples in the record.
+        samples: usize,
+        /// [`MIN_SAMPLES`].
+        min: usize,
+    },
+    /// The RK4 step is not a finite number > 0.
+    #[error("the time step dt = {0} s must be a finite number > 0")]
+    BadStep(f64),
+}
+
+/// Why one model (the diagram as given, or a candidate) could not be fitted.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// The (patched) diagram does not compile.
+    #[error("{0}")]
+    Compile(crate::source::Diagnostics),
+    /// The fit failed or its input is wrong.
+    #[error(transparent)]
+    Fit(#[from] FitError),
+    /// The fitted model cannot be run on the records.
+    #[error("{0}")]
+    Engine(#[from] crate::engine::EngineError),
+    /// A record channel that the fitted program does not record.
+    #[error("channel `{0}` of the records is not one of the diagram's")]
+    UnknownChannel(String),
+    /// The worker thread fitting a candidate panicked.
+    #[error("the worker fitting the candidate failed")]
+    WorkerFailed,
+}
+
+impl Classify for ModelError {
+    fn kind(&self) -> ErrorKind {
+        match self {
+            ModelError::Compile(_) | ModelError::UnknownChannel(_) => ErrorKind::Input,
+            ModelError::Fit(e) => e.kind(),
+            // as FitError::Engine (EngineError's own Classify is on the cli branch)
+            ModelError::Engine(e) => FitError::Engine(e.clone()).kind(),
+            ModelError::WorkerFailed => ErrorKind::Failed,
+        }
+    }
+}
+
+impl Classify for DiagnoseError {
+    fn kind(&self) -> ErrorKind {
+        match self {
+            DiagnoseError::Baseline(e) => e.kind(),
+            _ => ErrorKind::Input,
+        }
+    }
 }
 
 /// A model: the diagram with some patches, fitted.
@@ -156,9 +224,9 @@ fn fit_model(
     records: &[Trimmed],
     dt: Option<f64>,
     stages: Vec<f64>,
-) -> Result<Fitted, String> {
+) -> Result<Fitted, ModelError> {
     let c = crate::diagram::compile_parsed(Path::new("<patched diagram>"), "", file)
-        .map_err(|d| d.to_string())?;
+        .map_err(ModelError::Compile)?;
     let program = c.program;
     let options = FitOptions {
         tune: tune.to_vec(),
@@ -169,8 +237,7 @@ fn fit_model(
         ..FitOptions::default()
     };
     let start = program.pot_values(&[]);
-    let report =
-        fit(&program, start, records, &options, &mut |_, _| {}).map_err(|e| e.to_string())?;
+    let report = fit(&program, start, records, &options, &mut |_, _| {})?;
     let (chi2, rms) = chi2_of(&program, &report, records, dt, 0.0)?;
     let params = report.names.len() + report.initial.len();
     Ok(Fitted {
@@ -191,9 +258,9 @@ fn chi2_of(
     full: &[Trimmed],
     dt: Option<f64>,
     from_fraction: f64,
-) -> Result<(f64, Vec<ChannelRms>), String> {
+) -> Result<(f64, Vec<ChannelRms>), ModelError> {
     let dt = dt.unwrap_or(program.run.dt);
-    let sol = solution_at_records(program, report, full, dt).map_err(|e| e.to_string())?;
+    let sol = solution_at_records(program, report, full, dt)?;
     let mut chi2 = 0.0;
     let mut rms = Vec::new();
     for (r, rec) in full.iter().enumerate() {
@@ -202,14 +269,18 @@ fn chi2_of(
                 .channels
                 .iter()
                 .position(|c| c.name == ch.name)
-                .ok_or("channel")?;
-            let t_end = ch.t[ch.t.len() - 1];
+                .ok_or_else(|| ModelError::UnknownChannel(ch.name.clone()))?;
+            let t_end = ch.t.last().copied().unwrap_or(0.0);
             let sigma = ch.noise.max(1e-300);
             let mut ss = 0.0;
             let mut n = 0;
             for (i, (&t, &d)) in ch.t.iter().zip(&ch.v).enumerate() {
                 if t >= from_fraction * t_end {
-                    let e = sol[r][tc][i] - d;
+                    let Some(&s) = sol.get(r).and_then(|x| x.get(tc)).and_then(|x| x.get(i))
+                    else {
+                        continue;
+                    };
+                    let e = s - d;
                     chi2 += (e / sigma).powi(2);
                     ss += e * e;
                     n += 1;
@@ -247,7 +318,7 @@ fn validate(
     tune: &[String],
     records: &[Trimmed],
     dt: Option<f64>,
-) -> Result<f64, String> {
+) -> Result<f64, ModelError> {
     let half = first_half(records);
     let f = fit_model(file, tune, &half, dt, vec![1.0])?;
     // The report's initial conditions are those of the halves: same starts.
@@ -274,7 +345,7 @@ pub fn diagnose(
 ) -> Result<DiagnoseReport, DiagnoseError> {
     let clock = Instant::now();
     let base = crate::diagram::compile_parsed(Path::new("<diagram>"), "", file)
-        .map_err(|d| DiagnoseError::Baseline(d.to_string()))?
+        .map_err(|d| DiagnoseError::Baseline(ModelError::Compile(d)))?
         .program;
     let base_values = base.pot_values(&[]);
     let value_of = |n: &str| base.pot_index(n).map(|i| base_values[i]);
@@ -294,6 +365,26 @@ pub fn diagnose(
     } else {
         options.tune.clone()
     };
+    if let Some(dt) = options.dt
+        && !(dt.is_finite() && dt > 0.0)
+    {
+        return Err(DiagnoseError::BadStep(dt));
+    }
+    for r in records {
+        let record = || r.path.display().to_string();
+        let Some(first) = r.channels.first() else {
+            return Err(DiagnoseError::EmptyRecord { record: record() });
+        };
+        let samples = r.channels.iter().map(|c| c.t.len().min(c.v.len())).min();
+        let samples = samples.unwrap_or(first.t.len());
+        if samples < MIN_SAMPLES {
+            return Err(DiagnoseError::TooFewSamples {
+                record: record(),
+                samples,
+                min: MIN_SAMPLES,
+            });
+        }
+    }
     let n: usize = records
         .iter()
         .map(|r| r.channels.len() * r.channels[0].t.len())
@@ -581,7 +672,7 @@ fn fitted_lookup(f: &Fitted) -> impl Fn(&str) -> Option<f64> + use<> {
     move |n: &str| vals.iter().find(|(k, _)| k == n).map(|(_, v)| *v)
 }
 
-type Tried = Result<(Fitted, Option<f64>), String>;
+type Tried = Result<(Fitted, Option<f64>), ModelError>;
 
 /// Fit every candidate (and its half-record validation), on several threads.
 fn try_all(
@@ -633,7 +724,7 @@ fn try_all(
         }
     });
     out.into_iter()
-        .map(|r| r.unwrap_or_else(|| Err("worker failed".into())))
+        .map(|r| r.unwrap_or(Err(ModelError::WorkerFailed)))
         .collect()
 }
 

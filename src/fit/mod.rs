@@ -770,7 +770,10 @@ pub fn solution_at_records(
                 x0[si] = ic.value;
             }
         }
-        let times = &rec.channels[0].t;
+        let Some(times) = rec.channels.first().map(|c| &c.t).filter(|t| !t.is_empty()) else {
+            out.push(Vec::new());
+            continue;
+        };
         let run = RunSettings {
             t_end: times[times.len() - 1].max(dt),
             dt,
