@@ -213,7 +213,7 @@ impl Ctx<'_> {
             Node::Num(v) if v.is_finite() && v.abs() > limit => {
                 self.error(
                     &node.referenced,
-                    format!("{what} is {v} {unit}, beyond any hull (at most {limit:e} in size)"),
+                    format!("{what} is {v:e} {unit}, beyond any hull (at most {limit:e} in size)"),
                     format!("check the value and its unit ({unit})"),
                 );
                 None
