@@ -72,6 +72,16 @@ pub enum FitError {
     /// The RK4 step is not a finite number > 0.
     #[error("the time step dt = {0} s must be a finite number > 0")]
     BadStep(f64),
+    /// The RK4 step is longer than a tenth of the shortest record.
+    #[error(
+        "the time step dt = {dt} s is longer than a tenth of the shortest record ({duration} s): the fit would see no motion"
+    )]
+    StepTooLong {
+        /// The step (s).
+        dt: f64,
+        /// The shortest record's duration (s).
+        duration: f64,
+    },
     /// A continuation stage is not a fraction in (0, 1], or there is none.
     #[error(
         "record-length stages {0:?}: give at least one fraction of the record, each in (0, 1]"
@@ -446,6 +456,15 @@ pub fn fit(
         return Err(FitError::BadStages(options.stages.clone()));
     }
     check_records(program, records)?;
+    // at least 10 steps over the shortest record
+    let duration = records
+        .iter()
+        .filter_map(|r| r.channels.first().and_then(|c| c.t.last().zip(c.t.first())))
+        .map(|(b, a)| b - a)
+        .fold(f64::INFINITY, f64::min);
+    if duration.is_finite() && dt > 0.1 * duration {
+        return Err(FitError::StepTooLong { dt, duration });
+    }
     // Initial conditions from the records.
     let mut setups = Vec::new();
     for rec in records {

@@ -310,10 +310,24 @@ struct StationInput {
 
 /// Read, validate and build a hull file.
 pub fn load_hull(path: &Path) -> Result<Hull, Diagnostics> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
+    let bytes = std::fs::read(path).map_err(|e| {
         Diagnostics(vec![
             Diagnostic::error(None, format!("cannot read {}: {e}", path.display()))
                 .with_help("check the path"),
+        ])
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        // the position of the first byte that is not UTF-8
+        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let valid = std::str::from_utf8(valid).unwrap_or_default();
+        let line = valid.matches('\n').count() + 1;
+        let column = valid.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        Diagnostics(vec![
+            Diagnostic::error(
+                Some(Pos::new(path, line, column)),
+                "the hull file is not UTF-8 text",
+            )
+            .with_help(format!("save the hull file as UTF-8 text; see {FORMAT_DOC}")),
         ])
     })?;
     parse_hull(&text, path)
