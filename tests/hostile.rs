@@ -414,8 +414,6 @@ const DIAGRAMS: &[&str] = &[
     "diagrams/hallberg_complete.yaml",
     "diagrams/hallberg_waves.yaml",
     "diagrams/roll_decay.yaml",
-    "diagrams/kvlcc2/linear.yaml",
-    "diagrams/kvlcc2/quadratic.yaml",
 ];
 const HULLS: &[&str] = &[
     "diagrams/hulls/wigley1.yaml",
@@ -425,6 +423,7 @@ const POTS: &[&str] = &[
     "diagrams/pots/test2.yaml",
     "diagrams/table2/b.yaml",
     "diagrams/table2/d.yaml",
+    "diagrams/kvlcc2/linear.yaml",
 ];
 
 /// Whether the file's mutation leaves it what it was (then it is not at

@@ -683,14 +683,11 @@ pub fn coefficient_plot(
         hull.speed,
         hull.froude_number(),
         heading.name(),
-        if weak.is_empty() {
-            String::new()
-        } else {
-            format!(
-                " Validity warnings at ω_e√(L/g) = {:.2}…{:.2} (see --json)",
-                weak.first().unwrap(),
-                weak.last().unwrap()
-            )
+        match (weak.first(), weak.last()) {
+            (Some(a), Some(b)) => {
+                format!(" Validity warnings at ω_e√(L/g) = {a:.2}…{b:.2} (see --json)")
+            }
+            _ => String::new(),
         }
     );
     crate::plot::coefficients_svg(

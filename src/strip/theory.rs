@@ -74,6 +74,9 @@ pub enum StripError {
         /// Whether 0 is allowed (speed).
         zero_allowed: bool,
     },
+    /// Strip theory integrates over the hull: at least two strips.
+    #[error("{0} strip(s): strip theory needs at least 2")]
+    TooFewStrips(usize),
     /// The 2-D solution of a strip failed.
     #[error("strip {strip} (x = {x:.4} m from the CG), encounter frequency {omega_e:.6e} rad/s: {source}")]
     Section {
@@ -111,7 +114,9 @@ pub enum StripError {
 impl Classify for StripError {
     fn kind(&self) -> ErrorKind {
         match self {
-            StripError::BadInput { .. } | StripError::ZeroEncounter { .. } => ErrorKind::Input,
+            StripError::BadInput { .. }
+            | StripError::TooFewStrips(_)
+            | StripError::ZeroEncounter { .. } => ErrorKind::Input,
             StripError::Section { source, .. } => source.kind(),
             StripError::NotFinite { .. } => ErrorKind::Failed,
         }
@@ -331,6 +336,9 @@ impl StripModel {
                     zero_allowed: true,
                 });
             }
+        }
+        if self.strips.len() < 2 {
+            return Err(StripError::TooFewStrips(self.strips.len()));
         }
         if let Some(s) = self
             .strips
