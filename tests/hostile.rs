@@ -116,7 +116,9 @@ fn seda(args: &[String], cwd: &Path) -> Outcome {
         std::thread::sleep(Duration::from_millis(5));
     };
     let elapsed = start.elapsed();
-    let read = |n: &str| String::from_utf8_lossy(&std::fs::read(logs.join(n)).unwrap_or_default()).into_owned();
+    let read = |n: &str| {
+        String::from_utf8_lossy(&std::fs::read(logs.join(n)).unwrap_or_default()).into_owned()
+    };
     let o = Outcome {
         code: status.and_then(|s| s.code()),
         stdout: read("stdout"),
@@ -168,14 +170,32 @@ fn check(c: &Case) -> Result<Outcome, TestCaseError> {
         .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
         .unwrap_or_default();
     if code == 0 {
-        prop_assert!(!has_non_finite(&o.stdout), "exit 0 with NaN/inf on stdout: {}\n{}", what(), o.stdout);
+        prop_assert!(
+            !has_non_finite(&o.stdout),
+            "exit 0 with NaN/inf on stdout: {}\n{}",
+            what(),
+            o.stdout
+        );
         for p in &outputs {
             let text = String::from_utf8_lossy(&std::fs::read(p).unwrap_or_default()).into_owned();
-            prop_assert!(!has_non_finite(&text), "exit 0 with NaN/inf in {}: {}", p.display(), what());
+            prop_assert!(
+                !has_non_finite(&text),
+                "exit 0 with NaN/inf in {}: {}",
+                p.display(),
+                what()
+            );
         }
     } else {
-        prop_assert!(outputs.is_empty(), "exit {code} left outputs {outputs:?}: {}", what());
-        prop_assert!(o.stderr.contains("error"), "exit {code} without an error message: {}", what());
+        prop_assert!(
+            outputs.is_empty(),
+            "exit {code} left outputs {outputs:?}: {}",
+            what()
+        );
+        prop_assert!(
+            o.stderr.contains("error"),
+            "exit {code} without an error message: {}",
+            what()
+        );
     }
     if code == 2
         && let Some(name) = &c.at_fault
@@ -185,7 +205,9 @@ fn check(c: &Case) -> Result<Outcome, TestCaseError> {
                 let rest = &l[i + name.len()..];
                 let mut parts = rest.splitn(3, ':');
                 parts.next() == Some("")
-                    && parts.next().is_some_and(|n| !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()))
+                    && parts
+                        .next()
+                        .is_some_and(|n| !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()))
                     && parts
                         .next()
                         .is_some_and(|n| n.chars().next().is_some_and(|c| c.is_ascii_digit()))
@@ -259,11 +281,14 @@ fn number_spans(s: &str) -> Vec<(usize, usize)> {
     let mut i = 0;
     while i < b.len() {
         let starts = b[i].is_ascii_digit()
-            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.'));
+            && (i == 0
+                || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_' || b[i - 1] == b'.'));
         if starts {
             let j0 = if i > 0 && b[i - 1] == b'-' { i - 1 } else { i };
             let mut j = i;
-            while j < b.len() && (b[j].is_ascii_digit() || matches!(b[j], b'.' | b'e' | b'E' | b'+' | b'-')) {
+            while j < b.len()
+                && (b[j].is_ascii_digit() || matches!(b[j], b'.' | b'e' | b'E' | b'+' | b'-'))
+            {
                 j += 1;
             }
             out.push((j0, j));
@@ -280,7 +305,9 @@ fn word_spans(s: &str) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     let mut i = 0;
     while i < b.len() {
-        if b[i].is_ascii_alphabetic() && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_')) {
+        if b[i].is_ascii_alphabetic()
+            && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_'))
+        {
             let mut j = i;
             while j < b.len() && (b[j].is_ascii_alphanumeric() || b[j] == b'_') {
                 j += 1;
@@ -548,20 +575,58 @@ fn known_library_defects_stay_fixed() {
     let root = inputs();
     let out = fresh_dir("out");
     let run = |a: &[&str]| {
-        let case = Case { args: args(a), cwd: &root, inputs: vec![], out_dir: out.clone(), at_fault: None };
+        let case = Case {
+            args: args(a),
+            cwd: &root,
+            inputs: vec![],
+            out_dir: out.clone(),
+            at_fault: None,
+        };
         check(&case).unwrap_or_else(|e| panic!("{e}"))
     };
     // NaN reaching the SVD: an error, not a hang
-    let o = run(&["section", "--half-breadth", "1", "--coefficients", "nan", "--omega", "5"]);
+    let o = run(&[
+        "section",
+        "--half-breadth",
+        "1",
+        "--coefficients",
+        "nan",
+        "--omega",
+        "5",
+    ]);
     assert_eq!(o.code, Some(2), "{}", o.stderr);
-    let o = run(&["strip", "diagrams/hulls/wigley1.yaml", "--speed", "1e200", "--omega", "5"]);
+    let o = run(&[
+        "strip",
+        "diagrams/hulls/wigley1.yaml",
+        "--speed",
+        "1e200",
+        "--omega",
+        "5",
+    ]);
     assert_ne!(o.code, Some(0), "{}", o.stderr);
     // sections at high frequency: no NaN with exit 0
-    let o = run(&["section", "--half-breadth", "1", "--coefficients", "0.1", "--omega", "500"]);
+    let o = run(&[
+        "section",
+        "--half-breadth",
+        "1",
+        "--coefficients",
+        "0.1",
+        "--omega",
+        "500",
+    ]);
     assert_eq!(o.code, Some(1), "{}", o.stderr);
     // duplicate tuned pot, NaN bound, dt 0: bad input
-    for extra in [&["--tune", "a_z,a_z"][..], &["--tune", "a_z", "--bound", "a_z=nan:100"], &["--tune", "a_z", "--dt", "0"]] {
-        let mut a = vec!["fit", "diagrams/hallberg_simplified.yaml", "--record", "data/concealed/test1.csv"];
+    for extra in [
+        &["--tune", "a_z,a_z"][..],
+        &["--tune", "a_z", "--bound", "a_z=nan:100"],
+        &["--tune", "a_z", "--dt", "0"],
+    ] {
+        let mut a = vec![
+            "fit",
+            "diagrams/hallberg_simplified.yaml",
+            "--record",
+            "data/concealed/test1.csv",
+        ];
         a.extend_from_slice(extra);
         let o = run(&a);
         assert_eq!(o.code, Some(2), "{a:?}: {}", o.stderr);
@@ -578,7 +643,13 @@ fn known_library_defects_stay_fixed() {
             .unwrap()
             .replace("pot: 1/a}", &format!("pot: \"{expr}\"}}"));
         std::fs::write(&p, text).unwrap();
-        let case = Case { args: args(&["check", "diagrams/deep.yaml"]), cwd: &root, inputs: vec![p.clone()], out_dir: out.clone(), at_fault: Some("deep.yaml".into()) };
+        let case = Case {
+            args: args(&["check", "diagrams/deep.yaml"]),
+            cwd: &root,
+            inputs: vec![p.clone()],
+            out_dir: out.clone(),
+            at_fault: Some("deep.yaml".into()),
+        };
         let o = check(&case).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(o.code, Some(2), "{}", o.stderr);
     }
@@ -586,27 +657,64 @@ fn known_library_defects_stay_fixed() {
     let rec = root.join("data/constant.csv");
     let mut text = String::from("t,z,theta\n");
     for i in 0..200 {
-        text.push_str(&format!("{},0.01,{}\n", i as f64 * 0.05, 0.01 * (i as f64 * 0.3).sin()));
+        text.push_str(&format!(
+            "{},0.01,{}\n",
+            i as f64 * 0.05,
+            0.01 * (i as f64 * 0.3).sin()
+        ));
     }
     std::fs::write(&rec, text).unwrap();
-    let o = run(&["fit", "diagrams/hallberg_simplified.yaml", "--record", "data/constant.csv", "--tune", "a_z,n_z"]);
+    let o = run(&[
+        "fit",
+        "diagrams/hallberg_simplified.yaml",
+        "--record",
+        "data/constant.csv",
+        "--tune",
+        "a_z,n_z",
+    ]);
     assert_eq!(o.code, Some(2), "{}", o.stderr);
     assert!(o.stderr.contains("constant"), "{}", o.stderr);
     // diagnose on a 5-sample record: an error, not a panic
     let short = root.join("data/short.csv");
     let t1 = std::fs::read_to_string(root.join("data/concealed/test1.csv")).unwrap();
     std::fs::write(&short, t1.lines().take(7).collect::<Vec<_>>().join("\n")).unwrap();
-    let o = run(&["diagnose", "diagrams/hallberg_simplified.yaml", "--record", "data/short.csv"]);
+    let o = run(&[
+        "diagnose",
+        "diagrams/hallberg_simplified.yaml",
+        "--record",
+        "data/short.csv",
+    ]);
     assert_eq!(o.code, Some(2), "{}", o.stderr);
     // an offset of 1e308: a positioned error, not an infinite mass
     let hull = root.join("diagrams/hulls/wigley1.yaml");
-    let text = std::fs::read_to_string(&hull).unwrap().replacen("[0.02850, 0.18750]", "[1e308, 0.18750]", 1);
+    let text = std::fs::read_to_string(&hull).unwrap().replacen(
+        "[0.02850, 0.18750]",
+        "[1e308, 0.18750]",
+        1,
+    );
     std::fs::write(&hull, text).unwrap();
-    let case = Case { args: args(&["strip", "diagrams/hulls/wigley1.yaml", "--omega", "5"]), cwd: &root, inputs: vec![hull], out_dir: out.clone(), at_fault: Some("wigley1.yaml".into()) };
+    let case = Case {
+        args: args(&["strip", "diagrams/hulls/wigley1.yaml", "--omega", "5"]),
+        cwd: &root,
+        inputs: vec![hull],
+        out_dir: out.clone(),
+        at_fault: Some("wigley1.yaml".into()),
+    };
     let o = check(&case).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(o.code, Some(2), "{}", o.stderr);
     // --emit-pots with a NaN wave amplitude: nothing written
-    let o = run(&["strip", "diagrams/hulls/davidson_a.yaml", "--omega", "5", "--for", "diagrams/hallberg_simplified.yaml", "--wave-amplitude", "nan", "--emit-pots", &out.join("p.yaml").display().to_string()]);
+    let o = run(&[
+        "strip",
+        "diagrams/hulls/davidson_a.yaml",
+        "--omega",
+        "5",
+        "--for",
+        "diagrams/hallberg_simplified.yaml",
+        "--wave-amplitude",
+        "nan",
+        "--emit-pots",
+        &out.join("p.yaml").display().to_string(),
+    ]);
     assert_ne!(o.code, Some(0), "{}", o.stderr);
     let _ = std::fs::remove_dir_all(&root);
     let _ = std::fs::remove_dir_all(&out);

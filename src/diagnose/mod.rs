@@ -276,8 +276,7 @@ fn chi2_of(
             let mut n = 0;
             for (i, (&t, &d)) in ch.t.iter().zip(&ch.v).enumerate() {
                 if t >= from_fraction * t_end {
-                    let Some(&s) = sol.get(r).and_then(|x| x.get(tc)).and_then(|x| x.get(i))
-                    else {
+                    let Some(&s) = sol.get(r).and_then(|x| x.get(tc)).and_then(|x| x.get(i)) else {
                         continue;
                     };
                     let e = s - d;

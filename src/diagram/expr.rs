@@ -135,9 +135,7 @@ pub enum ExprProblem {
     #[error("`{0}` is not a finite number")]
     NotFinite(String),
     /// `name(` with a name that is not a function.
-    #[error(
-        "unknown function `{0}` (known: sqrt, abs, exp, ln, log10, sin, cos, tan, atan, tanh)"
-    )]
+    #[error("unknown function `{0}` (known: sqrt, abs, exp, ln, log10, sin, cos, tan, atan, tanh)")]
     UnknownFunction(String),
     /// Longer than [`MAX_LENGTH`] characters.
     #[error("the expression is {length} characters long; at most {limit} are read")]
@@ -550,7 +548,10 @@ mod tests {
         let e = Expr::parse(&sum).unwrap_err();
         assert!(matches!(e.message, ExprProblem::TooManyTerms { .. }));
         let e = Expr::parse("2*1e999").unwrap_err();
-        assert_eq!((e.offset, e.message), (2, ExprProblem::NotFinite("1e999".into())));
+        assert_eq!(
+            (e.offset, e.message),
+            (2, ExprProblem::NotFinite("1e999".into()))
+        );
         // within the limits, long sums still parse and evaluate
         let sum = vec!["1"; 400].join("+");
         assert_eq!(ev(&sum, &[]), 400.0);

@@ -95,9 +95,7 @@ impl crate::error::Classify for LmError {
         match self {
             LmError::StartNotEvaluable
             | LmError::JacobianNotEvaluable
-            | LmError::JacobianAtOptimum => {
-                crate::error::ErrorKind::Failed
-            }
+            | LmError::JacobianAtOptimum => crate::error::ErrorKind::Failed,
             _ => crate::error::ErrorKind::Input,
         }
     }
@@ -181,8 +179,7 @@ pub fn minimise<P: Problem>(p: &mut P, u0: &[f64], o: &Options) -> Result<Outcom
     let mut iterations = 0;
     let mut converged = false;
     let mut reason = String::from("iteration limit reached");
-    let mut jac = jacobian(p, &u, &r, o, &mut evals)
-        .ok_or(LmError::JacobianNotEvaluable)?;
+    let mut jac = jacobian(p, &u, &r, o, &mut evals).ok_or(LmError::JacobianNotEvaluable)?;
     let mut r_new = Vec::new();
     while iterations < o.max_iterations {
         iterations += 1;
@@ -277,8 +274,7 @@ pub fn minimise<P: Problem>(p: &mut P, u0: &[f64], o: &Options) -> Result<Outcom
             reason = "no step reduced the cost".into();
             break;
         }
-        jac = jacobian(p, &u, &r, o, &mut evals)
-            .ok_or(LmError::JacobianAtOptimum)?;
+        jac = jacobian(p, &u, &r, o, &mut evals).ok_or(LmError::JacobianAtOptimum)?;
         if converged {
             break;
         }

@@ -83,9 +83,7 @@ pub enum FitError {
         duration: f64,
     },
     /// A continuation stage is not a fraction in (0, 1], or there is none.
-    #[error(
-        "record-length stages {0:?}: give at least one fraction of the record, each in (0, 1]"
-    )]
+    #[error("record-length stages {0:?}: give at least one fraction of the record, each in (0, 1]")]
     BadStages(Vec<f64>),
     /// A record with no channel, or no samples.
     #[error("{record}: the record has no samples of any channel the diagram records")]
@@ -148,9 +146,9 @@ impl crate::error::Classify for FitError {
         match self {
             // as main.rs decides today; `e.kind()` once EngineError
             // implements Classify (cli branch)
-            FitError::Engine(EngineError::Diverged { .. } | EngineError::LoopNotConverged { .. }) => {
-                ErrorKind::Failed
-            }
+            FitError::Engine(
+                EngineError::Diverged { .. } | EngineError::LoopNotConverged { .. },
+            ) => ErrorKind::Failed,
             FitError::Engine(_) => ErrorKind::Input,
             FitError::Minimiser(e) => e.kind(),
             _ => ErrorKind::Input,
@@ -393,10 +391,11 @@ fn check_records(program: &Program, records: &[Trimmed]) -> Result<(), FitError>
                     channel: ch.name.clone(),
                 });
             }
-            let (lo, hi) = ch
-                .v
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| (l.min(x), h.max(x)));
+            let (lo, hi) =
+                ch.v.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+                        (l.min(x), h.max(x))
+                    });
             if hi <= lo {
                 return Err(FitError::ConstantChannel {
                     record: record(),
@@ -628,8 +627,7 @@ pub fn fit(
                 lower: lower.clone(),
                 upper: upper.clone(),
             },
-        )
-?;
+        )?;
         iterations += o.iterations;
         u = o.u.clone();
         outcome = Some(o);

@@ -327,7 +327,9 @@ pub fn load_hull(path: &Path) -> Result<Hull, Diagnostics> {
                 Some(Pos::new(path, line, column)),
                 "the hull file is not UTF-8 text",
             )
-            .with_help(format!("save the hull file as UTF-8 text; see {FORMAT_DOC}")),
+            .with_help(format!(
+                "save the hull file as UTF-8 text; see {FORMAT_DOC}"
+            )),
         ])
     })?;
     parse_hull(&text, path)
@@ -708,7 +710,10 @@ fn read_hull(ctx: &mut Ctx, root: &SNode) -> Option<Hull> {
     };
     hull.lcg = lcg_value.unwrap_or(0.5 * (xs[0] + xs[xs.len() - 1]));
     let h = hull.hydrostatics();
-    if ![h.volume, h.buoyant_mass, h.lcb].iter().all(|v| v.is_finite()) {
+    if ![h.volume, h.buoyant_mass, h.lcb]
+        .iter()
+        .all(|v| v.is_finite())
+    {
         ctx.error(
             &top,
             format!(

@@ -455,7 +455,12 @@ impl SwayRollSolver {
 
 /// ω, ρ and g must be finite and > 0, and K = ω²/g finite.
 fn check_inputs(omega: f64, rho: f64, g: f64) -> Result<(), SectionError> {
-    for (name, value) in [("ω", omega), ("ρ", rho), ("g", g), ("K = ω²/g", omega * omega / g)] {
+    for (name, value) in [
+        ("ω", omega),
+        ("ρ", rho),
+        ("g", g),
+        ("K = ω²/g", omega * omega / g),
+    ] {
         if !(value.is_finite() && value > 0.0) {
             return Err(SectionError::NotPositive { name, value });
         }
@@ -750,7 +755,9 @@ mod tests {
         ] {
             let solver = HeaveSolver::for_mapping(&map);
             for kb2 in [0.05, 0.3, 1.0, 2.0, 4.0] {
-                let s = solver.solve((kb2 * g / map.half_breadth()).sqrt(), rho, g).unwrap();
+                let s = solver
+                    .solve((kb2 * g / map.half_breadth()).sqrt(), rho, g)
+                    .unwrap();
                 assert!(s.damping > 0.0 && s.added_mass > 0.0, "{s:?}");
                 assert!(s.energy_error < 5e-3, "{kb2}: {s:?}");
             }

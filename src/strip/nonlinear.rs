@@ -307,12 +307,7 @@ pub fn fit(hull: &Hull, opts: &NonlinearOptions) -> Result<NonlinearHydrostatics
     const FB: [(i32, i32); 6] = [(1, 0), (2, 0), (3, 0), (0, 1), (0, 2), (1, 1)];
     const MB: [(i32, i32); 6] = [(0, 1), (0, 2), (0, 3), (1, 0), (2, 0), (1, 1)];
     // the SVD of a matrix with NaN or infinite entries does not converge
-    if !force
-        .iter()
-        .chain(&moment)
-        .flatten()
-        .all(|v| v.is_finite())
-    {
+    if !force.iter().chain(&moment).flatten().all(|v| v.is_finite()) {
         return Err(NonlinearError::NotFinite);
     }
     let solve = |basis: &[(i32, i32); 6], data: &[Vec<f64>]| -> ([f64; 6], f64) {

@@ -134,7 +134,7 @@ impl Mapping {
             });
         }
         let sum: f64 = 1.0 + a.iter().sum::<f64>();
-        if !(half_breadth.is_finite() && half_breadth > 0.0) || !(sum.is_finite() && sum > 0.0) {
+        if !(half_breadth.is_finite() && half_breadth > 0.0 && sum.is_finite() && sum > 0.0) {
             return Err(SectionError::NotASection { half_breadth, sum });
         }
         Ok(Mapping {

@@ -78,7 +78,9 @@ pub enum StripError {
     #[error("{0} strip(s): strip theory needs at least 2")]
     TooFewStrips(usize),
     /// The 2-D solution of a strip failed.
-    #[error("strip {strip} (x = {x:.4} m from the CG), encounter frequency {omega_e:.6e} rad/s: {source}")]
+    #[error(
+        "strip {strip} (x = {x:.4} m from the CG), encounter frequency {omega_e:.6e} rad/s: {source}"
+    )]
     Section {
         /// Index of the strip, aft to forward.
         strip: usize,
