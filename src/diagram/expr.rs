@@ -159,11 +159,23 @@ pub enum ExprProblem {
     },
 }
 
+impl crate::error::Classify for ExprError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Input
+    }
+}
+
 /// A name in an expression that is not a pot (from [`Expr::resolve`]).
 /// Dereferences to the name.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{0}")]
 pub struct UnknownName(pub String);
+
+impl crate::error::Classify for UnknownName {
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Input
+    }
+}
 
 impl std::ops::Deref for UnknownName {
     type Target = str;
