@@ -781,3 +781,53 @@ proptest! {
         let _ = std::fs::remove_dir_all(&out);
     }
 }
+
+/// Every command refuses an output that names one of its inputs (issue 10:
+/// 16 of 16 cases overwrote their input): the cli branch's path check.
+#[test]
+#[ignore = "needs the cli branch (input/output path check)"]
+fn outputs_never_overwrite_inputs() {
+    let root = inputs();
+    let out = fresh_dir("out");
+    let d = "diagrams/hallberg_simplified.yaml";
+    let rec = "data/concealed/test1.csv";
+    let hull = "diagrams/hulls/wigley1.yaml";
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["run", d, "--out", d],
+        vec!["run", d, "--plot", d],
+        vec!["run", d, "--overlay", rec, "--out", rec],
+        vec!["fit", d, "--record", rec, "--tune", "a_z", "--out", d],
+        vec!["fit", d, "--record", rec, "--tune", "a_z", "--plot", rec],
+        vec!["decay", rec, "--channel", "z", "--plot", rec],
+        vec!["scale", d, "--out", d],
+        vec!["scale", d, "--sheet", d],
+        vec!["draw", d, "--out", d],
+        vec!["strip", hull, "--omega", "5", "--plot", hull],
+        vec!["strip", hull, "--omega", "5", "--emit-pots", d, "--for", d],
+        vec![
+            "strip",
+            hull,
+            "--omega",
+            "5",
+            "--emit-pots",
+            hull,
+            "--for",
+            d,
+        ],
+    ];
+    for a in cases {
+        let inputs = vec![root.join(d), root.join(rec), root.join(hull)];
+        let case = Case {
+            args: args(&a),
+            cwd: &root,
+            inputs,
+            out_dir: out.clone(),
+            at_fault: None,
+        };
+        if let Err(e) = check(&case) {
+            panic!("{e}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&root);
+    let _ = std::fs::remove_dir_all(&out);
+}
