@@ -8,7 +8,7 @@
 //! multi-coefficient mappings, REFERENCE §2, Table 1). Every error found
 //! is reported, not only the first; unknown keys get a "did you mean".
 
-use super::section::Mapping;
+use super::section::{Mapping, SectionError};
 use crate::source::{Diagnostic, Diagnostics, Pos, nearest};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
@@ -204,9 +204,20 @@ impl Ctx<'_> {
         Some(out)
     }
 
-    /// A finite number.
+    /// A finite number of a size a hull can have: |v| ≤ 10¹⁵ for a mass
+    /// in kg, ≤ 10⁶ for anything else (lengths in m, speeds, ratios), so
+    /// that the hydrostatics (volumes, moments of inertia) stay finite.
     fn number(&mut self, node: &SNode, what: &str, unit: &str) -> Option<f64> {
+        let limit = if unit == "kg" { 1e15 } else { 1e6 };
         match &node.value {
+            Node::Num(v) if v.is_finite() && v.abs() > limit => {
+                self.error(
+                    &node.referenced,
+                    format!("{what} is {v:e} {unit}, beyond any hull (at most {limit:e} in size)"),
+                    format!("check the value and its unit ({unit})"),
+                );
+                None
+            }
             Node::Num(v) if v.is_finite() => Some(*v),
             Node::Num(v) => {
                 self.error(
@@ -299,10 +310,26 @@ struct StationInput {
 
 /// Read, validate and build a hull file.
 pub fn load_hull(path: &Path) -> Result<Hull, Diagnostics> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
+    let bytes = std::fs::read(path).map_err(|e| {
         Diagnostics(vec![
             Diagnostic::error(None, format!("cannot read {}: {e}", path.display()))
                 .with_help("check the path"),
+        ])
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        // the position of the first byte that is not UTF-8
+        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let valid = std::str::from_utf8(valid).unwrap_or_default();
+        let line = valid.matches('\n').count() + 1;
+        let column = valid.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        Diagnostics(vec![
+            Diagnostic::error(
+                Some(Pos::new(path, line, column)),
+                "the hull file is not UTF-8 text",
+            )
+            .with_help(format!(
+                "save the hull file as UTF-8 text; see {FORMAT_DOC}"
+            )),
         ])
     })?;
     parse_hull(&text, path)
@@ -683,6 +710,20 @@ fn read_hull(ctx: &mut Ctx, root: &SNode) -> Option<Hull> {
     };
     hull.lcg = lcg_value.unwrap_or(0.5 * (xs[0] + xs[xs.len() - 1]));
     let h = hull.hydrostatics();
+    if ![h.volume, h.buoyant_mass, h.lcb]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        ctx.error(
+            &top,
+            format!(
+                "the hydrostatics of the hull are not finite (volume {} m³, LCB {} m)",
+                h.volume, h.lcb
+            ),
+            "check the offsets and dimensions for absurd values",
+        );
+        return None;
+    }
     if h.volume <= 0.0 {
         ctx.error(
             &top,
@@ -1196,13 +1237,10 @@ fn best_close_fit(pts: &[(f64, f64)], terms: usize) -> FitResult {
                 }
             }
             Err(e) if n == terms => {
-                // the message carries the fit error of the looping mapping
-                let msg = e.to_string();
-                let err = msg
-                    .split("fit error ")
-                    .nth(1)
-                    .and_then(|r| r.trim_end_matches(" m)").parse::<f64>().ok());
-                failed = Some(err);
+                failed = Some(match e {
+                    SectionError::CloseFitLoops { fit_error, .. } => Some(fit_error),
+                    _ => None,
+                });
             }
             Err(_) => {}
         }

@@ -29,6 +29,9 @@ mod e1;
 mod engine_physics;
 /// Pot fitting and decay analysis against known answers.
 mod fit;
+/// Hostile input by machine: mutated files and numeric flags (proptest,
+/// fixed seed, bounded cases).
+mod hostile;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.

@@ -21,7 +21,7 @@ fn heaving_semicircle_matches_vugts() {
             panic!("row {row:?}: want xi, c, b, abar");
         };
         let omega = (xi * g / r).sqrt();
-        let s = solver.solve(omega, rho, g);
+        let s = solver.solve(omega, rho, g).unwrap();
         let cc = s.added_mass / norm;
         let bb = s.damping * (r / g).sqrt() / norm;
         assert!((cc / c - 1.0).abs() < 0.02, "ξ {xi}: C {cc} vs {c}");
