@@ -8,12 +8,15 @@
 //! motion for the pitching and heaving of a ship*, Chalmers Report 29.
 
 pub mod bench;
+pub mod demo;
 pub mod diagnose;
 pub mod diagram;
 pub mod engine;
 pub mod error;
 pub mod fit;
+pub mod output;
 pub mod plot;
+pub mod pots;
 pub mod record;
 pub mod scale;
 pub mod source;

@@ -21,6 +21,7 @@
 //! record that holds nothing beyond the diagram the report says that
 //! nothing is missing.
 
+pub mod curves;
 pub mod library;
 pub mod signature;
 

@@ -147,3 +147,83 @@ mod tests {
         }
     }
 }
+
+/// One pot of a pot file written by [`pot_file_yaml`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PotFileEntry {
+    /// The pot's name.
+    pub name: String,
+    /// Its value.
+    pub value: f64,
+    /// Written as `{value: …, description: "…"}` when given.
+    pub description: Option<String>,
+    /// A comment line written above the pot.
+    pub comment: Option<String>,
+    /// Significant digits of the value (`None`: every digit, as `{:e}`).
+    pub digits: Option<usize>,
+}
+
+impl PotFileEntry {
+    /// A pot with every digit of its value and a description.
+    pub fn described(name: &str, value: f64, description: String) -> Self {
+        PotFileEntry {
+            name: name.to_string(),
+            value,
+            description: Some(description),
+            comment: None,
+            digits: None,
+        }
+    }
+}
+
+fn comment_lines(y: &mut String, indent: &str, text: &str) {
+    for line in text.split(['\n', '\r']) {
+        let _ = writeln!(y, "{indent}# {line}");
+    }
+}
+
+fn pot_number(v: f64, digits: Option<usize>) -> String {
+    match digits {
+        None => format!("{v:e}"),
+        Some(_) if v == 0.0 => "0".into(),
+        Some(d) => format!("{:.*e}", d.saturating_sub(1), v)
+            .parse::<f64>()
+            .map(|x| x.to_string())
+            .unwrap_or_else(|_| v.to_string()),
+    }
+}
+
+/// The one writer of pot files (YAML loadable with `seda run --pots`, read
+/// by [`crate::diagram::load_pot_file`]): `header` and `trailer` as comment
+/// lines (a line break in them starts a new comment line), `source:`, then
+/// `pots:` with each entry.
+pub fn pot_file_yaml(
+    header: &[String],
+    source: &str,
+    pots: &[PotFileEntry],
+    trailer: &[String],
+) -> String {
+    let mut y = String::new();
+    for h in header {
+        comment_lines(&mut y, "", h);
+    }
+    let _ = writeln!(y, "source: {}\npots:", q(source));
+    for p in pots {
+        if let Some(c) = &p.comment {
+            comment_lines(&mut y, "  ", c);
+        }
+        let v = pot_number(p.value, p.digits);
+        match &p.description {
+            Some(d) => {
+                let _ = writeln!(y, "  {}: {{value: {v}, description: {}}}", p.name, q(d));
+            }
+            None => {
+                let _ = writeln!(y, "  {}: {v}", p.name);
+            }
+        }
+    }
+    for t in trailer {
+        comment_lines(&mut y, "", t);
+    }
+    y
+}

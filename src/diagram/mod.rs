@@ -35,6 +35,13 @@ pub enum DiagramError {
     },
 }
 
+impl crate::error::Classify for DiagramError {
+    /// Every diagram or pot-file error is bad input.
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Input
+    }
+}
+
 fn read(path: &Path) -> Result<String, DiagramError> {
     std::fs::read_to_string(path).map_err(|source| DiagramError::Io {
         path: path.to_path_buf(),

@@ -50,6 +50,20 @@ pub enum EngineError {
     Settings(String),
 }
 
+impl crate::error::Classify for EngineError {
+    /// A run that diverged or a non-linear loop that did not converge is a
+    /// failed run; the rest (coefficients, a singular loop, settings) is
+    /// bad input.
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            EngineError::Diverged { .. } | EngineError::LoopNotConverged { .. } => {
+                crate::error::ErrorKind::Failed
+            }
+            _ => crate::error::ErrorKind::Input,
+        }
+    }
+}
+
 impl RunSettings {
     pub fn validate(&self) -> Result<(), EngineError> {
         let bad = |what: &str, v: f64| {

@@ -14,6 +14,7 @@
 
 pub mod decay;
 pub mod lm;
+pub mod summary;
 
 use crate::engine::{EngineError, Machine, Program, RunSettings, simulate_at};
 use crate::record::Trimmed;

@@ -13,6 +13,21 @@ pub fn decay_svg(
     title: &str,
     path: &Path,
 ) -> Result<(), PlotError> {
+    write_svg(path, &decay_svg_string(r, title)?)
+}
+
+fn write_svg(path: &Path, svg: &str) -> Result<(), PlotError> {
+    write_atomic(path, svg.as_bytes()).map_err(|source| PlotError::Io {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// [`decay_svg`] as SVG text.
+pub fn decay_svg_string(
+    r: &crate::fit::decay::DecayReport,
+    title: &str,
+) -> Result<String, PlotError> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1000, 820)).into_drawing_area();
@@ -133,10 +148,7 @@ pub fn decay_svg(
             .map_err(e)?;
         root.present().map_err(e)?;
     }
-    write_atomic(path, svg.as_bytes()).map_err(|source| PlotError::Io {
-        path: path.display().to_string(),
-        source,
-    })
+    Ok(svg)
 }
 
 /// One panel of [`decay_compare_svg`]: a channel's decay points from the
@@ -151,6 +163,11 @@ pub struct DecayPanel<'a> {
 /// Decay curves (Δ/x_m against x_m) of records and models side by side:
 /// record as dots, the diagram as given dashed, as patched solid.
 pub fn decay_compare_svg(title: &str, panels: &[DecayPanel], path: &Path) -> Result<(), PlotError> {
+    write_svg(path, &decay_compare_svg_string(title, panels)?)
+}
+
+/// [`decay_compare_svg`] as SVG text.
+pub fn decay_compare_svg_string(title: &str, panels: &[DecayPanel]) -> Result<String, PlotError> {
     if panels.is_empty() {
         return Err(PlotError::Empty("no channel has a decay curve".into()));
     }
@@ -229,8 +246,5 @@ pub fn decay_compare_svg(title: &str, panels: &[DecayPanel], path: &Path) -> Res
         }
         root.present().map_err(e)?;
     }
-    write_atomic(path, svg.as_bytes()).map_err(|source| PlotError::Io {
-        path: path.display().to_string(),
-        source,
-    })
+    Ok(svg)
 }

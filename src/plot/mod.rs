@@ -4,12 +4,15 @@
 //!
 //! Entry point: [`recorder_svg`].
 
+pub mod charts;
 mod coefficients;
 mod decay;
 mod wiring;
 
 pub use coefficients::{CoefficientPanel, coefficients_svg, coefficients_svg_string};
-pub use decay::{DecayPanel, decay_compare_svg, decay_svg};
+pub use decay::{
+    DecayPanel, decay_compare_svg, decay_compare_svg_string, decay_svg, decay_svg_string,
+};
 pub use wiring::wiring_svg;
 
 use crate::source::write_atomic;

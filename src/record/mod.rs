@@ -23,6 +23,13 @@ pub enum RecordError {
     Invalid(Box<Diagnostic>),
 }
 
+impl crate::error::Classify for RecordError {
+    /// Every record error is bad input.
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Input
+    }
+}
+
 /// A recording: sample times and named columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Record {

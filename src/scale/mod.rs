@@ -22,6 +22,9 @@
 //! and integrators of a real machine invert: an input whose coefficient is
 //! positive is fed through a sign reverser.
 
+mod program;
+pub use program::machine_program;
+
 use crate::diagnose::library::sp;
 use crate::diagram::schema::{BlockSpec, DiagramFile, PotSpec, RunSpec, Value};
 use crate::engine::{EngineError, Machine, Program, Rk4};
@@ -81,6 +84,17 @@ pub enum ScaleError {
     Engine(#[from] EngineError),
     #[error("{0}")]
     Diagram(String),
+}
+
+impl crate::error::Classify for ScaleError {
+    /// The engine's kind for a run that failed while scaling; bad input
+    /// otherwise.
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            ScaleError::Engine(e) => crate::error::Classify::kind(e),
+            ScaleError::Diagram(_) => crate::error::ErrorKind::Input,
+        }
+    }
 }
 
 /// Largest round value (1, 2, 5 × 10ⁿ) not above x.

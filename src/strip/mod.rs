@@ -22,4 +22,5 @@ pub mod multipole;
 pub mod nonlinear;
 pub mod report;
 pub mod section;
+pub mod section_report;
 pub mod theory;

@@ -275,51 +275,44 @@ pub fn pot_file(
     left: &[String],
     diagram: &str,
 ) -> String {
-    let mut s = String::new();
-    s.push_str(&format!(
-        "# Pot settings for {diagram} from seda's strip-theory back end\n# hull: {} ({}), V = {:.3} m/s, {} waves, ω = {:.4} rad/s, ω_e = {:.4} rad/s\n# units kp–m–s, every term on the right-hand side (1 kp = {KP} N)\n",
+    let mut header = vec![format!(
+        "Pot settings for {diagram} from seda's strip-theory back end\nhull: {} ({}), V = {:.3} m/s, {} waves, ω = {:.4} rad/s, ω_e = {:.4} rad/s\nunits kp–m–s, every term on the right-hand side (1 kp = {KP} N)",
         hull.name,
         hull.stations.len(),
         hull.speed,
         heading.name(),
         r.omega,
         r.omega_e
-    ));
+    )];
     for w in &r.warnings {
-        s.push_str(&format!("# warning: {w}\n"));
+        header.push(format!("warning: {w}"));
     }
     if !left.is_empty() {
-        s.push_str(&format!(
-            "# not set (not given by potential-flow strip theory or not a coefficient): {}\n",
+        header.push(format!(
+            "not set (not given by potential-flow strip theory or not a coefficient): {}",
             left.join(", ")
         ));
     }
-    s.push_str(&format!(
-        "source: \"seda strip, {}, omega {:.4} rad/s\"\npots:\n",
-        hull.name.replace('"', "'"),
-        r.omega
-    ));
-    for p in settings {
-        s.push_str(&format!(
-            "  # {} [{}]\n  {}: {}\n",
-            p.comment,
-            p.unit,
-            p.name,
-            fmt_num(p.value)
-        ));
-    }
-    s
-}
-
-fn fmt_num(v: f64) -> String {
-    if v == 0.0 {
-        "0".into()
-    } else {
-        format!("{:.6e}", v)
-            .parse::<f64>()
-            .map(|x| x.to_string())
-            .unwrap_or_else(|_| v.to_string())
-    }
+    let entries: Vec<crate::diagram::emit::PotFileEntry> = settings
+        .iter()
+        .map(|p| crate::diagram::emit::PotFileEntry {
+            name: p.name.clone(),
+            value: p.value,
+            description: None,
+            comment: Some(format!("{} [{}]", p.comment, p.unit)),
+            digits: Some(7),
+        })
+        .collect();
+    crate::diagram::emit::pot_file_yaml(
+        &header,
+        &format!(
+            "seda strip, {}, omega {:.4} rad/s",
+            hull.name.replace('"', "'"),
+            r.omega
+        ),
+        &entries,
+        &[],
+    )
 }
 
 /// The SI unit of a kp-based pot unit.
@@ -563,6 +556,24 @@ pub fn coefficient_plot(
     marks: &[FitMark],
     path: &std::path::Path,
 ) -> Result<(), crate::plot::PlotError> {
+    let svg = coefficient_plot_svg(hull, model, volume, heading, results, marks)?;
+    crate::source::write_atomic(path, svg.as_bytes()).map_err(|source| {
+        crate::plot::PlotError::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    })
+}
+
+/// [`coefficient_plot`] as SVG text.
+pub fn coefficient_plot_svg(
+    hull: &Hull,
+    model: &StripModel,
+    volume: f64,
+    heading: Heading,
+    results: &[FrequencyResult],
+    marks: &[FitMark],
+) -> Result<String, crate::plot::PlotError> {
     use crate::plot::CoefficientPanel;
     let (rho, g, l) = (model.rho, model.g, model.lpp);
     let t = (l / g).sqrt();
@@ -644,13 +655,12 @@ pub fn coefficient_plot(
             )
         }
     );
-    crate::plot::coefficients_svg(
+    crate::plot::coefficients_svg_string(
         &format!("Strip-theory coefficients — {}", hull.name),
         &sub,
         "ω_e √(L/g)",
         &panels,
         4,
-        path,
     )
 }
 

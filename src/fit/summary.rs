@@ -1,0 +1,243 @@
+//! The report of `seda fit`: a [`FitReport`] with the records named by
+//! path, as JSON ([`FitSummary`] derives `Serialize`; field names are the
+//! ones `seda fit --json` has always printed) and as the printed table
+//! (`Display`); and the pot file of the fitted values ([`FitSummary::pot_file`]).
+
+use super::FitReport;
+use crate::diagram::emit::{PotFileEntry, pot_file_yaml};
+use crate::engine::Program;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::PathBuf;
+
+/// The fit of one channel of one record, the record named by its path.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelSummary {
+    /// The channel.
+    pub channel: String,
+    /// Noise standard deviation estimated from the record.
+    pub noise: f64,
+    /// The record's path.
+    pub record: String,
+    /// RMS of model − record.
+    pub rms: f64,
+    /// Samples of the channel used.
+    pub samples: usize,
+}
+
+/// What `seda fit` reports (fields in the order `--json` prints them).
+#[derive(Debug, Clone, Serialize)]
+pub struct FitSummary {
+    /// Σ(r/σ)² / (samples − parameters).
+    pub chi2_reduced: f64,
+    /// Whether the minimiser converged.
+    pub converged: bool,
+    /// Correlation matrix of the tuned pots, in `names` order.
+    pub correlation: Vec<Vec<f64>>,
+    /// Runs of the diagram.
+    pub evaluations: usize,
+    /// The records' initial conditions.
+    pub initial: Vec<super::Initial>,
+    /// Minimiser iterations.
+    pub iterations: usize,
+    /// Tuned pots in `--tune` order.
+    pub names: Vec<String>,
+    /// Noise of each fitted channel, in `rms` order.
+    pub noise: Vec<f64>,
+    /// Fitted value of each tuned pot.
+    pub pots: BTreeMap<String, f64>,
+    /// Why the minimiser stopped.
+    pub reason: String,
+    /// The fit of each channel of each record.
+    pub rms: Vec<ChannelSummary>,
+    /// Start value of each tuned pot, in `names` order.
+    pub start: Vec<f64>,
+    /// Standard error of each tuned pot.
+    pub stderr: BTreeMap<String, f64>,
+    /// Cautions.
+    pub warnings: Vec<String>,
+    /// Wall time of the fit (s).
+    pub wall_time_s: f64,
+    /// The diagram's name (for the table).
+    #[serde(skip)]
+    pub diagram_name: String,
+    /// The record paths, in order.
+    #[serde(skip)]
+    pub records: Vec<PathBuf>,
+    /// The report itself.
+    #[serde(skip)]
+    pub report: FitReport,
+}
+
+impl FitSummary {
+    /// The summary of `report`, a fit of `program` to `records` (paths).
+    pub fn new(program: &Program, report: &FitReport, records: &[PathBuf]) -> Self {
+        let path = |i: usize| {
+            records
+                .get(i)
+                .map(|p| p.display().to_string())
+                .unwrap_or_default()
+        };
+        FitSummary {
+            chi2_reduced: report.chi2_reduced,
+            converged: report.converged,
+            correlation: report.correlation.clone(),
+            evaluations: report.evaluations,
+            initial: report.initial.clone(),
+            iterations: report.iterations,
+            names: report.names.clone(),
+            noise: report.channels.iter().map(|c| c.noise).collect(),
+            pots: report
+                .names
+                .iter()
+                .cloned()
+                .zip(report.values.iter().copied())
+                .collect(),
+            reason: report.reason.clone(),
+            rms: report
+                .channels
+                .iter()
+                .map(|c| ChannelSummary {
+                    channel: c.channel.clone(),
+                    noise: c.noise,
+                    record: path(c.record),
+                    rms: c.rms,
+                    samples: c.samples,
+                })
+                .collect(),
+            start: report.start.clone(),
+            stderr: report
+                .names
+                .iter()
+                .cloned()
+                .zip(report.stderr.iter().copied())
+                .collect(),
+            warnings: report.warnings.clone(),
+            wall_time_s: report.wall_time_s,
+            diagram_name: program.name.clone(),
+            records: records.to_vec(),
+            report: report.clone(),
+        }
+    }
+
+    /// The pot file of the fitted values (`seda fit --out`), loadable with
+    /// `seda run --pots`: the tuned pots with their standard errors, and
+    /// the pots the fit held at values other than the diagram's.
+    pub fn pot_file(&self, program: &Program, diagram: &str) -> String {
+        let r = &self.report;
+        let header = vec![
+            format!(
+                "Fitted by seda fit {} to {}",
+                diagram,
+                self.records
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            format!(
+                "chi2_reduced {:.4}, {} samples, {} iterations, converged: {}",
+                r.chi2_reduced, r.samples, r.iterations, r.converged
+            ),
+        ];
+        let mut pots: Vec<PotFileEntry> = (0..r.names.len())
+            .map(|i| {
+                PotFileEntry::described(
+                    &r.names[i],
+                    r.values[i],
+                    format!("fitted ± {:.3e} (start {})", r.stderr[i], r.start[i]),
+                )
+            })
+            .collect();
+        // pots the fit held at values other than the diagram's (--set, --pots)
+        let defaults = program.pot_values(&[]);
+        for (i, pd) in program.pots.iter().enumerate() {
+            if let (Some(v), Some(d)) = (r.pot_values.get(i), defaults.get(i))
+                && !pd.derived
+                && !r.names.contains(&pd.name)
+                && v != d
+            {
+                pots.push(PotFileEntry::described(
+                    &pd.name,
+                    *v,
+                    "held during the fit".into(),
+                ));
+            }
+        }
+        let trailer: Vec<String> = r
+            .initial
+            .iter()
+            .map(|ic| {
+                format!(
+                    "record {} starts with {} = {:e}{}",
+                    ic.record + 1,
+                    ic.state,
+                    ic.value,
+                    ic.stderr
+                        .map(|e| format!(" ± {e:.2e} (fitted)"))
+                        .unwrap_or_default()
+                )
+            })
+            .collect();
+        pot_file_yaml(&header, &format!("seda fit {diagram}"), &pots, &trailer)
+    }
+}
+
+impl fmt::Display for FitSummary {
+    /// The table `seda fit` prints.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let r = &self.report;
+        writeln!(
+            f,
+            "{}: fitted {} pots to {} record(s), {} samples: {} iterations, {} runs of the diagram, {:.3} s, {}",
+            self.diagram_name,
+            r.names.len(),
+            self.records.len(),
+            r.samples,
+            r.iterations,
+            r.evaluations,
+            r.wall_time_s,
+            if r.converged {
+                "converged"
+            } else {
+                "NOT converged"
+            }
+        )?;
+        writeln!(
+            f,
+            "  {:<10} {:>14} {:>14} {:>12} {:>8}",
+            "pot", "start", "fitted", "std. error", "rel."
+        )?;
+        for i in 0..r.names.len() {
+            writeln!(
+                f,
+                "  {:<10} {:>14.6e} {:>14.6e} {:>12.3e} {:>7.2}%",
+                r.names[i],
+                r.start[i],
+                r.values[i],
+                r.stderr[i],
+                100.0 * r.stderr[i] / r.values[i].abs().max(1e-300)
+            )?;
+        }
+        if r.names.len() > 1 {
+            writeln!(f, "  correlation:")?;
+            for (i, row) in r.correlation.iter().enumerate() {
+                let cells: Vec<String> = row.iter().map(|c| format!("{c:+.3}")).collect();
+                writeln!(f, "    {:<10} {}", r.names[i], cells.join(" "))?;
+            }
+        }
+        for c in &self.rms {
+            writeln!(
+                f,
+                "  {} {:<8} rms {:.3e} against noise {:.3e} ({:.2}×)",
+                c.record,
+                c.channel,
+                c.rms,
+                c.noise,
+                c.rms / c.noise.max(1e-300)
+            )?;
+        }
+        write!(f, "  χ²_red = {:.4} ({})", r.chi2_reduced, r.reason)
+    }
+}

@@ -1,0 +1,115 @@
+//! Pot values from outside a diagram: `--pots` files and `--set`
+//! assignments, applied in one place ([`values`]) to a compiled program and,
+//! for commands that edit the diagram itself (diagnose, scale), written
+//! into it as its start values ([`apply_to_file`]).
+
+use crate::diagram::schema::{DiagramFile, Value};
+use crate::diagram::{self, DiagramError, PotAssignment};
+use crate::engine::Program;
+use crate::error::{Classify, ErrorKind};
+use crate::source::Diagnostics;
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// Where pot values come from: pot files in order, then `name=value`
+/// assignments (the later wins).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PotSources {
+    /// Pot files (`--pots`), applied in order.
+    pub files: Vec<PathBuf>,
+    /// `name=value` assignments (`--set`), applied after the files.
+    pub set: Vec<String>,
+}
+
+impl PotSources {
+    /// Pot files only.
+    pub fn files(files: Vec<PathBuf>) -> Self {
+        PotSources {
+            files,
+            set: Vec::new(),
+        }
+    }
+
+    /// ` · pots FILE, name=value` for a picture's subtitle; empty without
+    /// overrides.
+    pub fn describe(&self) -> String {
+        let mut parts: Vec<String> = self
+            .files
+            .iter()
+            .map(|f| format!("pots {}", f.display()))
+            .collect();
+        parts.extend(self.set.iter().cloned());
+        if parts.is_empty() {
+            String::new()
+        } else {
+            format!(" · {}", parts.join(", "))
+        }
+    }
+}
+
+/// Why pot values could not be applied.
+#[derive(Debug, Error)]
+pub enum PotError {
+    /// A pot file could not be read or is invalid.
+    #[error("{0}")]
+    File(#[from] DiagramError),
+    /// A `--set` assignment is not `name=value` with a finite number.
+    #[error("{0}")]
+    Assignment(String),
+    /// Names the diagram does not have (with positions and suggestions).
+    #[error("{0}")]
+    Unknown(Diagnostics),
+    /// A pot evaluates to a non-finite value with these settings.
+    #[error("pot `{name}` evaluates to {value} with these settings")]
+    NotFinite {
+        /// The pot.
+        name: String,
+        /// Its value.
+        value: f64,
+    },
+}
+
+impl Classify for PotError {
+    fn kind(&self) -> ErrorKind {
+        ErrorKind::Input
+    }
+}
+
+/// Every pot's value after the diagram's own, then `extra`, then the pot
+/// files, then the assignments; each must be finite.
+pub fn values(
+    program: &Program,
+    sources: &PotSources,
+    extra: &[PotAssignment],
+) -> Result<Vec<f64>, PotError> {
+    let mut assignments: Vec<PotAssignment> = extra.to_vec();
+    for f in &sources.files {
+        assignments.extend(diagram::load_pot_file(f)?);
+    }
+    for s in &sources.set {
+        assignments.push(diagram::parse_assignment(s).map_err(PotError::Assignment)?);
+    }
+    let overrides =
+        diagram::resolve_overrides(program, &assignments).map_err(PotError::Unknown)?;
+    let values = program.pot_values(&overrides);
+    if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(PotError::NotFinite {
+            name: program.pots[i].name.clone(),
+            value: *v,
+        });
+    }
+    Ok(values)
+}
+
+/// Write `values` (by pot index of `program`, compiled from `file`) into
+/// the diagram as the start values of its plain (not derived) pots.
+pub fn apply_to_file(file: &mut DiagramFile, program: &Program, values: &[f64]) {
+    for (k, spec) in file.pots.0.iter_mut() {
+        if let Some(i) = program.pot_index(&k.value)
+            && !program.pots[i].derived
+            && let Some(v) = values.get(i)
+        {
+            spec.value.value.value = Value::Number(*v);
+        }
+    }
+}
