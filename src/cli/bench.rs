@@ -1,0 +1,147 @@
+//! `seda bench`: time the compiled engine against hand-written Rust of the
+//! same equations, a fit, or the strip-theory back end.
+
+use super::{Failure, PotArgs, load, load_hull};
+use clap::Args;
+use seda::Machine;
+use seda::diagram::PotAssignment;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// A diagram wired like hallberg_complete.yaml (integrators z, zd, theta, thetad).
+    #[arg(default_value = "diagrams/hallberg_complete.yaml")]
+    diagram: PathBuf,
+    #[command(flatten)]
+    pots: PotArgs,
+    /// RK4 steps per timed run.
+    #[arg(long, default_value_t = 2_000_000)]
+    steps: usize,
+    /// Timed runs; the best is reported.
+    #[arg(long, default_value_t = 5)]
+    repeats: usize,
+    /// Do not add the default excitation (F_z = -10, F_t = -15 at omega = 5.4, eq. 17).
+    #[arg(long)]
+    free: bool,
+    /// Time a fit instead: the diagram's ten a, n, q pots to two 8-s records at 50 Hz, dt = 0.005 s.
+    #[arg(long)]
+    fit: bool,
+    /// Time the strip-theory back end instead: this hull at 100 frequencies (coefficients, forces, RAOs).
+    #[arg(long, value_name = "HULL.yaml")]
+    strip: Option<PathBuf>,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
+    if let Some(hull) = &a.strip {
+        return bench_strip(hull, a.repeats, a.json);
+    }
+    let program = load(&a.diagram)?;
+    if a.fit {
+        // a benchmark fit that fails is a failed run
+        let r = seda::bench::fit_benchmark(&program)
+            .map_err(|e| Failure::new(seda::error::ErrorKind::Failed, e))?;
+        if a.json {
+            super::print_json(&r);
+        } else {
+            out!(
+                "fit of {} pots of {} to two 8-s records at 50 Hz (dt = 0.005 s, start 20 % off): {:.3} s, {} runs of the diagram, {} iterations, {}; largest error {:.2e} (relative), χ²_red {:.3}",
+                r.pots.len(),
+                a.diagram.display(),
+                r.wall_time_s,
+                r.evaluations,
+                r.iterations,
+                if r.converged {
+                    "converged"
+                } else {
+                    "NOT converged"
+                },
+                r.max_relative_error,
+                r.chi2_reduced
+            );
+        }
+        return Ok(());
+    }
+    let forcing: Vec<PotAssignment> = if a.free {
+        Vec::new()
+    } else {
+        [("F_z", -10.0), ("F_t", -15.0), ("omega", 5.4)]
+            .iter()
+            .map(|(n, v)| PotAssignment {
+                name: n.to_string(),
+                value: *v,
+                pos: None,
+            })
+            .collect()
+    };
+    let values = seda::pots::values(&program, &a.pots.sources(), &forcing)?;
+    let mut machine = Machine::new(&program, values)?;
+    let r = seda::bench::run(&mut machine, program.run.dt, a.steps, a.repeats)?;
+    if a.json {
+        super::print_json(&r);
+    } else {
+        out!(
+            "{} ({} steps of {} s, best of {}):",
+            a.diagram.display(),
+            r.steps,
+            r.dt,
+            r.repeats
+        );
+        out!(
+            "  compiled diagram  {:>8.3} M steps/s",
+            r.engine_steps_per_s / 1e6
+        );
+        out!(
+            "  hand-written Rust {:>8.3} M steps/s  ratio {:.2}  (forcing once per stage time, as the engine)",
+            r.hand_written_steps_per_s / 1e6,
+            r.ratio
+        );
+        out!(
+            "  hand-written Rust {:>8.3} M steps/s  ratio {:.2}  (plain: forcing at every stage)",
+            r.hand_written_plain_steps_per_s / 1e6,
+            r.ratio_plain
+        );
+        out!("  final states agree to {:.1e}", r.max_state_difference);
+    }
+    Ok(())
+}
+
+fn bench_strip(path: &Path, repeats: usize, json: bool) -> Result<(), Failure> {
+    use seda::strip::theory::{Heading, StripModel};
+    let hull = load_hull(path)?;
+    let omegas: Vec<f64> = (0..100).map(|i| 1.0 + 14.0 * i as f64 / 99.0).collect();
+    let mut best = f64::INFINITY;
+    let mut sections = 0;
+    for _ in 0..repeats.max(1) {
+        let t = Instant::now();
+        let model = StripModel::from_hull(&hull);
+        let r = model.sweep(&omegas, Heading::Head);
+        let dt = t.elapsed().as_secs_f64();
+        sections = model.strips.iter().filter(|s| s.mapping.is_some()).count();
+        debug_assert_eq!(r.len(), omegas.len());
+        best = best.min(dt);
+    }
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    if json {
+        out!(
+            "{}",
+            serde_json::json!({"hull": hull.name, "stations": hull.stations.len(), "mapped_sections": sections, "frequencies": omegas.len(), "best_wall_time_s": best, "threads": threads})
+        );
+    } else {
+        out!(
+            "strip theory, {} ({} stations, {} mapped sections) × {} frequencies, heave and pitch coefficients, wave forces and RAOs: {:.3} s (best of {}), {} threads",
+            hull.name,
+            hull.stations.len(),
+            sections,
+            omegas.len(),
+            best,
+            repeats.max(1),
+            threads
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,163 @@
+//! `seda fit`: fit pots to free-decay records (Levenberg–Marquardt), with
+//! uncertainties; the report is [`seda::fit::summary::FitSummary`].
+
+use super::{Failure, PotArgs, RecordArgs, diagram_files, load, pair, selection, usage};
+use clap::Args;
+use seda::error::ErrorKind;
+use seda::fit::summary::FitSummary;
+use seda::fit::{FitError, FitOptions, default_tune};
+use seda::output::OutputSet;
+use seda::record::Record;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct FitArgs {
+    diagram: PathBuf,
+    /// A free-decay record (CSV; repeatable: each is its own run of the diagram).
+    #[arg(long = "record", required = true)]
+    records: Vec<PathBuf>,
+    /// Pots to tune, comma-separated (default: the a_*, n_*, q_* pots).
+    #[arg(long, value_delimiter = ',')]
+    tune: Vec<String>,
+    /// Fit each record's initial position and velocity too.
+    #[arg(long)]
+    tune_initial: bool,
+    /// Bounds for a tuned pot: --bound n_z=-1000:0 (repeatable; over the diagram's min/max).
+    #[arg(long = "bound", value_name = "POT=LO:HI")]
+    bounds: Vec<String>,
+    #[command(flatten)]
+    pots: PotArgs,
+    #[command(flatten)]
+    rec: RecordArgs,
+    /// RK4 step for the fit (s); the diagram's by default.
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Fit the whole records at once (no continuation in record length).
+    #[arg(long)]
+    no_continuation: bool,
+    /// Write the fitted pots as a pot file (for `seda run --pots`).
+    #[arg(long, value_name = "FILE.yaml")]
+    out: Option<PathBuf>,
+    /// Write every record against the fitted solution, with residual lanes (SVG).
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    #[arg(long)]
+    json: bool,
+}
+
+/// A fit error and its exit code.
+// TODO(merge): `e.kind()` once the `hostile` branch's Classify for FitError lands.
+fn fit_failure(e: FitError) -> Failure {
+    let kind = match &e {
+        FitError::Engine(_) | FitError::Minimiser(_) => ErrorKind::Failed,
+        _ => ErrorKind::Input,
+    };
+    Failure::new(kind, e)
+}
+
+/// `--bound POT=LO:HI`: numbers, not NaN, LO ≤ HI.
+fn bound(b: &str) -> Result<(String, f64, f64), Failure> {
+    let (name, range) = pair(b, "POT=LO:HI (e.g. --bound n_z=-1000:0)")?;
+    let (lo, hi) = range
+        .split_once(':')
+        .and_then(|(l, h)| Some((l.trim().parse::<f64>().ok()?, h.trim().parse::<f64>().ok()?)))
+        .ok_or_else(|| usage(format!("--bound {b}: give LO:HI as numbers")))?;
+    if lo.is_nan() || hi.is_nan() {
+        return Err(usage(format!(
+            "--bound {b}: a bound is NaN; give LO:HI as numbers"
+        )));
+    }
+    if lo > hi {
+        return Err(usage(format!("--bound {b}: LO must not exceed HI")));
+    }
+    Ok((name, lo, hi))
+}
+
+pub fn fit(a: &FitArgs) -> Result<(), Failure> {
+    let mut outputs = OutputSet::new();
+    outputs
+        .inputs(&diagram_files(&a.diagram))
+        .inputs(&a.records)
+        .inputs(&a.pots.pots);
+    outputs.declare_all(a.out.iter().chain(&a.plot))?;
+    let dt = super::step(a.dt)?;
+    let program = load(&a.diagram)?;
+    let start = seda::pots::values(&program, &a.pots.sources(), &[])?;
+    let sel = selection(&a.rec)?;
+    let bounds = a
+        .bounds
+        .iter()
+        .map(|b| bound(b))
+        .collect::<Result<Vec<_>, _>>()?;
+    let tune = if a.tune.is_empty() {
+        default_tune(&program)
+    } else {
+        super::tune_list(&a.tune)?
+    };
+    let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
+    let required: Vec<String> = sel.map.iter().map(|(c, _)| c.clone()).collect();
+    let mut records = Vec::new();
+    for path in &a.records {
+        let rec = Record::load(path)?;
+        records.push(rec.select(&wanted, &required, &sel)?);
+    }
+    let options = FitOptions {
+        tune,
+        tune_initial: a.tune_initial,
+        bounds,
+        dt,
+        stages: if a.no_continuation {
+            vec![1.0]
+        } else {
+            vec![0.3, 0.6, 1.0]
+        },
+        ..FitOptions::default()
+    };
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        let b = indicatif::ProgressBar::new_spinner();
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("{spinner} fitting {msg} [{elapsed}]")
+        {
+            b.set_style(style);
+        }
+        Some(b)
+    } else {
+        None
+    };
+    let mut progress = |evals: usize, cost: f64| {
+        if let Some(b) = &bar {
+            b.set_message(format!("{evals} runs, χ² = {:.4e}", 2.0 * cost));
+            b.tick();
+        }
+    };
+    let report = seda::fit::fit(&program, start, &records, &options, &mut progress)
+        .map_err(fit_failure)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let summary = FitSummary::new(&program, &report, &a.records);
+    if let Some(out) = &a.out {
+        let y = summary.pot_file(&program, &a.diagram.display().to_string());
+        outputs.stage(out, y.as_bytes())?;
+    }
+    if let Some(plot) = &a.plot {
+        let svg = seda::plot::charts::fit_svg(
+            &program,
+            &report,
+            &records,
+            dt.unwrap_or(program.run.dt),
+            &a.diagram,
+        )?;
+        outputs.stage(plot, svg.as_bytes())?;
+    }
+    outputs.commit()?;
+    if a.json {
+        super::print_json_sorted(&summary);
+    } else {
+        out!("{summary}");
+    }
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(())
+}

@@ -1,0 +1,242 @@
+//! `seda run`: run a diagram — CSV trace, pen-recorder SVG, JSON summary;
+//! or its machine-unit program (`--machine-units`, `--overload-check`).
+
+use super::{Failure, PotArgs, diagram_files, load, usage};
+use clap::Args;
+use seda::engine::{self, Machine, Program, RunSettings};
+use seda::output::OutputSet;
+use seda::plot::charts::{RunLabels, run_svg};
+use seda::record::Record;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct RunArgs {
+    diagram: PathBuf,
+    #[command(flatten)]
+    pots: PotArgs,
+    /// End time (s), overriding run.t_end.
+    #[arg(long)]
+    t_end: Option<f64>,
+    /// RK4 step (s), overriding run.dt.
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Recorder sample interval (s), overriding run.sample.
+    #[arg(long)]
+    sample: Option<f64>,
+    /// Write the trace as CSV (t, then one column per recorder channel).
+    #[arg(long, value_name = "FILE.csv")]
+    out: Option<PathBuf>,
+    /// Write the pen-recorder picture (SVG).
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    /// Draw a recording (CSV with columns named like the channels) in the same lanes.
+    #[arg(long, value_name = "RECORD.csv")]
+    overlay: Vec<PathBuf>,
+    /// Run the machine-unit program instead (±100 V, computer time; see `seda scale`).
+    #[arg(long)]
+    machine_units: bool,
+    /// Time scale for --machine-units.
+    #[arg(long, default_value_t = 5.0)]
+    time_scale: f64,
+    /// Report every amplifier that leaves ±100 V (block, first time, peak) and those under 5 V.
+    #[arg(long)]
+    overload_check: bool,
+    /// Add Gaussian noise of this standard deviation to the trace (a synthetic record).
+    #[arg(long, value_name = "SIGMA")]
+    noise: Option<f64>,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Title of the picture (default: the diagram's name).
+    #[arg(long)]
+    title: Option<String>,
+    /// Legend of the solution's ink.
+    #[arg(long, default_value = "solution of the equation of motion")]
+    label: String,
+    /// Legend of the overlay's ink.
+    #[arg(long, default_value = "model test result")]
+    overlay_label: String,
+    /// Print a machine-readable summary on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+fn settings(program: &Program, a: &RunArgs) -> Result<RunSettings, Failure> {
+    let mut s = program.run;
+    if let Some(v) = a.t_end {
+        s.t_end = v;
+    }
+    if let Some(v) = a.dt {
+        s.dt = v;
+        if a.sample.is_none() && program.run.sample < v {
+            s.sample = v;
+        }
+    }
+    if let Some(v) = a.sample {
+        s.sample = v;
+    }
+    s.validate()?;
+    Ok(s)
+}
+
+fn outputs(a: &RunArgs) -> Result<OutputSet, Failure> {
+    let mut set = OutputSet::new();
+    set.inputs(&diagram_files(&a.diagram))
+        .inputs(&a.pots.pots)
+        .inputs(&a.overlay);
+    set.declare_all(a.out.iter().chain(&a.plot))?;
+    Ok(set)
+}
+
+fn machine_units(a: &RunArgs) -> Result<(), Failure> {
+    let mut outputs = outputs(a)?;
+    let (program, report, machine) =
+        super::scale::machine_program(&a.diagram, &a.pots, a.time_scale)?;
+    let mut m = Machine::new(&program, program.pot_values(&[]))?;
+    let x0 = m.initial_state();
+    let trace = engine::simulate(&mut m, &x0, &program.run)?;
+    if let Some(out) = &a.out {
+        outputs.stage(out, trace.to_csv().as_bytes())?;
+    }
+    let overloads = if a.overload_check {
+        Some(seda::scale::overload_check(&machine, a.time_scale, 5.0)?)
+    } else {
+        None
+    };
+    outputs.commit()?;
+    out!(
+        "{} in machine units: {} RK4 steps in computer time (×{}), {} pots",
+        program.name,
+        trace.steps,
+        a.time_scale,
+        report.pots.len()
+    );
+    for c in trace.summary() {
+        out!(
+            "  {:<10} min {:>9.3} V  max {:>9.3} V",
+            c.name,
+            c.min,
+            c.max
+        );
+    }
+    if let Some((over, low)) = &overloads {
+        super::scale::print_overloads(over, low);
+    }
+    Ok(())
+}
+
+pub fn run(a: &RunArgs) -> Result<(), Failure> {
+    if a.machine_units || a.overload_check {
+        return machine_units(a);
+    }
+    let mut outputs = outputs(a)?;
+    let program = load(&a.diagram)?;
+    let values = seda::pots::values(&program, &a.pots.sources(), &[])?;
+    let run = settings(&program, a)?;
+    if let Some(sigma) = a.noise
+        && !(sigma.is_finite() && sigma >= 0.0)
+    {
+        return Err(usage(format!(
+            "--noise {sigma}: give a standard deviation >= 0"
+        )));
+    }
+    let records: Vec<Record> = a
+        .overlay
+        .iter()
+        .map(|p| Record::load(p))
+        .collect::<Result<_, _>>()?;
+    for r in &records {
+        let matched: Vec<&String> = r
+            .names
+            .iter()
+            .filter(|n| program.channels.iter().any(|c| &c.name == *n))
+            .collect();
+        if matched.is_empty() {
+            return Err(usage(format!(
+                "{}: no column is named like a recorder channel ({}); columns are {}",
+                r.path.display(),
+                program
+                    .channels
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                r.names.join(", ")
+            )));
+        }
+        for n in r.names.iter().filter(|n| !matched.contains(n)) {
+            eprintln!(
+                "warning: {}: column `{n}` is not a recorder channel of the diagram; not drawn",
+                r.path.display()
+            );
+        }
+    }
+    let mut machine = Machine::new(&program, values)?;
+    let x0 = machine.initial_state();
+    let start = Instant::now();
+    let mut trace = engine::simulate(&mut machine, &x0, &run)?;
+    let wall = start.elapsed().as_secs_f64();
+    if let Some(sigma) = a.noise {
+        trace.add_noise(sigma, a.seed);
+    }
+    if let Some(out) = &a.out {
+        outputs.stage(out, trace.to_csv().as_bytes())?;
+    }
+    if let Some(plot) = &a.plot {
+        let labels = RunLabels {
+            title: a.title.clone().unwrap_or_else(|| program.name.clone()),
+            subtitle: format!(
+                "{} · RK4, dt = {} s, {} steps{}",
+                a.diagram.display(),
+                run.dt,
+                trace.steps,
+                a.pots.sources().describe()
+            ),
+            solution: &a.label,
+            overlay: &a.overlay_label,
+        };
+        let svg = run_svg(&trace, &records, &labels).map_err(Failure::input)?;
+        outputs.stage(plot, svg.as_bytes())?;
+    }
+    outputs.commit()?;
+    let summary = trace.summary();
+    if a.json {
+        let j = serde_json::json!({
+            "diagram": a.diagram.display().to_string(),
+            "name": program.name,
+            "t_end": run.t_end,
+            "dt": run.dt,
+            "sample": run.sample,
+            "steps": trace.steps,
+            "samples": trace.t.len(),
+            "wall_time_s": wall,
+            "steps_per_s": trace.steps as f64 / wall.max(1e-12),
+            "channels": summary,
+        });
+        super::print_json(&j);
+    } else {
+        out!(
+            "{}: {} RK4 steps of {} s in {:.3} s",
+            program.name,
+            trace.steps,
+            run.dt,
+            wall
+        );
+        for c in &summary {
+            let period = c
+                .period
+                .map(|p| format!("{p:.4} s"))
+                .unwrap_or_else(|| "—".into());
+            out!(
+                "  {:<10} min {:>12.5e}  max {:>12.5e}  final {:>12.5e} {:<4} period {period}",
+                c.name,
+                c.min,
+                c.max,
+                c.final_value,
+                c.unit
+            );
+        }
+    }
+    Ok(())
+}

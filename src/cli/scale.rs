@@ -1,0 +1,139 @@
+//! `seda scale`: the diagram scaled for the analog machine — ±100 V, time
+//! scale, the pot-setting sheet, the machine-unit diagram and its run.
+
+use super::{Failure, PotArgs, diagram_files, load};
+use clap::Args;
+use seda::diagram::schema::DiagramFile;
+use seda::engine::{self, Machine, Program};
+use seda::output::OutputSet;
+use seda::scale::{Overload, ScaleReport};
+use std::path::{Path, PathBuf};
+
+#[derive(Args)]
+pub struct ScaleArgs {
+    diagram: PathBuf,
+    #[command(flatten)]
+    pots: PotArgs,
+    /// Computer time per real time (Hallberg's SEDA ran 5 × slower).
+    #[arg(long, default_value_t = 5.0)]
+    time_scale: f64,
+    /// The machine-unit run as a recorder picture (±100 V lanes, computer time).
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    /// The pot-setting sheet (Markdown).
+    #[arg(long, value_name = "FILE.md")]
+    sheet: Option<PathBuf>,
+    /// The machine-unit diagram (runs with `seda run`).
+    #[arg(long, value_name = "FILE.yaml")]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    json: bool,
+}
+
+/// The machine-unit program of `diagram` with its pots set from `pots`.
+pub(super) fn machine_program(
+    diagram: &Path,
+    pots: &PotArgs,
+    time_scale: f64,
+) -> Result<(Program, ScaleReport, DiagramFile), Failure> {
+    let program = load(diagram)?;
+    let values = seda::pots::values(&program, &pots.sources(), &[])?;
+    let mut file = seda::diagram::load_flat(diagram)?;
+    seda::pots::apply_to_file(&mut file, &program, &values);
+    Ok(seda::scale::machine_program(&file, time_scale)?)
+}
+
+/// Print an overload check (`seda scale`, `seda run --overload-check`).
+pub(super) fn print_overloads(over: &[Overload], low: &[Overload]) {
+    if over.is_empty() {
+        out!("overload check: every amplifier stays within ±100 V");
+    }
+    for o in over {
+        out!(
+            "OVERLOAD: amplifier `{}` leaves ±100 V at t = {:.4} s (real time), peak {:.1} V",
+            o.block,
+            o.first_time.unwrap_or(0.0),
+            o.peak_volts
+        );
+    }
+    for o in low {
+        eprintln!(
+            "warning: amplifier `{}` never exceeds {:.2} V: it uses little of its range, which costs accuracy on a real machine",
+            o.block, o.peak_volts
+        );
+    }
+}
+
+pub fn scale(a: &ScaleArgs) -> Result<(), Failure> {
+    let mut outputs = OutputSet::new();
+    outputs
+        .inputs(&diagram_files(&a.diagram))
+        .inputs(&a.pots.pots);
+    outputs.declare_all(a.out.iter().chain(&a.sheet).chain(&a.plot))?;
+    let (program, report, machine) = machine_program(&a.diagram, &a.pots, a.time_scale)?;
+    let title = seda::diagram::load(&a.diagram)?.program.name;
+    if let Some(out) = &a.out {
+        let y = seda::diagram::emit::to_yaml(
+            &machine,
+            &[format!(
+                "Machine-unit program of {} (±100 V, computer time {} × real time), written by seda scale.",
+                a.diagram.display(),
+                a.time_scale
+            )],
+            &[],
+        );
+        outputs.stage(out, y.as_bytes())?;
+    }
+    if let Some(sheet) = &a.sheet {
+        outputs.stage(
+            sheet,
+            seda::scale::sheet_markdown(&title, &report).as_bytes(),
+        )?;
+    }
+    if let Some(plot) = &a.plot {
+        let mut m = Machine::new(&program, program.pot_values(&[]))?;
+        let x0 = m.initial_state();
+        let trace = engine::simulate(&mut m, &x0, &program.run)?;
+        let svg = seda::plot::charts::machine_svg(&trace, &title, a.time_scale, &report)
+            .map_err(Failure::input)?;
+        outputs.stage(plot, svg.as_bytes())?;
+    }
+    let overloads = if a.json {
+        None
+    } else {
+        Some(seda::scale::overload_check(&machine, a.time_scale, 5.0)?)
+    };
+    outputs.commit()?;
+    if a.json {
+        super::print_json(&report);
+        return Ok(());
+    }
+    out!(
+        "{}: {} pots, {} function generators, {} sign reversers, time scale {}",
+        title,
+        report.pots.len(),
+        report.functions.len(),
+        report.inverters,
+        a.time_scale
+    );
+    for p in &report.pots {
+        out!(
+            "  {} {:<10} setting {:.4} gain {:>2}{}{}  ({}: {:+.5})",
+            p.number,
+            p.block,
+            p.setting,
+            p.gain,
+            if p.inverter { " inv." } else { "" },
+            if p.realisable { "" } else { "  CANNOT BE SET" },
+            p.realises,
+            p.coefficient
+        );
+    }
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
+    }
+    if let Some((over, low)) = &overloads {
+        print_overloads(over, low);
+    }
+    Ok(())
+}

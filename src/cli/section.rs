@@ -1,0 +1,96 @@
+//! `seda section`: 2-D added mass and damping of one section (Ursell–Tasai
+//! multipoles); the report is [`seda::strip::section_report::SectionReport`].
+
+use super::{Failure, frequencies, usage};
+use clap::Args;
+use seda::output::OutputSet;
+use seda::strip::section::Mapping;
+use seda::strip::section_report::SectionReport;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct SectionArgs {
+    /// A Lewis form from --beam, --draft, --area-coefficient.
+    #[arg(long)]
+    lewis: bool,
+    /// Beam B (m).
+    #[arg(long)]
+    beam: Option<f64>,
+    /// Draught T (m).
+    #[arg(long, alias = "draught")]
+    draft: Option<f64>,
+    /// Area coefficient σ = S/(B T).
+    #[arg(long)]
+    area_coefficient: Option<f64>,
+    /// Or a mapping: half-breadth at the waterline (m) …
+    #[arg(long)]
+    half_breadth: Option<f64>,
+    /// … and its coefficients a1,a3,a5,… (Beukelman Table 1).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    coefficients: Vec<f64>,
+    /// Frequency ω (rad/s); repeatable.
+    #[arg(long)]
+    omega: Vec<f64>,
+    /// Sweep FROM:TO:STEP of ω (rad/s), inclusive.
+    #[arg(long, value_name = "FROM:TO:STEP")]
+    sweep: Option<String>,
+    /// Water density (kg/m³).
+    #[arg(long, default_value_t = 1000.0)]
+    rho: f64,
+    /// Gravity (m/s²).
+    #[arg(long, default_value_t = 9.80665)]
+    g: f64,
+    #[arg(long)]
+    json: bool,
+    /// Added mass and damping against frequency, SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    /// Also sway and roll (about the waterline at the centre plane): m22 m24 m42 m44, N22 … N44.
+    #[arg(long)]
+    sway_roll: bool,
+}
+
+pub fn section(a: &SectionArgs) -> Result<(), Failure> {
+    let mut outputs = OutputSet::new();
+    outputs.declare_all(&a.plot)?;
+    // TODO(merge): SectionError's own kind once it classifies itself.
+    let map = if a.lewis {
+        let (Some(b), Some(t), Some(s)) = (a.beam, a.draft, a.area_coefficient) else {
+            return Err(usage(
+                "--lewis needs --beam B --draft T --area-coefficient σ".into(),
+            ));
+        };
+        Mapping::lewis(b, t, s).map_err(Failure::input)?
+    } else if let Some(h) = a.half_breadth {
+        Mapping::from_coefficients(h, &a.coefficients).map_err(Failure::input)?
+    } else {
+        return Err(usage(
+            "give a section: --lewis --beam B --draft T --area-coefficient σ, or --half-breadth Y --coefficients a1,a3,…".into(),
+        ));
+    };
+    if !map.is_regular() {
+        return Err(usage(format!(
+            "the mapping (M = {:.5} m, a = {:?}) has loops or crosses the centre plane: it is not a ship section",
+            map.m, map.a
+        )));
+    }
+    if !(a.rho > 0.0 && a.g > 0.0) {
+        return Err(usage("--rho and --g must be positive".into()));
+    }
+    let omegas = frequencies(&a.omega, &a.sweep)?;
+    let report = SectionReport::compute(&map, &omegas, a.rho, a.g, a.sway_roll);
+    if let Some(plot) = &a.plot {
+        let svg = report.svg().map_err(Failure::input)?;
+        outputs.stage(plot, svg.as_bytes())?;
+    }
+    outputs.commit()?;
+    if let Some(plot) = &a.plot {
+        eprintln!("section coefficients → {}", plot.display());
+    }
+    if a.json {
+        super::print_json_sorted(&report);
+    } else {
+        out!("{report}");
+    }
+    Ok(())
+}

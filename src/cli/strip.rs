@@ -1,0 +1,292 @@
+//! `seda strip`: strip theory — hull → added mass, damping, restoring, wave
+//! forces, RAOs; pots for a diagram ([`seda::strip`]).
+
+use super::{Failure, diagram_files, frequencies, load, load_hull, usage};
+use clap::Args;
+use seda::output::OutputSet;
+use seda::strip::report::{self as rep, FitMark, KP};
+use seda::strip::theory::{Heading, StripModel};
+use std::path::PathBuf;
+
+pub const STRIP_HELP: &str = "Frequency-domain strip theory (Gerritsma–Beukelman version I, with transom terms; \
+Ursell–Tasai multipoles for the sections) for heave and pitch in regular head or following waves.\n\n\
+Conventions: SI units. Equations Σ_j (M_ij + A_ij) x_j'' + B_ij x_j' + C_ij x_j = F_i about the CG, \
+x_3 = heave (m, up), x_5 = pitch (rad, bow down positive), x forward. A in kg, kg m, kg m²; B in N s/m, N s, \
+N m s; C in N/m, N/rad, N m/rad. The θ-proportional speed terms are carried in A35, A55 as −V B/ω_e²; \
+C55 is the waterplane term ρg∫2y_w x² dx. Waves ζ = ζ_a cos(ω_e t + s k x), s = +1 head, −1 following; \
+ω_e = ω + s k V. F3 (N), F5 (N m, bow down) per metre of wave amplitude with phases (deg) relative to the \
+wave crest at the CG. rao_heave = |z|/ζ_a, rao_pitch = |θ|/(k ζ_a).\n\n\
+--emit-pots writes the pots of a Hallberg diagram in kp–m–s with every term on the right-hand side \
+(a_z = (m + A33)/g0, n_z = −B33/g0, b_z = −C33/g0, p_z = −C35/g0, …; g0 = 9.80665 N/kp).";
+
+#[derive(Args)]
+pub struct StripArgs {
+    /// Hull file (YAML; see diagrams/hulls/README.md).
+    hull: PathBuf,
+    /// Wave frequency ω (rad/s); repeatable.
+    #[arg(long)]
+    omega: Vec<f64>,
+    /// Sweep FROM:TO:STEP of ω (rad/s), inclusive.
+    #[arg(long, value_name = "FROM:TO:STEP")]
+    sweep: Option<String>,
+    /// Read --omega/--sweep as encounter frequencies ω_e.
+    #[arg(long)]
+    encounter: bool,
+    /// Wave direction: head or following.
+    #[arg(long, default_value = "head")]
+    heading: String,
+    /// Forward speed (m/s), overriding the hull file's.
+    #[arg(long)]
+    speed: Option<f64>,
+    /// Froude number, overriding the hull file's speed.
+    #[arg(long = "fn", value_name = "FN")]
+    froude: Option<f64>,
+    /// Print JSON (per frequency, plus hydrostatics).
+    #[arg(long)]
+    json: bool,
+    /// Units of the printed table and the emitted pots: si or kp (default: si; kp for --emit-pots into a kp diagram).
+    #[arg(long)]
+    units: Option<String>,
+    /// Coefficients against frequency, non-dimensional (Beukelman eq. 13), SVG.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    /// Mark the coefficients of a fit (`seda fit --json` output of a Hallberg diagram) on the plot.
+    #[arg(long, value_name = "FIT.json")]
+    mark: Vec<PathBuf>,
+    /// Frequency (rad/s) at which the marked fit applies (default: its natural heave frequency √(−b_z/a_z)).
+    #[arg(long)]
+    mark_omega: Option<f64>,
+    /// Write pot settings for the diagram given by --for (at the single frequency given).
+    #[arg(long, value_name = "FILE.yaml", requires = "for_diagram")]
+    emit_pots: Option<PathBuf>,
+    /// The diagram the pots are for.
+    #[arg(long = "for", value_name = "DIAGRAM.yaml")]
+    for_diagram: Option<PathBuf>,
+    /// Wave amplitude (m) for the exciting-force pots F_z, F_t (omitted otherwise).
+    #[arg(long)]
+    wave_amplitude: Option<f64>,
+    /// Include Hallberg's non-linear hydrostatics (App. 6, eq. 32) in the output.
+    #[arg(long)]
+    nonlinear: bool,
+}
+
+pub fn strip(a: &StripArgs) -> Result<(), Failure> {
+    let mut outputs = OutputSet::new();
+    outputs.input(&a.hull).inputs(&a.mark);
+    if let Some(d) = &a.for_diagram {
+        outputs.inputs(&diagram_files(d));
+    }
+    outputs.declare_all(a.emit_pots.iter().chain(&a.plot))?;
+    let mut hull = load_hull(&a.hull)?;
+    if let Some(v) = a.speed {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(usage(format!("--speed {v}: a speed in m/s, ≥ 0")));
+        }
+        hull.speed = v;
+    }
+    if let Some(f) = a.froude {
+        if !(f.is_finite() && f >= 0.0) {
+            return Err(usage(format!("--fn {f}: a Froude number ≥ 0")));
+        }
+        hull.speed = f * (hull.g * hull.lpp).sqrt();
+    }
+    let heading = match a.heading.as_str() {
+        "head" => Heading::Head,
+        "following" => Heading::Following,
+        h => {
+            return Err(usage(format!(
+                "--heading `{h}`: head or following (heave and pitch only; oblique seas need sway, roll and yaw)"
+            )));
+        }
+    };
+    let model = StripModel::from_hull(&hull);
+    let mut omegas = frequencies(&a.omega, &a.sweep)?;
+    if a.encounter {
+        let mut w = Vec::new();
+        for we in &omegas {
+            match model.wave_frequency(*we, heading) {
+                Some(x) => w.push(x),
+                None => {
+                    return Err(usage(format!(
+                        "no {} wave has encounter frequency {we} rad/s at V = {:.3} m/s",
+                        heading.name(),
+                        hull.speed
+                    )));
+                }
+            }
+        }
+        omegas = w;
+    }
+    if a.emit_pots.is_some() && omegas.len() != 1 {
+        return Err(usage(format!(
+            "--emit-pots needs one frequency (--omega W), not {}",
+            omegas.len()
+        )));
+    }
+    let hydro = hull.hydrostatics();
+    let results = model.sweep(&omegas, heading);
+    let nonlinear = if a.nonlinear || a.emit_pots.is_some() {
+        let opts = seda::strip::nonlinear::NonlinearOptions::for_hull(&hull);
+        // TODO(merge): NonlinearError's own kind once it classifies itself.
+        Some(seda::strip::nonlinear::fit(&hull, &opts).map_err(|e| {
+            usage(format!(
+                "{}: non-linear hydrostatics: {e}",
+                a.hull.display()
+            ))
+        })?)
+    } else {
+        None
+    };
+    // units
+    let mut units = a.units.clone();
+    let mut diagram_names: Vec<String> = Vec::new();
+    if let Some(d) = &a.for_diagram {
+        let program = load(d)?;
+        diagram_names = program
+            .pots
+            .iter()
+            .filter(|p| !p.derived)
+            .map(|p| p.name.clone())
+            .collect();
+        if units.is_none() {
+            let kp = program
+                .pots
+                .iter()
+                .any(|p| p.unit.as_deref().is_some_and(|u| u.contains("kp")));
+            units = Some(if kp { "kp" } else { "si" }.into());
+        }
+    }
+    let units = units.unwrap_or_else(|| "si".into());
+    let factor = match units.as_str() {
+        "si" => 1.0,
+        "kp" => KP,
+        u => return Err(usage(format!("--units `{u}`: si or kp"))),
+    };
+    let mut emitted = None;
+    if let (Some(file), Some(d), Some(r)) = (&a.emit_pots, &a.for_diagram, results.first()) {
+        let (settings, left) = rep::pot_settings(
+            &diagram_names,
+            &model,
+            r,
+            nonlinear.as_ref(),
+            a.wave_amplitude,
+            factor,
+        );
+        if settings.is_empty() {
+            return Err(usage(format!(
+                "{}: none of its pots ({}) is one seda's strip back end can set (Hallberg's names: a_z, n_z, b_z, p_z, q_z1, …)",
+                d.display(),
+                diagram_names.join(", ")
+            )));
+        }
+        if let Some(s) = settings.iter().find(|s| !s.value.is_finite()) {
+            return Err(Failure::new(
+                seda::error::ErrorKind::Failed,
+                format!(
+                    "pot `{}` comes out as {} at this frequency: no pot file written",
+                    s.name, s.value
+                ),
+            ));
+        }
+        let text = rep::pot_file(
+            &hull,
+            heading,
+            r,
+            &settings,
+            &left,
+            &d.display().to_string(),
+        );
+        outputs.stage(file, text.as_bytes())?;
+        emitted = Some(format!(
+            "{} pots for {} → {}{}",
+            settings.len(),
+            d.display(),
+            file.display(),
+            if left.is_empty() {
+                String::new()
+            } else {
+                format!(" (left as they are: {})", left.join(", "))
+            }
+        ));
+    }
+    if let Some(plot) = &a.plot {
+        let marks = fit_marks(&a.mark, a.mark_omega, &model)?;
+        let svg =
+            rep::coefficient_plot_svg(&hull, &model, hydro.volume, heading, &results, &marks)
+                .map_err(Failure::input)?;
+        outputs.stage(plot, svg.as_bytes())?;
+    }
+    outputs.commit()?;
+    if let Some(m) = emitted {
+        eprintln!("{m}");
+    }
+    if let Some(plot) = &a.plot {
+        eprintln!("coefficients → {}", plot.display());
+    }
+    if a.json {
+        let j = serde_json::json!({
+            "hull": hull.name,
+            "file": a.hull.display().to_string(),
+            "conventions": rep::CONVENTIONS,
+            "speed_m_s": hull.speed,
+            "froude_number": hull.froude_number(),
+            "heading": heading.name(),
+            "mass_kg": model.mass,
+            "iyy_kg_m2": model.inertia,
+            "hydrostatics": rep::hydrostatics_json(&hull, &hydro),
+            "nonlinear_hydrostatics": nonlinear.as_ref().map(rep::nonlinear_json),
+            "frequencies": results.iter().map(|r| rep::frequency_json(&model, hydro.volume, r)).collect::<Vec<_>>(),
+            "warnings": hull.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+        });
+        super::print_json(&j);
+    } else {
+        out!(
+            "{}",
+            rep::text_table(&hull, &hydro, heading, &results, factor, nonlinear.as_ref())
+        );
+    }
+    Ok(())
+}
+
+/// Coefficients of a Hallberg-diagram fit (`seda fit --json`) as strip
+/// coefficients at a frequency, for marking on the plot.
+fn fit_marks(
+    files: &[PathBuf],
+    omega: Option<f64>,
+    model: &StripModel,
+) -> Result<Vec<FitMark>, Failure> {
+    let mut out = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(f)
+            .map_err(|e| usage(format!("cannot read {}: {e}", f.display())))?;
+        let j: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            usage(format!(
+                "{}:{}:{}: not JSON ({e}); give the output of `seda fit --json`",
+                f.display(),
+                e.line(),
+                e.column()
+            ))
+        })?;
+        let Some(pots) = j.get("pots").and_then(|p| p.as_object()) else {
+            return Err(usage(format!(
+                "{}: no \"pots\" object; give the output of `seda fit --json`",
+                f.display()
+            )));
+        };
+        let pots: Vec<(String, f64)> = pots
+            .iter()
+            .filter_map(|(k, v)| v.as_f64().map(|v| (k.clone(), v)))
+            .collect();
+        let mark = FitMark::from_pots(
+            &f.file_stem()
+                .map(|s| s.to_string_lossy().to_string())
+                .unwrap_or_default(),
+            &pots,
+            omega,
+            model,
+        )
+        .map_err(|e| usage(format!("{}: {e}", f.display())))?;
+        out.push(mark);
+    }
+    Ok(out)
+}
