@@ -250,6 +250,20 @@ impl OutputSet {
     /// never staged are skipped. On a failed rename the remaining temporary
     /// files are removed.
     pub fn commit(mut self) -> Result<Vec<PathBuf>, OutputError> {
+        // refuse before renaming anything what a rename cannot replace
+        if let Some(o) = self
+            .outputs
+            .iter()
+            .find(|o| o.tmp.is_some() && o.target.is_dir())
+        {
+            return Err(OutputError::Io {
+                path: o.target.clone(),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::IsADirectory,
+                    "a folder of that name exists",
+                ),
+            });
+        }
         let mut done = Vec::new();
         let outputs = std::mem::take(&mut self.outputs);
         let mut failure = None;
