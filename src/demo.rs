@@ -299,7 +299,10 @@ impl Demo<'_> {
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            self.write(&plot.with_file_name(format!("{stem}_decay.svg")), d.as_bytes())?;
+            self.write(
+                &plot.with_file_name(format!("{stem}_decay.svg")),
+                d.as_bytes(),
+            )?;
         }
         self.summary.lines.push(format!("  → {}", plot.display()));
         Ok(())

@@ -18,6 +18,7 @@ pub mod output;
 pub mod plot;
 pub mod pots;
 pub mod record;
+pub mod run;
 pub mod scale;
 pub mod source;
 pub mod strip;

@@ -89,8 +89,7 @@ pub fn values(
     for s in &sources.set {
         assignments.push(diagram::parse_assignment(s).map_err(PotError::Assignment)?);
     }
-    let overrides =
-        diagram::resolve_overrides(program, &assignments).map_err(PotError::Unknown)?;
+    let overrides = diagram::resolve_overrides(program, &assignments).map_err(PotError::Unknown)?;
     let values = program.pot_values(&overrides);
     if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(PotError::NotFinite {

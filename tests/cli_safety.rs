@@ -29,7 +29,10 @@ fn s(p: &Path) -> &str {
 fn assert_exit_2(args: &[&str], says: &str) {
     let (code, out, err) = seda(args);
     assert_eq!(code, 2, "{args:?}\nstdout: {out}\nstderr: {err}");
-    assert!(err.contains(says), "{args:?}: stderr does not say `{says}`:\n{err}");
+    assert!(
+        err.contains(says),
+        "{args:?}: stderr does not say `{says}`:\n{err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }
 
@@ -65,7 +68,10 @@ fn bad_numeric_flags_exit_2_with_a_message() {
         "--threads 100000",
     );
     assert_exit_2(&["diagnose", d, "--record", rec, "--dt", "0"], "--dt 0");
-    assert_exit_2(&["decay", rec, "--channel", "z", "--from", "inf"], "--from inf");
+    assert_exit_2(
+        &["decay", rec, "--channel", "z", "--from", "inf"],
+        "--from inf",
+    );
 }
 
 #[test]
@@ -86,11 +92,46 @@ fn no_command_overwrites_its_input() {
         vec!["run", s(&diagram), "--out", s(&diagram)],
         vec!["run", s(&diagram), "--plot", s(&other)],
         vec!["run", s(&complete), "--pots", s(&pots), "--out", s(&pots)],
-        vec!["run", s(&diagram), "--overlay", s(&record), "--plot", s(&record)],
-        vec!["fit", s(&diagram), "--record", s(&record), "--out", s(&record)],
-        vec!["fit", s(&diagram), "--record", s(&record), "--plot", s(&diagram)],
-        vec!["diagnose", s(&diagram), "--record", s(&record), "--out", s(&diagram)],
-        vec!["diagnose", s(&diagram), "--record", s(&record), "--plot", s(&record)],
+        vec![
+            "run",
+            s(&diagram),
+            "--overlay",
+            s(&record),
+            "--plot",
+            s(&record),
+        ],
+        vec![
+            "fit",
+            s(&diagram),
+            "--record",
+            s(&record),
+            "--out",
+            s(&record),
+        ],
+        vec![
+            "fit",
+            s(&diagram),
+            "--record",
+            s(&record),
+            "--plot",
+            s(&diagram),
+        ],
+        vec![
+            "diagnose",
+            s(&diagram),
+            "--record",
+            s(&record),
+            "--out",
+            s(&diagram),
+        ],
+        vec![
+            "diagnose",
+            s(&diagram),
+            "--record",
+            s(&record),
+            "--plot",
+            s(&record),
+        ],
         vec!["decay", s(&record), "--channel", "z", "--plot", s(&record)],
         vec!["scale", s(&diagram), "--sheet", s(&diagram)],
         vec!["scale", s(&diagram), "--out", s(&other)],

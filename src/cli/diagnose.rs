@@ -3,7 +3,7 @@
 
 use super::{Failure, PotArgs, RecordArgs, diagram_files, load, selection, usage};
 use clap::Args;
-use seda::diagnose::{DiagnoseOptions, DiagnoseReport};
+use seda::diagnose::DiagnoseOptions;
 use seda::output::OutputSet;
 use seda::record::Record;
 use std::path::{Path, PathBuf};
@@ -95,8 +95,8 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         }
     };
     // TODO(merge): `?` once the `hostile` branch's Classify for DiagnoseError lands.
-    let r = seda::diagnose::diagnose(&file, &records, &options, &progress)
-        .map_err(Failure::input)?;
+    let r =
+        seda::diagnose::diagnose(&file, &records, &options, &progress).map_err(Failure::input)?;
     let names: Vec<String> = a.records.iter().map(|p| p.display().to_string()).collect();
     if let Some(out) = &a.out {
         let mut header = vec![
@@ -136,104 +136,11 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         }
     }
     outputs.commit()?;
+    let summary = seda::diagnose::summary::DiagnoseSummary::new(&program.name, &r, &names);
     if a.json {
-        let j = serde_json::json!({
-            "noise": r.noise.iter().map(|c| serde_json::json!({"record": names.get(c.record), "channel": c.channel, "noise": c.noise})).collect::<Vec<_>>(),
-            "baseline": r.baseline,
-            "signatures": r.signatures,
-            "findings": r.findings,
-            "final": r.final_fit,
-            "nothing_missing": r.nothing_missing,
-            "fits": r.fits,
-            "wall_time_s": r.wall_time_s,
-        });
-        super::print_json(&j);
-        return Ok(());
+        super::print_json_sorted(&summary);
+    } else {
+        out!("{summary}");
     }
-    print_text(&program.name, &names, &r);
     Ok(())
-}
-
-fn print_text(name: &str, names: &[String], r: &DiagnoseReport) {
-    let record = |i: usize| names.get(i).map(String::as_str).unwrap_or("?");
-    out!(
-        "{} against {}: {} samples, {} fits in {:.1} s",
-        name,
-        names.join(", "),
-        r.samples,
-        r.fits,
-        r.wall_time_s
-    );
-    out!(
-        "The diagram as given, fitted (χ² {:.1}, BIC {:.1}):",
-        r.baseline.chi2,
-        r.baseline.bic
-    );
-    for c in &r.baseline.rms {
-        out!(
-            "  {} {:<8} RMS {:.3e} against noise {:.3e} ({:.2}×)",
-            record(c.record),
-            c.channel,
-            c.rms,
-            c.noise,
-            c.rms / c.noise.max(1e-300)
-        );
-    }
-    out!("Where the solution misses the records:");
-    for s in &r.signatures {
-        out!("  - {s}");
-    }
-    let accepted: Vec<_> = r.findings.iter().filter(|f| f.accepted).collect();
-    if accepted.is_empty() {
-        out!(
-            "Nothing is missing: no candidate improves the fit beyond what its extra pots explain and also predicts the held-out halves better."
-        );
-    }
-    for (k, f) in accepted.iter().enumerate() {
-        out!(
-            "Finding {}: {} in the {} equation",
-            k + 1,
-            f.physics,
-            f.equation
-        );
-        out!("  {}", f.explanation);
-        for (i, p) in f.pots.iter().enumerate() {
-            if let (Some(v), Some(e)) = (f.values.get(i), f.stderr.get(i)) {
-                out!("  {p} = {v:.5e} ± {e:.2e}");
-            }
-        }
-        for (b, af) in f.rms_before.iter().zip(&f.rms_after) {
-            out!(
-                "  {} {:<8} RMS {:.3e} → {:.3e} (noise {:.3e})",
-                record(b.record),
-                b.channel,
-                b.rms,
-                af.rms,
-                b.noise
-            );
-        }
-        if let Some(v) = &f.validation {
-            out!(
-                "  evidence: ΔBIC {:+.1}; held-out second halves χ² {:.1} → {:.1}",
-                f.delta_bic,
-                v.chi2_without,
-                v.chi2_with
-            );
-        }
-    }
-    out!("Other candidates:");
-    for f in r.findings.iter().filter(|f| !f.accepted) {
-        out!(
-            "  {:<30} {:<6} round {}: {}",
-            f.physics,
-            f.equation,
-            f.round,
-            f.verdict
-        );
-    }
-    out!(
-        "Final: χ² {:.1}, BIC {:.1}",
-        r.final_fit.chi2,
-        r.final_fit.bic
-    );
 }

@@ -130,8 +130,8 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
             b.tick();
         }
     };
-    let report = seda::fit::fit(&program, start, &records, &options, &mut progress)
-        .map_err(fit_failure)?;
+    let report =
+        seda::fit::fit(&program, start, &records, &options, &mut progress).map_err(fit_failure)?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

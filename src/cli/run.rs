@@ -200,43 +200,11 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         outputs.stage(plot, svg.as_bytes())?;
     }
     outputs.commit()?;
-    let summary = trace.summary();
+    let summary = seda::run::RunSummary::new(&a.diagram, &program.name, &run, &trace, wall);
     if a.json {
-        let j = serde_json::json!({
-            "diagram": a.diagram.display().to_string(),
-            "name": program.name,
-            "t_end": run.t_end,
-            "dt": run.dt,
-            "sample": run.sample,
-            "steps": trace.steps,
-            "samples": trace.t.len(),
-            "wall_time_s": wall,
-            "steps_per_s": trace.steps as f64 / wall.max(1e-12),
-            "channels": summary,
-        });
-        super::print_json(&j);
+        super::print_json_sorted(&summary);
     } else {
-        out!(
-            "{}: {} RK4 steps of {} s in {:.3} s",
-            program.name,
-            trace.steps,
-            run.dt,
-            wall
-        );
-        for c in &summary {
-            let period = c
-                .period
-                .map(|p| format!("{p:.4} s"))
-                .unwrap_or_else(|| "—".into());
-            out!(
-                "  {:<10} min {:>12.5e}  max {:>12.5e}  final {:>12.5e} {:<4} period {period}",
-                c.name,
-                c.min,
-                c.max,
-                c.final_value,
-                c.unit
-            );
-        }
+        out!("{summary}");
     }
     Ok(())
 }

@@ -211,9 +211,8 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
     }
     if let Some(plot) = &a.plot {
         let marks = fit_marks(&a.mark, a.mark_omega, &model)?;
-        let svg =
-            rep::coefficient_plot_svg(&hull, &model, hydro.volume, heading, &results, &marks)
-                .map_err(Failure::input)?;
+        let svg = rep::coefficient_plot_svg(&hull, &model, hydro.volume, heading, &results, &marks)
+            .map_err(Failure::input)?;
         outputs.stage(plot, svg.as_bytes())?;
     }
     outputs.commit()?;

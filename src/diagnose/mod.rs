@@ -24,6 +24,7 @@
 pub mod curves;
 pub mod library;
 pub mod signature;
+pub mod summary;
 
 use crate::diagram::schema::DiagramFile;
 use crate::fit::{FitOptions, FitReport, fit, solution_at_records};

@@ -57,7 +57,11 @@ pub struct RunLabels<'a> {
 
 /// A run on the pen recorder, with recordings (columns named like the
 /// channels) drawn in the same lanes.
-pub fn run_svg(trace: &Trace, overlays: &[Record], labels: &RunLabels) -> Result<String, PlotError> {
+pub fn run_svg(
+    trace: &Trace,
+    overlays: &[Record],
+    labels: &RunLabels,
+) -> Result<String, PlotError> {
     let lanes: Vec<Lane> = trace
         .names
         .iter()
@@ -203,7 +207,10 @@ pub fn diagnosis_svgs(
     let before = solution_at_records(program, br, records, dt)?;
     let after = solution_at_records(&patched, fr, records, dt)?;
     let channel_pair = |name: &str| -> Result<(usize, usize), ChartError> {
-        Ok((channel_index(program, name)?, channel_index(&patched, name)?))
+        Ok((
+            channel_index(program, name)?,
+            channel_index(&patched, name)?,
+        ))
     };
     let mut labels = Vec::new();
     for (ri, rec) in records.iter().enumerate() {

@@ -557,11 +557,9 @@ pub fn coefficient_plot(
     path: &std::path::Path,
 ) -> Result<(), crate::plot::PlotError> {
     let svg = coefficient_plot_svg(hull, model, volume, heading, results, marks)?;
-    crate::source::write_atomic(path, svg.as_bytes()).map_err(|source| {
-        crate::plot::PlotError::Io {
-            path: path.display().to_string(),
-            source,
-        }
+    crate::source::write_atomic(path, svg.as_bytes()).map_err(|source| crate::plot::PlotError::Io {
+        path: path.display().to_string(),
+        source,
     })
 }
 

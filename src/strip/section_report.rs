@@ -194,7 +194,11 @@ impl SectionReport {
             crate::plot::CoefficientPanel {
                 title: title.into(),
                 y_label: y.into(),
-                points: xs.iter().zip(&self.heave).map(|(x, r)| (*x, f(r))).collect(),
+                points: xs
+                    .iter()
+                    .zip(&self.heave)
+                    .map(|(x, r)| (*x, f(r)))
+                    .collect(),
                 marks: Vec::new(),
             }
         };

@@ -1,0 +1,169 @@
+//! The report of `seda diagnose`: a [`DiagnoseReport`] with the records
+//! named by path, as JSON ([`DiagnoseSummary`] derives `Serialize`; the
+//! fields `seda diagnose --json` prints) and as the printed account
+//! (`Display`).
+
+use super::{DiagnoseReport, Finding, ModelFit};
+use serde::Serialize;
+use std::fmt;
+
+/// The noise of one channel of one record, the record named by its path.
+#[derive(Debug, Clone, Serialize)]
+pub struct NoiseSummary {
+    /// The channel.
+    pub channel: String,
+    /// Noise standard deviation estimated from the record.
+    pub noise: f64,
+    /// The record's path.
+    pub record: Option<String>,
+}
+
+/// What `seda diagnose` reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct DiagnoseSummary {
+    /// The diagram as given, fitted.
+    pub baseline: ModelFit,
+    /// The final model, fitted.
+    #[serde(rename = "final")]
+    pub final_fit: ModelFit,
+    /// Accepted findings first, then the rest.
+    pub findings: Vec<Finding>,
+    /// Fits made.
+    pub fits: usize,
+    /// Noise per record channel.
+    pub noise: Vec<NoiseSummary>,
+    /// Whether nothing was found missing.
+    pub nothing_missing: bool,
+    /// Where the baseline misses the records, in words.
+    pub signatures: Vec<String>,
+    /// Wall time (s).
+    pub wall_time_s: f64,
+    /// The diagram's name (for the account).
+    #[serde(skip)]
+    pub diagram_name: String,
+    /// The record paths, in order.
+    #[serde(skip)]
+    pub records: Vec<String>,
+    /// Samples used.
+    #[serde(skip)]
+    pub samples: usize,
+}
+
+impl DiagnoseSummary {
+    /// The summary of `r`, a diagnosis of diagram `name` against the
+    /// records `records` (paths, in order).
+    pub fn new(name: &str, r: &DiagnoseReport, records: &[String]) -> Self {
+        DiagnoseSummary {
+            baseline: r.baseline.clone(),
+            final_fit: r.final_fit.clone(),
+            findings: r.findings.clone(),
+            fits: r.fits,
+            noise: r
+                .noise
+                .iter()
+                .map(|c| NoiseSummary {
+                    channel: c.channel.clone(),
+                    noise: c.noise,
+                    record: records.get(c.record).cloned(),
+                })
+                .collect(),
+            nothing_missing: r.nothing_missing,
+            signatures: r.signatures.clone(),
+            wall_time_s: r.wall_time_s,
+            diagram_name: name.to_string(),
+            records: records.to_vec(),
+            samples: r.samples,
+        }
+    }
+}
+
+impl fmt::Display for DiagnoseSummary {
+    /// The account `seda diagnose` prints.
+    fn fmt(&self, out: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (name, names, r) = (&self.diagram_name, &self.records, self);
+        let record = |i: usize| names.get(i).map(String::as_str).unwrap_or("?");
+        writeln!(
+            out,
+            "{} against {}: {} samples, {} fits in {:.1} s",
+            name,
+            names.join(", "),
+            r.samples,
+            r.fits,
+            r.wall_time_s
+        )?;
+        writeln!(
+            out,
+            "The diagram as given, fitted (χ² {:.1}, BIC {:.1}):",
+            r.baseline.chi2, r.baseline.bic
+        )?;
+        for c in &r.baseline.rms {
+            writeln!(
+                out,
+                "  {} {:<8} RMS {:.3e} against noise {:.3e} ({:.2}×)",
+                record(c.record),
+                c.channel,
+                c.rms,
+                c.noise,
+                c.rms / c.noise.max(1e-300)
+            )?;
+        }
+        writeln!(out, "Where the solution misses the records:")?;
+        for s in &r.signatures {
+            writeln!(out, "  - {s}")?;
+        }
+        let accepted: Vec<_> = r.findings.iter().filter(|f| f.accepted).collect();
+        if accepted.is_empty() {
+            writeln!(
+                out,
+                "Nothing is missing: no candidate improves the fit beyond what its extra pots explain and also predicts the held-out halves better."
+            )?;
+        }
+        for (k, f) in accepted.iter().enumerate() {
+            writeln!(
+                out,
+                "Finding {}: {} in the {} equation",
+                k + 1,
+                f.physics,
+                f.equation
+            )?;
+            writeln!(out, "  {}", f.explanation)?;
+            for (i, p) in f.pots.iter().enumerate() {
+                if let (Some(v), Some(e)) = (f.values.get(i), f.stderr.get(i)) {
+                    writeln!(out, "  {p} = {v:.5e} ± {e:.2e}")?;
+                }
+            }
+            for (b, af) in f.rms_before.iter().zip(&f.rms_after) {
+                writeln!(
+                    out,
+                    "  {} {:<8} RMS {:.3e} → {:.3e} (noise {:.3e})",
+                    record(b.record),
+                    b.channel,
+                    b.rms,
+                    af.rms,
+                    b.noise
+                )?;
+            }
+            if let Some(v) = &f.validation {
+                writeln!(
+                    out,
+                    "  evidence: ΔBIC {:+.1}; held-out second halves χ² {:.1} → {:.1}",
+                    f.delta_bic, v.chi2_without, v.chi2_with
+                )?;
+            }
+        }
+        writeln!(out, "Other candidates:")?;
+        for f in r.findings.iter().filter(|f| !f.accepted) {
+            writeln!(
+                out,
+                "  {:<30} {:<6} round {}: {}",
+                f.physics, f.equation, f.round, f.verdict
+            )?;
+        }
+        write!(
+            out,
+            "Final: χ² {:.1}, BIC {:.1}",
+            r.final_fit.chi2, r.final_fit.bic
+        )?;
+        Ok(())
+    }
+}
