@@ -345,8 +345,15 @@ const HALLBERG_MARKS: Marks = [
 /// pictures into `paths.plots` (all or none). `progress` hears the
 /// diagnoses' progress.
 pub fn run(paths: &DemoPaths, progress: &(dyn Fn(&str) + Sync)) -> Result<DemoSummary, DemoError> {
+    let mut out = OutputSet::new();
+    // no picture may overwrite a shipped diagram, hull or record
+    for dir in [&paths.diagrams, &paths.data] {
+        for f in files_under(dir, 4) {
+            out.input(&f);
+        }
+    }
     let mut demo = Demo {
-        out: OutputSet::new(),
+        out,
         summary: DemoSummary::default(),
         progress,
     };
@@ -356,6 +363,25 @@ pub fn run(paths: &DemoPaths, progress: &(dyn Fn(&str) + Sync)) -> Result<DemoSu
     let Demo { out, summary, .. } = demo;
     out.commit()?;
     Ok(summary)
+}
+
+/// The files under `dir`, `depth` folders deep at most.
+fn files_under(dir: &Path, depth: usize) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return out;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            if depth > 0 {
+                out.extend(files_under(&p, depth - 1));
+            }
+        } else {
+            out.push(p);
+        }
+    }
+    out
 }
 
 fn steps(demo: &mut Demo, paths: &DemoPaths) -> Result<(), DemoError> {

@@ -223,20 +223,15 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
         eprintln!("coefficients → {}", plot.display());
     }
     if a.json {
-        let j = serde_json::json!({
-            "hull": hull.name,
-            "file": a.hull.display().to_string(),
-            "conventions": rep::CONVENTIONS,
-            "speed_m_s": hull.speed,
-            "froude_number": hull.froude_number(),
-            "heading": heading.name(),
-            "mass_kg": model.mass,
-            "iyy_kg_m2": model.inertia,
-            "hydrostatics": rep::hydrostatics_json(&hull, &hydro),
-            "nonlinear_hydrostatics": nonlinear.as_ref().map(rep::nonlinear_json),
-            "frequencies": results.iter().map(|r| rep::frequency_json(&model, hydro.volume, r)).collect::<Vec<_>>(),
-            "warnings": hull.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
-        });
+        let j = rep::sweep_json(
+            &hull,
+            &a.hull.display().to_string(),
+            heading,
+            &model,
+            &hydro,
+            nonlinear.as_ref(),
+            &results,
+        );
         super::print_json(&j);
     } else {
         out!(

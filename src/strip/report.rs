@@ -339,6 +339,35 @@ fn si_unit(u: &'static str) -> &'static str {
     }
 }
 
+/// What `seda strip --json` prints: the hull, speed and heading, mass and
+/// inertia, hydrostatics, the non-linear hydrostatics when fitted, and one
+/// entry per frequency ([`frequency_json`]). `file` names the hull file.
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_json(
+    hull: &Hull,
+    file: &str,
+    heading: Heading,
+    model: &StripModel,
+    hydro: &HullHydrostatics,
+    nonlinear: Option<&NonlinearHydrostatics>,
+    results: &[FrequencyResult],
+) -> Value {
+    json!({
+        "hull": hull.name,
+        "file": file,
+        "conventions": CONVENTIONS,
+        "speed_m_s": hull.speed,
+        "froude_number": hull.froude_number(),
+        "heading": heading.name(),
+        "mass_kg": model.mass,
+        "iyy_kg_m2": model.inertia,
+        "hydrostatics": hydrostatics_json(hull, hydro),
+        "nonlinear_hydrostatics": nonlinear.map(nonlinear_json),
+        "frequencies": results.iter().map(|r| frequency_json(model, hydro.volume, r)).collect::<Vec<_>>(),
+        "warnings": hull.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+    })
+}
+
 /// The printed table.
 pub fn text_table(
     hull: &Hull,
