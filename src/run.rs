@@ -73,3 +73,86 @@ impl fmt::Display for RunSummary {
         Ok(())
     }
 }
+
+/// What a diagram compiles to (`seda check`, `Display`): blocks, states,
+/// pots, operations, algebraic loops and how each is solved, recorder.
+#[derive(Debug, Clone, Copy)]
+pub struct ProgramSummary<'a> {
+    /// The diagram file.
+    pub path: &'a Path,
+    /// Its program.
+    pub program: &'a crate::engine::Program,
+}
+
+impl fmt::Display for ProgramSummary<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let program = self.program;
+        let n_loops = program.loops.len();
+        write!(
+            f,
+            "{}: ok — {} blocks, {} states, {} pots, {} operations, {} algebraic loop{}",
+            self.path.display(),
+            program.blocks.len(),
+            program.states.len(),
+            program.pots.len(),
+            program.ops.len(),
+            n_loops,
+            if n_loops == 1 { "" } else { "s" }
+        )?;
+        for lp in &program.loops {
+            let names: Vec<String> = lp.members.iter().map(|&s| program.slot_name(s)).collect();
+            let tears: Vec<String> = lp.tears.iter().map(|&s| program.slot_name(s)).collect();
+            write!(
+                f,
+                "\n  loop [{}] torn at [{}], solved {}",
+                names.join(", "),
+                tears.join(", "),
+                if lp.linear {
+                    "by a linear solve"
+                } else {
+                    "by Newton iteration"
+                }
+            )?;
+        }
+        let channels: Vec<String> = program
+            .channels
+            .iter()
+            .map(|c| format!("{} [{}]", c.name, c.unit))
+            .collect();
+        write!(f, "\n  recorder: {}", channels.join(", "))
+    }
+}
+
+/// A machine-unit run (`seda run --machine-units`, `Display`): steps, time
+/// scale, pots, and each amplifier's range in volts.
+#[derive(Debug, Clone)]
+pub struct MachineRunSummary {
+    /// The machine program's name.
+    pub name: String,
+    /// RK4 steps in computer time.
+    pub steps: usize,
+    /// Computer time per real time.
+    pub time_scale: f64,
+    /// Pots of the machine.
+    pub pots: usize,
+    /// Per-channel figures (V).
+    pub channels: Vec<ChannelSummary>,
+}
+
+impl fmt::Display for MachineRunSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} in machine units: {} RK4 steps in computer time (×{}), {} pots",
+            self.name, self.steps, self.time_scale, self.pots
+        )?;
+        for c in &self.channels {
+            write!(
+                f,
+                "\n  {:<10} min {:>9.3} V  max {:>9.3} V",
+                c.name, c.min, c.max
+            )?;
+        }
+        Ok(())
+    }
+}

@@ -82,6 +82,8 @@ fn no_command_overwrites_its_input() {
     let complete = copy(&dir, "diagrams/hallberg_complete.yaml");
     let record = copy(&dir, "tests/data/concealed/test1.csv");
     let hull = copy(&dir, "diagrams/hulls/canada.yaml");
+    // extends hallberg_complete.yaml, next to it
+    let waves = copy(&dir, "diagrams/hallberg_waves.yaml");
     let before: Vec<(PathBuf, Vec<u8>)> = [&diagram, &pots, &complete, &record, &hull]
         .iter()
         .map(|p| (p.to_path_buf(), std::fs::read(p).unwrap()))
@@ -90,6 +92,7 @@ fn no_command_overwrites_its_input() {
     let other = dir.join(".").join(diagram.file_name().unwrap());
     let cases: Vec<Vec<&str>> = vec![
         vec!["run", s(&diagram), "--out", s(&diagram)],
+        vec!["run", s(&waves), "--out", s(&complete)],
         vec!["run", s(&diagram), "--plot", s(&other)],
         vec!["run", s(&complete), "--pots", s(&pots), "--out", s(&pots)],
         vec![

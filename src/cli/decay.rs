@@ -3,7 +3,7 @@
 
 use super::{Failure, RecordArgs, selection, usage};
 use clap::Args;
-use seda::fit::decay::{DecayOptions, DecayReport, analyse};
+use seda::fit::decay::{DecayOptions, analyse};
 use seda::output::OutputSet;
 use seda::record::Record;
 use std::path::PathBuf;
@@ -87,71 +87,17 @@ pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
     if a.json {
         super::print_json(&r);
     } else {
-        print_text(a, &r, trimmed.t0, unit);
+        let summary = seda::fit::summary::DecaySummary {
+            record: a.record.display().to_string(),
+            channel: a.channel.clone(),
+            t0: trimmed.t0,
+            unit: unit.to_string(),
+            report: &r,
+        };
+        out!("{summary}");
     }
     for w in &r.warnings {
         eprintln!("warning: {w}");
     }
     Ok(())
-}
-
-fn print_text(a: &DecayArgs, r: &DecayReport, t0: f64, unit: &str) {
-    out!(
-        "{} `{}` from t = {:.3} s: {} extremes above the noise (σ = {:.2e} {unit}), level {:.3e}, period {:.4} s (ω = {:.4} rad/s)",
-        a.record.display(),
-        a.channel,
-        t0,
-        r.extremes.len(),
-        r.noise,
-        r.level,
-        r.period,
-        r.omega
-    );
-    out!(
-        "  Δ = a x_m + b x_m²{}: a = {:.5e} ± {:.1e}, b = {:.5e} ± {:.1e} /{unit}{}",
-        if r.cubic { " + c x_m³" } else { "" },
-        r.a,
-        r.a_stderr,
-        r.b,
-        r.b_stderr,
-        if r.cubic {
-            format!(", c = {:.4e} ± {:.1e} /{unit}²", r.c, r.c_stderr)
-        } else {
-            String::new()
-        }
-    );
-    out!(
-        "  per unit inertia (ITTC 3.3): α = {:.5} 1/s, β = {:.5} /{unit}, γ = {:.4e}",
-        r.per_inertia.alpha,
-        r.per_inertia.beta,
-        r.per_inertia.gamma
-    );
-    if let Some(c) = &r.coefficients {
-        out!(
-            "  with C = {}: B1 = {:.4e}, B2 = {:.4e}, B3 = {:.4e} (Hallberg's n1 = {:.4e}, n2 = {:.4e}), I = C/ω² = {:.4e}",
-            c.restoring,
-            c.b1,
-            c.b2,
-            c.b3,
-            c.n1,
-            c.n2,
-            c.inertia
-        );
-    }
-    for e in &r.equivalent {
-        out!(
-            "  at amplitude {:.4e} {unit}: equivalent α_e = {:.5} 1/s, ζ_e = {:.5}{}",
-            e.amplitude,
-            e.alpha_e,
-            e.zeta_e,
-            e.bertin_n
-                .map(|n| format!(", Bertin's N = {n:.4} ({:.2}°)", e.amplitude.to_degrees()))
-                .unwrap_or_default()
-        );
-    }
-    out!(
-        "  half period against amplitude: {:+.3e} ± {:.1e} s per {unit}",
-        r.period_slope,
-        r.period_slope_stderr
-    );
 }

@@ -100,28 +100,21 @@ fn machine_units(a: &RunArgs) -> Result<(), Failure> {
         outputs.stage(out, trace.to_csv().as_bytes())?;
     }
     let overloads = if a.overload_check {
-        Some(seda::scale::overload_check(&machine, a.time_scale, 5.0)?)
+        Some(seda::scale::OverloadSummary::check(&machine, a.time_scale)?)
     } else {
         None
     };
     outputs.commit()?;
-    out!(
-        "{} in machine units: {} RK4 steps in computer time (×{}), {} pots",
-        program.name,
-        trace.steps,
-        a.time_scale,
-        report.pots.len()
-    );
-    for c in trace.summary() {
-        out!(
-            "  {:<10} min {:>9.3} V  max {:>9.3} V",
-            c.name,
-            c.min,
-            c.max
-        );
-    }
-    if let Some((over, low)) = &overloads {
-        super::scale::print_overloads(over, low);
+    let summary = seda::run::MachineRunSummary {
+        name: program.name.clone(),
+        steps: trace.steps,
+        time_scale: a.time_scale,
+        pots: report.pots.len(),
+        channels: trace.summary(),
+    };
+    out!("{summary}");
+    if let Some(o) = &overloads {
+        super::scale::print_overloads(o);
     }
     Ok(())
 }

@@ -6,7 +6,7 @@ use clap::Args;
 use seda::diagram::schema::DiagramFile;
 use seda::engine::{self, Machine, Program};
 use seda::output::OutputSet;
-use seda::scale::{Overload, ScaleReport};
+use seda::scale::{OverloadSummary, ScaleReport, ScaleSummary};
 use std::path::{Path, PathBuf};
 
 #[derive(Args)]
@@ -44,23 +44,10 @@ pub(super) fn machine_program(
 }
 
 /// Print an overload check (`seda scale`, `seda run --overload-check`).
-pub(super) fn print_overloads(over: &[Overload], low: &[Overload]) {
-    if over.is_empty() {
-        out!("overload check: every amplifier stays within ±100 V");
-    }
-    for o in over {
-        out!(
-            "OVERLOAD: amplifier `{}` leaves ±100 V at t = {:.4} s (real time), peak {:.1} V",
-            o.block,
-            o.first_time.unwrap_or(0.0),
-            o.peak_volts
-        );
-    }
-    for o in low {
-        eprintln!(
-            "warning: amplifier `{}` never exceeds {:.2} V: it uses little of its range, which costs accuracy on a real machine",
-            o.block, o.peak_volts
-        );
+pub(super) fn print_overloads(o: &OverloadSummary) {
+    out!("{o}");
+    for w in o.warnings() {
+        eprintln!("warning: {w}");
     }
 }
 
@@ -101,39 +88,24 @@ pub fn scale(a: &ScaleArgs) -> Result<(), Failure> {
     let overloads = if a.json {
         None
     } else {
-        Some(seda::scale::overload_check(&machine, a.time_scale, 5.0)?)
+        Some(OverloadSummary::check(&machine, a.time_scale)?)
     };
     outputs.commit()?;
     if a.json {
         super::print_json(&report);
         return Ok(());
     }
-    out!(
-        "{}: {} pots, {} function generators, {} sign reversers, time scale {}",
-        title,
-        report.pots.len(),
-        report.functions.len(),
-        report.inverters,
-        a.time_scale
-    );
-    for p in &report.pots {
-        out!(
-            "  {} {:<10} setting {:.4} gain {:>2}{}{}  ({}: {:+.5})",
-            p.number,
-            p.block,
-            p.setting,
-            p.gain,
-            if p.inverter { " inv." } else { "" },
-            if p.realisable { "" } else { "  CANNOT BE SET" },
-            p.realises,
-            p.coefficient
-        );
-    }
+    let summary = ScaleSummary {
+        title: &title,
+        time_scale: a.time_scale,
+        report: &report,
+    };
+    out!("{summary}");
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
-    if let Some((over, low)) = &overloads {
-        print_overloads(over, low);
+    if let Some(o) = &overloads {
+        print_overloads(o);
     }
     Ok(())
 }

@@ -241,3 +241,80 @@ impl fmt::Display for FitSummary {
         write!(f, "  χ²_red = {:.4} ({})", r.chi2_reduced, r.reason)
     }
 }
+
+/// The account `seda decay` prints of a [`DecayReport`](super::decay::DecayReport)
+/// (`Display`; its JSON is the report's own).
+#[derive(Debug, Clone)]
+pub struct DecaySummary<'a> {
+    /// The record's path.
+    pub record: String,
+    /// The channel analysed.
+    pub channel: String,
+    /// Record time of the first sample used (s).
+    pub t0: f64,
+    /// The channel's unit.
+    pub unit: String,
+    /// The analysis.
+    pub report: &'a super::decay::DecayReport,
+}
+
+impl fmt::Display for DecaySummary<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (r, unit) = (self.report, &self.unit);
+        writeln!(
+            f,
+            "{} `{}` from t = {:.3} s: {} extremes above the noise (σ = {:.2e} {unit}), level {:.3e}, period {:.4} s (ω = {:.4} rad/s)",
+            self.record,
+            self.channel,
+            self.t0,
+            r.extremes.len(),
+            r.noise,
+            r.level,
+            r.period,
+            r.omega
+        )?;
+        writeln!(
+            f,
+            "  Δ = a x_m + b x_m²{}: a = {:.5e} ± {:.1e}, b = {:.5e} ± {:.1e} /{unit}{}",
+            if r.cubic { " + c x_m³" } else { "" },
+            r.a,
+            r.a_stderr,
+            r.b,
+            r.b_stderr,
+            if r.cubic {
+                format!(", c = {:.4e} ± {:.1e} /{unit}²", r.c, r.c_stderr)
+            } else {
+                String::new()
+            }
+        )?;
+        writeln!(
+            f,
+            "  per unit inertia (ITTC 3.3): α = {:.5} 1/s, β = {:.5} /{unit}, γ = {:.4e}",
+            r.per_inertia.alpha, r.per_inertia.beta, r.per_inertia.gamma
+        )?;
+        if let Some(c) = &r.coefficients {
+            writeln!(
+                f,
+                "  with C = {}: B1 = {:.4e}, B2 = {:.4e}, B3 = {:.4e} (Hallberg's n1 = {:.4e}, n2 = {:.4e}), I = C/ω² = {:.4e}",
+                c.restoring, c.b1, c.b2, c.b3, c.n1, c.n2, c.inertia
+            )?;
+        }
+        for e in &r.equivalent {
+            writeln!(
+                f,
+                "  at amplitude {:.4e} {unit}: equivalent α_e = {:.5} 1/s, ζ_e = {:.5}{}",
+                e.amplitude,
+                e.alpha_e,
+                e.zeta_e,
+                e.bertin_n
+                    .map(|n| format!(", Bertin's N = {n:.4} ({:.2}°)", e.amplitude.to_degrees()))
+                    .unwrap_or_default()
+            )?;
+        }
+        write!(
+            f,
+            "  half period against amplitude: {:+.3e} ± {:.1e} s per {unit}",
+            r.period_slope, r.period_slope_stderr
+        )
+    }
+}

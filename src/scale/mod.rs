@@ -23,7 +23,7 @@
 //! positive is fed through a sign reverser.
 
 mod program;
-pub use program::machine_program;
+pub use program::{OverloadSummary, ScaleSummary, machine_program};
 
 use crate::diagnose::library::sp;
 use crate::diagram::schema::{BlockSpec, DiagramFile, PotSpec, RunSpec, Value};
