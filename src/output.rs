@@ -44,8 +44,8 @@ pub enum OutputError {
         /// The first folder of the path that does not exist.
         missing: PathBuf,
     },
-    /// The output has no file name (`dir/..`, `/`).
-    #[error("{}: not a file name", path.display())]
+    /// The output has no file name (`dir/..`, `/`) or is a folder.
+    #[error("{}: not a file name (or a folder of that name exists)", path.display())]
     NotAFile {
         /// The output as given.
         path: PathBuf,
@@ -149,7 +149,7 @@ impl OutputSet {
     /// undeclared outputs itself; declaring early refuses a bad command
     /// line before a long computation.
     pub fn declare(&mut self, path: &Path) -> Result<(), OutputError> {
-        if path.file_name().is_none() {
+        if path.file_name().is_none() || path.is_dir() {
             return Err(OutputError::NotAFile {
                 path: path.to_path_buf(),
             });
