@@ -80,7 +80,7 @@
 //!
 //! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/diagrams/hulls/canada.yaml");
 //! let hull = load_hull(path.as_ref()).map_err(|d| d.to_string())?;
-//! let at = StripModel::from_hull(&hull).at(5.4, Heading::Head);
+//! let at = StripModel::from_hull(&hull).at(5.4, Heading::Head)?;
 //! let c = &at.coefficients;
 //!
 //! let awp = hull.hydrostatics().awp;
@@ -91,14 +91,18 @@
 //! ```
 
 pub mod bench;
+pub mod demo;
 pub mod diagnose;
 pub mod diagram;
 pub mod engine;
 pub mod error;
 pub mod fit;
 pub mod model;
+pub mod output;
 pub mod plot;
+pub mod pots;
 pub mod record;
+pub mod run;
 pub mod scale;
 pub mod source;
 pub mod strip;

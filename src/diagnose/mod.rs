@@ -21,8 +21,10 @@
 //! record that holds nothing beyond the diagram the report says that
 //! nothing is missing.
 
+pub mod curves;
 pub mod library;
 pub mod signature;
+pub mod summary;
 
 use crate::error::{Classify, ErrorKind};
 use crate::fit::{FitError, FitOptions, FitReport, fit, solution_at_records};
@@ -193,8 +195,7 @@ impl Classify for ModelError {
         match self {
             ModelError::Compile(_) | ModelError::UnknownChannel(_) => ErrorKind::Input,
             ModelError::Fit(e) => e.kind(),
-            // as FitError::Engine (EngineError's own Classify is on the cli branch)
-            ModelError::Engine(e) => FitError::Engine(e.clone()).kind(),
+            ModelError::Engine(e) => e.kind(),
             ModelError::WorkerFailed => ErrorKind::Failed,
         }
     }

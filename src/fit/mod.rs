@@ -14,6 +14,7 @@
 
 pub mod decay;
 pub mod lm;
+pub mod summary;
 
 use crate::engine::{EngineError, Machine, Program, RunSettings, simulate_at};
 use crate::record::Trimmed;
@@ -144,12 +145,7 @@ impl crate::error::Classify for FitError {
     fn kind(&self) -> crate::error::ErrorKind {
         use crate::error::ErrorKind;
         match self {
-            // as main.rs decides today; `e.kind()` once EngineError
-            // implements Classify (cli branch)
-            FitError::Engine(
-                EngineError::Diverged { .. } | EngineError::LoopNotConverged { .. },
-            ) => ErrorKind::Failed,
-            FitError::Engine(_) => ErrorKind::Input,
+            FitError::Engine(e) => e.kind(),
             FitError::Minimiser(e) => e.kind(),
             _ => ErrorKind::Input,
         }

@@ -467,7 +467,7 @@ fn value(v: &Value) -> String {
 /// Comment lines: one `#` per line of `text` (a note can never end the
 /// comment and start YAML).
 fn comment(y: &mut String, indent: &str, text: &str) {
-    for line in text.lines() {
+    for line in text.split(['\n', '\r']) {
         let _ = writeln!(y, "{indent}# {line}");
     }
 }
@@ -605,17 +605,32 @@ fn block_entry(b: &Block) -> String {
     s
 }
 
-/// One pot of a pot file: a name, a number, and what to say about it.
+/// One pot of a pot file written by [`write_pot_file`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct PotEntry {
-    /// Pot name.
+pub struct PotFileEntry {
+    /// The pot's name.
     pub name: String,
     /// Its value (must be finite).
     pub value: f64,
-    /// Unit, when known.
-    pub unit: Option<String>,
-    /// Comment written after the value (e.g. "± 1.2 (1σ)").
+    /// Written as `{value: …, description: "…"}` when given.
+    pub description: Option<String>,
+    /// A comment line written above the pot.
     pub comment: Option<String>,
+    /// Significant digits of the value (`None`: every digit, as `{:e}`).
+    pub digits: Option<usize>,
+}
+
+impl PotFileEntry {
+    /// A pot with every digit of its value and a description.
+    pub fn described(name: &str, value: f64, description: String) -> Self {
+        PotFileEntry {
+            name: name.to_string(),
+            value,
+            description: Some(description),
+            comment: None,
+            digits: None,
+        }
+    }
 }
 
 /// Why a pot file cannot be written.
@@ -637,15 +652,32 @@ impl crate::error::Classify for WriteError {
     }
 }
 
-/// YAML text of a pot file (what `--pots` loads): `header` as comment
-/// lines, then `pots:` with one `name: value` per line. Refuses a
-/// non-finite value rather than write one.
-pub fn write_pot_file(header: &[String], pots: &[PotEntry]) -> Result<String, WriteError> {
+fn pot_number(v: f64, digits: Option<usize>) -> String {
+    match digits {
+        None => format!("{v:e}"),
+        Some(_) if v == 0.0 => "0".into(),
+        Some(d) => format!("{:.*e}", d.saturating_sub(1), v)
+            .parse::<f64>()
+            .map(|x| x.to_string())
+            .unwrap_or_else(|_| v.to_string()),
+    }
+}
+
+/// The one writer of pot files (YAML loadable with `seda run --pots`, read
+/// by [`crate::diagram::load_pot_file`]): `header` and `trailer` as comment
+/// lines (a line break in them starts a new comment line), `source:`, then
+/// `pots:` with each entry. Refuses a non-finite value rather than write one.
+pub fn write_pot_file(
+    header: &[String],
+    source: &str,
+    pots: &[PotFileEntry],
+    trailer: &[String],
+) -> Result<String, WriteError> {
     let mut y = String::new();
     for h in header {
         comment(&mut y, "", h);
     }
-    y.push_str("pots:\n");
+    let _ = writeln!(y, "source: {}\npots:", q(source));
     for p in pots {
         if !p.value.is_finite() {
             return Err(WriteError::NonFinite {
@@ -653,20 +685,21 @@ pub fn write_pot_file(header: &[String], pots: &[PotEntry]) -> Result<String, Wr
                 value: p.value,
             });
         }
-        let _ = write!(y, "  {}: {}", p.name, p.value);
-        match (&p.unit, &p.comment) {
-            (Some(u), Some(c)) => {
-                let _ = write!(y, "   # {u}; {}", c.replace('\n', " "));
-            }
-            (Some(u), None) => {
-                let _ = write!(y, "   # {u}");
-            }
-            (None, Some(c)) => {
-                let _ = write!(y, "   # {}", c.replace('\n', " "));
-            }
-            (None, None) => {}
+        if let Some(c) = &p.comment {
+            comment(&mut y, "  ", c);
         }
-        y.push('\n');
+        let v = pot_number(p.value, p.digits);
+        match &p.description {
+            Some(d) => {
+                let _ = writeln!(y, "  {}: {{value: {v}, description: {}}}", p.name, q(d));
+            }
+            None => {
+                let _ = writeln!(y, "  {}: {v}", p.name);
+            }
+        }
+    }
+    for t in trailer {
+        comment(&mut y, "", t);
     }
     Ok(y)
 }
@@ -746,24 +779,16 @@ mod tests {
     fn pot_files_refuse_non_finite_values() {
         let ok = write_pot_file(
             &["fitted".into()],
-            &[PotEntry {
-                name: "a_z".into(),
-                value: 57.0,
-                unit: Some("kp s²/m".into()),
-                comment: None,
-            }],
+            "seda fit",
+            &[PotFileEntry::described("a_z", 57.0, "added mass".into())],
+            &[],
         )
         .unwrap();
         let pots = parse_pot_file(Path::new("p.yaml"), &ok).unwrap();
         assert_eq!(pots[0].value, Value::Number(57.0));
-        let bad = PotEntry {
-            name: "F_z".into(),
-            value: f64::NAN,
-            unit: None,
-            comment: None,
-        };
+        let bad = PotFileEntry::described("F_z", f64::NAN, "force".into());
         assert!(matches!(
-            write_pot_file(&[], &[bad]),
+            write_pot_file(&[], "x", &[bad], &[]),
             Err(WriteError::NonFinite { .. })
         ));
     }

@@ -4,12 +4,15 @@
 //!
 //! Entry point: [`recorder_svg`].
 
+pub mod charts;
 mod coefficients;
 mod decay;
 mod wiring;
 
 pub use coefficients::{CoefficientPanel, coefficients_svg, coefficients_svg_string};
-pub use decay::{DecayPanel, decay_compare_svg, decay_svg};
+pub use decay::{
+    DecayPanel, decay_compare_svg, decay_compare_svg_string, decay_svg, decay_svg_string,
+};
 pub use wiring::wiring_svg;
 
 use crate::source::write_atomic;
@@ -28,6 +31,16 @@ pub enum PlotError {
     },
     #[error("nothing to plot: {0}")]
     Empty(String),
+}
+
+impl crate::error::Classify for PlotError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            // a picture that cannot be drawn is not the user's input
+            PlotError::Draw(_) | PlotError::Io { .. } => crate::error::ErrorKind::Failed,
+            PlotError::Empty(_) => crate::error::ErrorKind::Input,
+        }
+    }
 }
 
 /// One lane of the recorder: a channel, its solution and optional overlay.

@@ -21,6 +21,8 @@ mod svg;
 mod cli;
 /// `seda fit`, `seda decay`, `seda diagnose` from the command line.
 mod cli_fit;
+/// Exit codes of bad flags; outputs never overwrite inputs, never partial.
+mod cli_safety;
 /// Missing physics found where it is concealed, nothing where nothing is.
 mod diagnose;
 /// The complex exponential integral against mpmath (`tests/data/e1_mpmath.csv`).

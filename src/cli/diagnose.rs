@@ -1,0 +1,145 @@
+//! `seda diagnose`: find the physics a diagram leaves out — fit, locate
+//! the mismatch, try candidates, select by evidence ([`seda::diagnose`]).
+
+use super::{Failure, PotArgs, RecordArgs, diagram_files, load, selection, usage};
+use clap::Args;
+use seda::diagnose::DiagnoseOptions;
+use seda::output::OutputSet;
+use seda::record::Record;
+use std::path::{Path, PathBuf};
+
+/// The most worker threads `--threads` may ask for.
+const MAX_THREADS: usize = 256;
+
+#[derive(Args)]
+pub struct DiagnoseArgs {
+    diagram: PathBuf,
+    /// A free-decay record (CSV; repeatable).
+    #[arg(long = "record", required = true)]
+    records: Vec<PathBuf>,
+    /// Pots of the diagram as given to tune (default: its inertia, damping and coupling pots).
+    #[arg(long, value_delimiter = ',')]
+    tune: Vec<String>,
+    #[command(flatten)]
+    pots: PotArgs,
+    #[command(flatten)]
+    rec: RecordArgs,
+    /// RK4 step for the fits (s); the diagram's by default.
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Worker threads for trying candidates (default: the machine's cores, at most 4).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write the patched diagram (runs with `seda run`, fitted pots included).
+    #[arg(long, value_name = "FILE.yaml")]
+    out: Option<PathBuf>,
+    /// Write the records against the diagram as given and as patched, with residual lanes (SVG).
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    #[arg(long)]
+    json: bool,
+}
+
+/// Where `--plot FILE.svg` puts the decay curves: `FILE_decay.svg`.
+fn decay_path(plot: &Path) -> PathBuf {
+    let stem = plot
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    plot.with_file_name(format!("{stem}_decay.svg"))
+}
+
+pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
+    let mut outputs = OutputSet::new();
+    outputs
+        .inputs(&diagram_files(&a.diagram))
+        .inputs(&a.records)
+        .inputs(&a.pots.pots);
+    outputs.declare_all(a.out.iter().chain(&a.plot))?;
+    if let Some(plot) = &a.plot {
+        outputs.declare(&decay_path(plot))?;
+    }
+    let dt = super::step(a.dt)?;
+    if let Some(t) = a.threads
+        && t > MAX_THREADS
+    {
+        return Err(usage(format!(
+            "--threads {t}: give at most {MAX_THREADS} worker threads"
+        )));
+    }
+    let tune = super::tune_list(&a.tune)?;
+    let program = load(&a.diagram)?;
+    let mut file = seda::diagram::load_flat(&a.diagram)?;
+    // --pots / --set change the diagram's start values
+    let values = seda::pots::values(&program, &a.pots.sources(), &[])?;
+    seda::pots::apply_to_file(&mut file, &program, &values);
+    let sel = selection(&a.rec)?;
+    let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
+    let required: Vec<String> = sel.map.iter().map(|(c, _)| c.clone()).collect();
+    let mut records = Vec::new();
+    for path in &a.records {
+        records.push(Record::load(path)?.select(&wanted, &required, &sel)?);
+    }
+    let mut options = DiagnoseOptions {
+        tune,
+        dt,
+        ..DiagnoseOptions::default()
+    };
+    if let Some(t) = a.threads {
+        options.threads = t.max(1);
+    }
+    let quiet = a.json;
+    let progress = move |m: &str| {
+        if !quiet || std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+            eprintln!("diagnose: {m}");
+        }
+    };
+    let r = seda::diagnose::diagnose(&file, &records, &options, &progress)
+        .map_err(Failure::classified)?;
+    let names: Vec<String> = a.records.iter().map(|p| p.display().to_string()).collect();
+    if let Some(out) = &a.out {
+        let mut header = vec![
+            format!(
+                "Patched by seda diagnose from {} against {}.",
+                a.diagram.display(),
+                names.join(", ")
+            ),
+            "Every pot holds its fitted value; the blocks seda added are marked `seda diagnose:`."
+                .to_string(),
+        ];
+        if r.nothing_missing {
+            header.push(
+                "Nothing was found missing: this is the diagram as given, with fitted pots.".into(),
+            );
+        }
+        for f in r.findings.iter().filter(|f| f.accepted) {
+            header.push(format!(
+                "Added {} in the {} equation: ΔBIC {:+.1}.",
+                f.physics, f.equation, f.delta_bic
+            ));
+        }
+        let y = seda::model::yaml::write(&r.patched, &header, &r.notes);
+        outputs.stage(out, y.as_bytes())?;
+    }
+    if let Some(plot) = &a.plot {
+        let pictures = seda::plot::charts::diagnosis_svgs(
+            &program,
+            &r,
+            &records,
+            dt.unwrap_or(program.run.dt),
+            &names,
+        )?;
+        outputs.stage(plot, pictures.chart.as_bytes())?;
+        if let Some(d) = &pictures.decay {
+            outputs.stage(&decay_path(plot), d.as_bytes())?;
+        }
+    }
+    outputs.commit()?;
+    let summary = seda::diagnose::summary::DiagnoseSummary::new(&program.name, &r, &names);
+    if a.json {
+        super::print_json_sorted(&summary);
+    } else {
+        out!("{summary}");
+    }
+    Ok(())
+}
