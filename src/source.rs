@@ -3,6 +3,12 @@
 //!
 //! A [`Diagnostic`] says *where* (file:line:column), *what* is wrong and *how*
 //! to fix it. Library code collects them into errors; only the CLI prints.
+//!
+//! Owns [`Pos`], [`Severity`], [`Diagnostic`] and [`Diagnostics`] and their
+//! rendering (the offending line with a caret under the column), the
+//! "did you mean" helpers ([`edit_distance`], [`nearest`]) and the atomic
+//! file write every output goes through ([`write_atomic`]). No paper
+//! equations here.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -10,12 +16,16 @@ use std::path::{Path, PathBuf};
 /// A 1-based line/column position in a named source file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Pos {
+    /// The file, as the user named it.
     pub file: PathBuf,
+    /// Line, from 1.
     pub line: usize,
+    /// Column, from 1, as the YAML or CSV reader counts it.
     pub column: usize,
 }
 
 impl Pos {
+    /// A position at `line`:`column` (both 1-based) in `file`.
     pub fn new(file: &Path, line: usize, column: usize) -> Self {
         Pos {
             file: file.to_path_buf(),
@@ -31,15 +41,19 @@ impl fmt::Display for Pos {
     }
 }
 
+/// How bad a finding is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Severity {
+    /// The input cannot be used; the command exits 2.
     Error,
+    /// The input is used, but something in it is doubtful.
     Warning,
 }
 
 /// One finding about an input file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Diagnostic {
+    /// Error or warning.
     pub severity: Severity,
     /// Where; `None` only for findings about the file as a whole.
     pub pos: Option<Pos>,
@@ -50,6 +64,7 @@ pub struct Diagnostic {
 }
 
 impl Diagnostic {
+    /// An error at `pos` (or about the whole file), without help.
     pub fn error(pos: Option<Pos>, message: impl Into<String>) -> Self {
         Diagnostic {
             severity: Severity::Error,
@@ -58,6 +73,7 @@ impl Diagnostic {
             help: None,
         }
     }
+    /// A warning at `pos` (or about the whole file), without help.
     pub fn warning(pos: Option<Pos>, message: impl Into<String>) -> Self {
         Diagnostic {
             severity: Severity::Warning,
@@ -66,10 +82,12 @@ impl Diagnostic {
             help: None,
         }
     }
+    /// The same finding with a hint on how to fix it.
     pub fn with_help(mut self, help: impl Into<String>) -> Self {
         self.help = Some(help.into());
         self
     }
+    /// Whether the finding is an [`Severity::Error`].
     pub fn is_error(&self) -> bool {
         self.severity == Severity::Error
     }
@@ -121,15 +139,19 @@ impl fmt::Display for Diagnostic {
 pub struct Diagnostics(pub Vec<Diagnostic>);
 
 impl Diagnostics {
+    /// Whether any finding is an error (the input is then refused).
     pub fn has_errors(&self) -> bool {
         self.0.iter().any(Diagnostic::is_error)
     }
+    /// The errors, in the order found.
     pub fn errors(&self) -> impl Iterator<Item = &Diagnostic> {
         self.0.iter().filter(|d| d.is_error())
     }
+    /// The warnings, in the order found.
     pub fn warnings(&self) -> impl Iterator<Item = &Diagnostic> {
         self.0.iter().filter(|d| !d.is_error())
     }
+    /// Add a finding.
     pub fn push(&mut self, d: Diagnostic) {
         self.0.push(d);
     }

@@ -1,6 +1,26 @@
 //! The library of candidate physics: each candidate is a typed patch to the
 //! diagram ([`crate::model::Patch`]) — new blocks and pots feeding a named
 //! equation — with the physical explanation a test engineer expects.
+//!
+//! Owns finding the degrees of freedom of a diagram ([`dofs`]), the
+//! candidate list ([`candidates`], names in [`NAMES`]) and applying chosen
+//! candidates ([`apply`]). Each candidate is a term of Hallberg's complete
+//! equations (eq. 8–9, all terms on the right-hand side) or of the ITTC
+//! damping series (7.5-02-07-04.5 eq. 3.2), added at zero and tuned by the
+//! fit:
+//!
+//! ```text
+//! quadratic_damping              n2 x'|x'|        Hallberg eq. 8–9 (n_z2, n_θ2); ITTC 3.2
+//! cubic_damping                  n3 x'³           ITTC eq. 3.2
+//! coulomb_friction               fc sign(x')      rig friction; no paper term
+//! nonlinear_restoring_quadratic  b2 x²            eq. 8–9 (b_z2, b_θ2; values eq. 32)
+//! nonlinear_restoring_cubic      b3 x³            eq. 8–9 (b_z3, b_θ3; values eq. 32)
+//! hydrostatic_coupling           p y              eq. 8–11 (p_z1, p_θ1; eq. 32–33)
+//! hydrodynamic_coupling          q1 y' + q2 y''   eq. 8–9 (q_z1, q_z2, q_θ1, q_θ2)
+//! nonlinear_coupling             p2 x y + p3 y²   eq. 8–9 (p_zθ, p_z2; App. 6)
+//! sensor_offset                  recorded x + c   a zero error of the transducer
+//! ```
+//! (x the equation's own motion, y the other degree of freedom's.)
 
 use crate::model::{Block, Coef, Diagram, Edit, Function, Kind, Patch, Pot, Signal, Value};
 
@@ -12,7 +32,10 @@ pub struct Dof {
     pub channel: String,
     /// The recorded signal (the position integrator).
     pub pos: String,
+    /// The velocity signal (output of the velocity integrator, input of
+    /// the position integrator).
     pub vel: String,
+    /// The acceleration signal (input of the velocity integrator).
     pub acc: String,
     /// The summer where the equation's terms are added.
     pub summer: String,
@@ -24,10 +47,14 @@ pub struct Dof {
 /// A candidate: named physics in a named equation.
 #[derive(Debug, Clone)]
 pub struct Candidate {
+    /// Name of the physics, one of [`NAMES`].
     pub physics: &'static str,
     /// The equation (degree of freedom) it enters, by channel name.
     pub equation: String,
+    /// What the term stands for physically, in a sentence for the report.
     pub explanation: String,
+    /// The typed edit that adds the term: new pots at zero, the blocks
+    /// that form the term, and the term added to the equation's summer.
     pub patch: Patch,
     /// Pots of the diagram (at zero) that the candidate tunes instead of
     /// adding blocks.

@@ -67,6 +67,12 @@ fn spectrum(t: &[f64], r: &[f64], w: f64) -> [f64; 4] {
     [p0 / t, pk(1) / t, pk(2) / t, pk(3) / t]
 }
 
+/// The signature of the misfit of `report`'s solution against each record
+/// channel, as lines of text for the diagnosis report: the residual's RMS
+/// against the noise σ, where it is largest, its growth with amplitude,
+/// harmonic content and state correlations, and the decay curves of record
+/// and model (Hallberg Fig. 10, ITTC eq. 3.12). `dt` overrides the
+/// diagram's step. Empty if the solution cannot be computed.
 pub fn signatures(
     program: &Program,
     report: &FitReport,

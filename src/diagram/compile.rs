@@ -2,6 +2,13 @@
 //! compilation to a flat [`Program`]: signals and pots that exist, pot
 //! expressions without circles, run settings, algebraic loops torn and
 //! ordered, linear blocks folded into the blocks they feed.
+//!
+//! Owns [`compile`], [`compile_model`] and the [`Compiled`] result. The
+//! algebraic loops it tears are what Hallberg's complete equations make of
+//! the coupled accelerations q_z2 θ'' and q_θ2 z'' (eq. 8–9): two summers
+//! feeding each other, which the engine solves at every step for the torn
+//! outputs (a linear solve when the loop holds only summers and pots).
+//! The equations themselves are the diagram's.
 
 use crate::engine::program::{
     BlockInfo, Channel, LoopDef, Op, PotDef, Program, RunSettings, State, Term,

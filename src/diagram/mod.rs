@@ -5,6 +5,12 @@
 //! (a diagram built or patched in code), then [`load_pot_file`] /
 //! [`resolve_overrides`] for `--pots` and `--set`. The format is documented
 //! in `diagrams/README.md`.
+//!
+//! Owns reading diagram and pot files from disk (with `extends` resolved),
+//! [`DiagramError`], and the pot assignments from outside the diagram;
+//! [`compile`] owns validation and the flat program. The equations a
+//! diagram wires (Hallberg eq. 8–11, 16–18) are the diagram's, not coded
+//! here.
 
 pub mod compile;
 
@@ -23,14 +29,18 @@ use thiserror::Error;
 /// Why a diagram or pot file could not be used.
 #[derive(Debug, Error)]
 pub enum DiagramError {
+    /// The file cannot be read (missing, unreadable, not UTF-8).
     #[error("cannot read {}: {source}", path.display())]
     Io {
+        /// The file's path.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
     /// One or more positioned errors (and any warnings found alongside).
     #[error("{diagnostics}")]
     Invalid {
+        /// The findings, each with its file:line:column and hint.
         diagnostics: Diagnostics,
         /// The file text, so a caller can show the offending lines.
         text: String,
@@ -106,7 +116,9 @@ fn load_flat_nested(path: &Path, depth: usize) -> Result<Diagram, DiagramError> 
 /// A pot value given from outside the diagram (`--set`, `--pots`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PotAssignment {
+    /// The pot's name as the diagram declares it.
     pub name: String,
+    /// The value, in the diagram's units (a finite number).
     pub value: f64,
     /// Where it was written; `None` for the command line.
     pub pos: Option<Pos>,

@@ -5,6 +5,10 @@
 //! the equivalent linear damping (eq. 3.6, 3.15), Bertin's N (eq. 3.16–3.17)
 //! and the half period against amplitude.
 //!
+//! Owns the decay analysis used by `seda decay`, by the decay curves and
+//! signatures of `seda diagnose`, and by the demo: [`analyse`] →
+//! [`DecayReport`]; the report's plot is drawn by `plot::decay`.
+//!
 //! Units: the record's (after `--unit`): amplitudes in m or rad, times in s.
 //! The decay coefficients are written for amplitudes in those units,
 //! Δ = a x_m + b x_m² + c x_m³ (ITTC writes the same in degrees; b and c
@@ -60,14 +64,22 @@ pub struct PerInertia {
 /// Damping coefficients for a given restoring coefficient C.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Coefficients {
+    /// Restoring coefficient C the caller gave (> 0, force per unit
+    /// excursion, e.g. γ A_wp in kp/m for heave); it scales everything below.
     pub restoring: f64,
-    /// B1, B2, B3 of I x'' + B1 x' + B2 x'|x'| + B3 x'³ + C x = 0.
+    /// Linear damping B1 of I x'' + B1 x' + B2 x'|x'| + B3 x'³ + C x = 0
+    /// (ITTC 3.13: B1 = 2 a C / (π ω)); positive when it damps.
     pub b1: f64,
+    /// Quadratic damping B2 = 3 b C / (4 ω²) (ITTC 3.13); positive when it damps.
     pub b2: f64,
+    /// Cubic damping B3 = 8 c C / (3 π ω³) (ITTC 3.13); 0 unless the cubic was fitted.
     pub b3: f64,
-    /// The same on Hallberg's right-hand side: n1 = −B1, n2 = −B2, n3 = −B3.
+    /// Linear damping on Hallberg's right-hand side, n1 = −B1 (negative when
+    /// it damps; Hallberg's n_z1, n_θ1).
     pub n1: f64,
+    /// Quadratic damping on Hallberg's right-hand side, n2 = −B2 (n_z2, n_θ2).
     pub n2: f64,
+    /// Cubic damping on Hallberg's right-hand side, n3 = −B3.
     pub n3: f64,
     /// Virtual inertia I = C/ω².
     pub inertia: f64,
@@ -76,6 +88,8 @@ pub struct Coefficients {
 /// Equivalent linear damping at an amplitude (ITTC eq. 3.6, 3.15).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Equivalent {
+    /// Amplitude x_a at which the linearisation is taken (record unit);
+    /// five amplitudes spread evenly over the measured x_m range.
     pub amplitude: f64,
     /// α_e = α + (4/3π) ω x_a β + (3/8) ω² x_a² γ.
     pub alpha_e: f64,
@@ -85,36 +99,64 @@ pub struct Equivalent {
     pub bertin_n: Option<f64>,
 }
 
+/// The result of [`analyse`]: the decay curve Δ(x_m) of one channel
+/// (Hallberg Fig. 10, ITTC eq. 3.12), its fitted coefficients and what
+/// they mean as damping (ITTC eq. 3.13–3.17). Serialised as the JSON of
+/// `seda decay --json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct DecayReport {
+    /// Name of the analysed channel.
     pub channel: String,
+    /// Unit of the channel's values (m, rad, …) as the caller gave it.
     pub unit: String,
     /// Equilibrium level the excursions are measured from.
     pub level: f64,
+    /// Noise σ of the record (channel unit) used for the hysteresis band
+    /// and the 5 σ cut-off of the extremes.
     pub noise: f64,
+    /// Successive extremes above the noise, in time order.
     pub extremes: Vec<Extreme>,
+    /// One decay point per pair of successive extremes.
     pub points: Vec<DecayPoint>,
-    /// Δ = a x_m + b x_m² (+ c x_m³).
+    /// Linear decay coefficient a of Δ = a x_m + b x_m² (+ c x_m³)
+    /// (ITTC eq. 3.12; dimensionless).
     pub a: f64,
+    /// Quadratic decay coefficient b (1/unit; ITTC's b is this × π/180
+    /// for angles in degrees).
     pub b: f64,
+    /// Cubic decay coefficient c (1/unit²); 0 unless `cubic`.
     pub c: f64,
+    /// Standard error of `a` from the least-squares fit.
     pub a_stderr: f64,
+    /// Standard error of `b`.
     pub b_stderr: f64,
+    /// Standard error of `c`; 0 unless `cubic`.
     pub c_stderr: f64,
+    /// Whether c was fitted: asked for and at least 6 decay points.
     pub cubic: bool,
-    /// Mean period (s) and frequency (rad/s) from the half periods.
+    /// Mean period (s): twice the mean half period between extremes.
     pub period: f64,
+    /// Frequency ω = 2π / period (rad/s), the damped one.
     pub omega: f64,
+    /// Damping per unit virtual inertia α, β, γ (ITTC eq. 3.3, 3.13).
     pub per_inertia: PerInertia,
+    /// Dimensional damping coefficients, present when a restoring
+    /// coefficient was given in [`DecayOptions::restoring`].
     pub coefficients: Option<Coefficients>,
+    /// Equivalent linear damping at five amplitudes over the measured range
+    /// (ITTC eq. 3.6, 3.15).
     pub equivalent: Vec<Equivalent>,
     /// d(half period)/d(amplitude) (s per unit) and its standard error:
     /// a drift beyond the error says the restoring is non-linear.
     pub period_slope: f64,
+    /// Standard error of `period_slope` (NaN if the line is undetermined).
     pub period_slope_stderr: f64,
+    /// What makes the analysis doubtful (same-side extremes, too few points
+    /// for the cubic, a negative coefficient, a drifting period), in words.
     pub warnings: Vec<String>,
 }
 
+/// What [`analyse`] should fit and report besides a and b.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecayOptions {
     /// Fit the cubic term c too.
@@ -151,6 +193,10 @@ fn lsq(xs: &[f64], ys: &[f64], basis: &[fn(f64) -> f64]) -> Option<(Vec<f64>, Ve
 /// parabola through the samples within ±1/16 of the period of the largest
 /// sample, which averages the noise and quantisation away. Extraction stops
 /// when the amplitude falls below 5 σ.
+///
+/// Returns the equilibrium level (the mean, refined over whole half cycles)
+/// and the extremes measured from it; fewer than 8 samples give level 0 and
+/// no extremes. `noise` is the record's σ in the channel unit.
 pub fn extremes(t: &[f64], v: &[f64], noise: f64) -> (f64, Vec<Extreme>) {
     let n = v.len();
     if n < 8 {
@@ -311,7 +357,17 @@ impl crate::error::Classify for DecayError {
     }
 }
 
-/// Analyse a decay record (t from the release, values in the channel unit).
+/// Analyse a decay record (t from the release, values in the channel unit):
+/// extract the extremes, fit Δ = a x_m + b x_m² (+ c x_m³) by least squares
+/// (Hallberg Fig. 10; ITTC eq. 3.12), convert to α, β, γ and, with a
+/// restoring coefficient, to B1, B2, B3 and Hallberg's n1, n2, n3
+/// (eq. 3.13), the equivalent linear damping (eq. 3.15) and Bertin's N
+/// (eq. 3.16–3.17).
+///
+/// # Errors
+/// [`DecayError`]: times and values of different lengths, a non-finite
+/// sample, times that do not increase, a bad noise σ, fewer than 4
+/// extremes above 5 σ (all input errors), or a singular fit.
 pub fn analyse(
     channel: &str,
     unit: &str,

@@ -11,40 +11,73 @@
 //! atom  := number | name | name '(' expr ')' | '(' expr ')'
 //! ```
 //! Functions: `sqrt abs exp ln log10 sin cos tan atan tanh`; constant `pi`.
+//!
+//! Owns the parser ([`Expr::parse`], bounded in length, depth and size so
+//! hostile input cannot overflow the stack), name resolution against a pot
+//! table ([`Expr::resolve`]) and evaluation ([`Expr::eval`]). A pot given as
+//! an expression is how Hallberg's derived coefficients are written in a
+//! diagram (App. 5: every coefficient a potentiometer, its setting computed
+//! from the ship's data); no paper equation is implemented here.
 
 use std::fmt;
 
+/// A parsed pot expression: a tree of numbers, pot references, operators
+/// and function calls. Values are in whatever units the pots carry; the
+/// expression does no unit checking.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Expr {
+    /// A numeric literal (`pi` parses to π).
     Num(f64),
     /// A pot, by name until [`Expr::resolve`] turns it into an index.
     Name(String),
+    /// A resolved pot: index into the value slice given to [`Expr::eval`].
     Var(usize),
+    /// Unary minus.
     Neg(Box<Expr>),
+    /// A binary operation: operator, left operand, right operand.
     Bin(BinOp, Box<Expr>, Box<Expr>),
+    /// A built-in function applied to its argument.
     Call(Func, Box<Expr>),
 }
 
+/// A binary operator of the expression grammar.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BinOp {
+    /// `+`
     Add,
+    /// `-`
     Sub,
+    /// `*`
     Mul,
+    /// `/` (IEEE division: by zero gives ±inf or NaN, not an error).
     Div,
+    /// `^`, right-associative, `x.powf(y)`.
     Pow,
 }
 
+/// A built-in function of the expression grammar (one f64 argument,
+/// angles in radians; outside the domain the result is NaN, as in `f64`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Func {
+    /// `sqrt`: square root.
     Sqrt,
+    /// `abs`: absolute value.
     Abs,
+    /// `exp`: eˣ.
     Exp,
+    /// `ln`: natural logarithm.
     Ln,
+    /// `log10`: base-10 logarithm.
     Log10,
+    /// `sin` (rad).
     Sin,
+    /// `cos` (rad).
     Cos,
+    /// `tan` (rad).
     Tan,
+    /// `atan`: arc tangent, in rad.
     Atan,
+    /// `tanh`: hyperbolic tangent.
     Tanh,
 }
 
@@ -194,6 +227,13 @@ struct Parser {
 }
 
 impl Expr {
+    /// Parse a pot expression (grammar in the module header); names stay
+    /// unresolved ([`Expr::Name`]).
+    ///
+    /// # Errors
+    /// [`ExprError`] with the character offset of the problem: a syntax
+    /// error, an unknown function, or input past [`MAX_LENGTH`],
+    /// [`MAX_DEPTH`] or [`MAX_NODES`].
     pub fn parse(src: &str) -> Result<Expr, ExprError> {
         let length = src.chars().count();
         if length > MAX_LENGTH {

@@ -1,6 +1,10 @@
 //! Coefficients against frequency, one small chart per coefficient, in the
 //! manner of Hallberg's Figs. 11–14 and Beukelman's Figs. 2–11 (strip
 //! theory as a line, a fitted or measured value as a marked point).
+//!
+//! Owns the panel grid of the strip-theory reports (`seda strip`, `seda
+//! section`); the values come from the strip theory (Beukelman eq. 4–12)
+//! and the fit, not from here.
 
 use super::{INK_RECORD, INK_SOLUTION, MAJOR, MINOR, PAPER, PlotError, TEXT};
 use crate::source::write_atomic;
@@ -10,9 +14,14 @@ use std::path::Path;
 /// One panel: a curve y(x) and optional marked points (x, y, label).
 #[derive(Debug, Clone)]
 pub struct CoefficientPanel {
+    /// The coefficient's name, above the panel (e.g. `a_z`).
     pub title: String,
+    /// Label of the y axis, with the unit.
     pub y_label: String,
+    /// The curve, (x, y) in drawing order (e.g. strip theory against ω).
     pub points: Vec<(f64, f64)>,
+    /// Marked points (x, y, label), e.g. a coefficient fitted to a decay
+    /// record, at its frequency.
     pub marks: Vec<(f64, f64, String)>,
 }
 
@@ -32,6 +41,10 @@ pub fn coefficients_svg(
     })
 }
 
+/// [`coefficients_svg`] as SVG text.
+///
+/// # Errors
+/// [`PlotError::Draw`] if the backend fails.
 pub fn coefficients_svg_string(
     title: &str,
     subtitle: &str,

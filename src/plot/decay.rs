@@ -1,4 +1,8 @@
-//! The decay-curve picture (Hallberg Fig. 10, ITTC §3.3).
+//! The decay-curve picture (Hallberg Fig. 10, ITTC §3.3): Δ/x_m against
+//! x_m with the fitted line a + b x_m (+ c x_m²) of ITTC eq. 3.12 divided by
+//! x_m, and the half period against amplitude. Owns [`decay_svg`] (one
+//! record's analysis) and [`decay_compare_svg`] (record against model
+//! before and after a diagnosis); the numbers come from `fit::decay`.
 
 use super::{INK_RECORD, INK_SOLUTION, MAJOR, MINOR, PAPER, PlotError, TEXT};
 use crate::source::write_atomic;
@@ -154,9 +158,13 @@ pub fn decay_svg_string(
 /// One panel of [`decay_compare_svg`]: a channel's decay points from the
 /// record and from the model before and after a diagnosis.
 pub struct DecayPanel<'a> {
+    /// Heading of the panel (the channel and record).
     pub title: String,
+    /// Decay analysis of the record (drawn as dots).
     pub record: &'a crate::fit::decay::DecayReport,
+    /// Decay analysis of the diagram as given (dashed), if run.
     pub before: Option<&'a crate::fit::decay::DecayReport>,
+    /// Decay analysis of the patched diagram (solid), if run.
     pub after: Option<&'a crate::fit::decay::DecayReport>,
 }
 

@@ -3,6 +3,12 @@
 //! "model test result" against "solution of the equation of motion").
 //!
 //! Entry point: [`recorder_svg`].
+//!
+//! Owns the recorder chart ([`RecorderChart`], [`Lane`]) and the other
+//! pictures: the command charts in [`charts`], coefficients against
+//! frequency (Hallberg Figs. 11–14, Beukelman Figs. 2–11), the decay curve
+//! Δ/x_m against x_m (Hallberg Fig. 10, ITTC §3.3 eq. 3.12) and the wiring
+//! diagram (Hallberg Figs. 30–31). Pictures only: no equation is solved here.
 
 pub mod charts;
 mod coefficients;
@@ -20,15 +26,22 @@ use plotters::prelude::*;
 use std::path::Path;
 use thiserror::Error;
 
+/// Why a picture could not be made.
 #[derive(Debug, Error)]
 pub enum PlotError {
+    /// The plotting backend failed (a failed run, exit 1).
     #[error("drawing failed: {0}")]
     Draw(String),
+    /// The SVG could not be written.
     #[error("cannot write {path}: {source}")]
     Io {
+        /// The output path.
         path: String,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// Nothing to draw: no channels, a trace spanning no time, no decay
+    /// curve (bad input, exit 2).
     #[error("nothing to plot: {0}")]
     Empty(String),
 }
@@ -46,7 +59,9 @@ impl crate::error::Classify for PlotError {
 /// One lane of the recorder: a channel, its solution and optional overlay.
 #[derive(Debug, Clone)]
 pub struct Lane<'a> {
+    /// Channel name written on the lane.
     pub name: &'a str,
+    /// Unit of the values (m, rad, V…), written after the name.
     pub unit: &'a str,
     /// The solution of the equation of motion: (t, value).
     pub solution: Option<(&'a [f64], &'a [f64])>,
@@ -59,11 +74,16 @@ pub struct Lane<'a> {
 /// What goes on the chart.
 #[derive(Debug, Clone)]
 pub struct RecorderChart<'a> {
+    /// Heading of the chart.
     pub title: String,
+    /// Second heading line (diagram, pots, record…).
     pub subtitle: String,
+    /// The lanes, top to bottom.
     pub lanes: Vec<Lane<'a>>,
-    /// Labels of the two inks.
+    /// Legend label of the solution ink (blue), e.g. "solution of the
+    /// equation of motion".
     pub solution_label: &'a str,
+    /// Legend label of the record ink (red), e.g. "model test result".
     pub record_label: &'a str,
 }
 

@@ -5,6 +5,12 @@
 //! like the diagram's recorder channels (`z` in m, `theta` in rad). Time
 //! must increase strictly; sampling may be irregular. Entry point:
 //! [`Record::load`].
+//!
+//! Owns reading a record ([`Record`]), choosing and trimming the channels a
+//! fit or a decay analysis uses ([`Selection`] → [`Trimmed`], with unit
+//! conversion deg/mm/cm → rad/m and the release of a free decay), and, in
+//! [`signal`], the noise and quantisation estimates of a channel. No paper
+//! equations; the records are Hallberg's free-decay tests and the like.
 
 pub mod signal;
 
@@ -12,13 +18,20 @@ use crate::source::{Diagnostic, Pos};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
+/// Why a record cannot be used (always bad input, exit 2).
 #[derive(Debug, Error)]
 pub enum RecordError {
+    /// The file cannot be read (missing, unreadable, not UTF-8).
     #[error("cannot read {}: {source}", path.display())]
     Io {
+        /// The record's path.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// The content is wrong (bad header, a cell that is not a finite
+    /// number, time not increasing, a missing channel…), with its position
+    /// and a hint.
     #[error("{0}")]
     Invalid(Box<Diagnostic>),
 }
@@ -33,15 +46,22 @@ impl crate::error::Classify for RecordError {
 /// A recording: sample times and named columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Record {
+    /// The file it was read from (for positions in errors).
     pub path: PathBuf,
     /// Sample times (s), strictly increasing.
     pub t: Vec<f64>,
+    /// Column names from the header row, the time column excluded.
     pub names: Vec<String>,
     /// `columns[c][i]`: column c at sample i.
     pub columns: Vec<Vec<f64>>,
 }
 
 impl Record {
+    /// Read and parse a CSV record (format in the module header).
+    ///
+    /// # Errors
+    /// [`RecordError::Io`] if the file cannot be read, otherwise as
+    /// [`Record::parse`].
     pub fn load(path: &Path) -> Result<Record, RecordError> {
         let text = std::fs::read_to_string(path).map_err(|source| RecordError::Io {
             path: path.to_path_buf(),
@@ -50,6 +70,14 @@ impl Record {
         Record::parse(path, &text)
     }
 
+    /// Parse the text of a CSV record; `path` is only used in positions.
+    ///
+    /// # Errors
+    /// [`RecordError::Invalid`] at the offending line and column: no header
+    /// or a first column not `t`/`time`, a nameless or repeated column, a
+    /// row with the wrong number of
+    /// cells, a cell that is not a finite number, time not strictly
+    /// increasing, no data rows.
     pub fn parse(path: &Path, text: &str) -> Result<Record, RecordError> {
         let err = |line: usize, col: usize, msg: String, help: &str| {
             RecordError::Invalid(Box::new(
@@ -204,6 +232,8 @@ impl Record {
         })
     }
 
+    /// The values of the column named `name` (record units, untrimmed);
+    /// `None` if the record has no such column.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
         self.names
             .iter()
@@ -228,6 +258,7 @@ pub struct Selection {
     pub map: Vec<(String, String)>,
     /// (diagram channel, unit of the column): `deg`, `rad`, `mm`, `cm`, `m`.
     pub units: Vec<(String, String)>,
+    /// Trim before this point; `None` keeps the record from its first sample.
     pub from: Option<From>,
     /// Trim after this time (s).
     pub to: Option<f64>,
@@ -242,6 +273,7 @@ pub struct Channel {
     pub column: String,
     /// Sample times from the start of the trimmed part (s).
     pub t: Vec<f64>,
+    /// Values in the diagram's unit (m, rad) after conversion.
     pub v: Vec<f64>,
     /// Noise standard deviation estimated from the record.
     pub noise: f64,
@@ -252,9 +284,11 @@ pub struct Channel {
 /// The part of a record a fit or a decay analysis uses.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trimmed {
+    /// The record's path.
     pub path: PathBuf,
     /// Record time of the first sample kept (s).
     pub t0: f64,
+    /// The selected channels, in the order asked for.
     pub channels: Vec<Channel>,
 }
 

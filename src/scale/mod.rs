@@ -21,6 +21,13 @@
 //! of gain 10 is needed, above 100 the coefficient cannot be set. Summers
 //! and integrators of a real machine invert: an input whose coefficient is
 //! positive is fed through a sign reverser.
+//!
+//! Owns the scaling ([`scale`] → [`ScaleReport`] and the machine-unit
+//! [`Diagram`]), the Markdown pot-setting sheet and the overload check of
+//! the scaled program ([`overload_check`]); [`program`] compiles the
+//! machine-unit diagram for `seda scale`, `seda run --machine-units` and the
+//! demo. Implements Hallberg App. 5 (machine units, time scale, pots and
+//! gains); the equations it scales are the user's diagram's.
 
 mod program;
 pub use program::{OverloadSummary, ScaleSummary, machine_program};
@@ -34,6 +41,7 @@ use std::path::Path;
 /// The scale of one signal (amplifier output).
 #[derive(Debug, Clone, Serialize)]
 pub struct SignalScale {
+    /// Id of the block whose output this is.
     pub block: String,
     /// Largest magnitude in physical units.
     pub max: f64,
@@ -56,32 +64,51 @@ pub struct PotSetting {
     pub realises: String,
     /// The machine coefficient (signed).
     pub coefficient: f64,
+    /// Pot setting p in [0, 1]: |coefficient| / gain, or |coefficient| / 100
+    /// with the extra amplifier.
     pub setting: f64,
+    /// Amplifier input gain g, 1 or 10 (the extra amplifier's 10 is not
+    /// included: see `extra_amplifier`).
     pub gain: f64,
     /// Fed through a sign reverser (the amplifier inverts).
     pub inverter: bool,
     /// Needs an extra amplifier of gain 10 (|c| > 10).
     pub extra_amplifier: bool,
+    /// Whether the coefficient can be set at all (|c| ≤ 100); a warning
+    /// in the report says which cannot.
     pub realisable: bool,
     /// The scaled equation of the block.
     pub equation: String,
 }
 
+/// What [`scale`] found: the scale of every signal and the pot-setting
+/// sheet of the machine program (Hallberg App. 5). Serialised as the JSON
+/// of `seda scale --json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct ScaleReport {
+    /// β: computer time τ = β t (β = 5 in Hallberg's runs).
     pub time_scale: f64,
+    /// The scale of every amplifier output, in diagram order.
     pub signals: Vec<SignalScale>,
+    /// Every pot of the machine program, P01, P02, … in order.
     pub pots: Vec<PotSetting>,
     /// Function generators: block, characteristic in machine units.
     pub functions: Vec<(String, String)>,
+    /// Number of sign reversers the program needs (one per signal fed
+    /// with a positive coefficient into an inverting amplifier).
     pub inverters: usize,
+    /// One line per pot whose coefficient cannot be set (|c| > 100).
     pub warnings: Vec<String>,
 }
 
+/// Why a diagram cannot be scaled.
 #[derive(Debug, thiserror::Error)]
 pub enum ScaleError {
+    /// The run that finds each signal's largest magnitude failed.
     #[error("{0}")]
     Engine(#[from] EngineError),
+    /// The diagram (or machine diagram) does not compile, or the time scale
+    /// is not a finite number > 0; the message says which.
     #[error("{0}")]
     Diagram(String),
 }
@@ -506,9 +533,11 @@ pub fn scale(file: &Diagram, time_scale: f64) -> Result<(ScaleReport, Diagram), 
 /// An amplifier that leaves ±100 V, or hardly moves.
 #[derive(Debug, Clone, Serialize)]
 pub struct Overload {
+    /// Id of the amplifier (block of the user's diagram).
     pub block: String,
     /// First time over 100 V (real time, s); `None` for under-use.
     pub first_time: Option<f64>,
+    /// Largest |output| over the run (V).
     pub peak_volts: f64,
 }
 
