@@ -4,6 +4,15 @@
 //! strip theory. It calls the library as any program would; every picture
 //! is written in one [`OutputSet`] transaction, so a failure leaves the
 //! pictures folder as it was.
+//!
+//! What it reproduces: Hallberg's complete and simplified equations
+//! (eq. 8–11) against his free-decay tests 1 and 2 (Figs. 2–9), the
+//! regular-wave runs of Table 2 (eq. 16–18; Figs. 15–19), the decay curve
+//! (Fig. 10; ITTC 7.5-02-07-04.5 §3.3, eq. 3.12–3.17, on the KVLCC2 roll
+//! record with Bertin's N), the analog scaling and pot sheet (App. 5) and
+//! the wiring (Figs. 30–31), and the strip-theory coefficients against
+//! frequency (Beukelman eq. 4–12; Hallberg Figs. 11–14). The physics is
+//! the library's; this module only sequences it and names the outputs.
 
 use crate::diagnose::{DiagnoseError, DiagnoseOptions};
 use crate::diagram::{self, DiagramError};

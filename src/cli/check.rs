@@ -1,4 +1,6 @@
-//! `seda check`: validate a diagram and describe what it compiles to.
+//! `seda check`: validate a diagram and describe what it compiles to
+//! (blocks, states, pots, operations, the algebraic loops and how each is
+//! solved), or print its positioned errors and exit 2.
 
 use super::{Failure, PotArgs, load};
 use clap::Args;

@@ -1,5 +1,7 @@
 //! `seda decay`: decay-curve analysis of a record — extremes, Δ against
-//! x_m, damping ([`seda::fit::decay`]).
+//! x_m, damping ([`seda::fit::decay`]): Hallberg Fig. 10, ITTC
+//! 7.5-02-07-04.5 §3.3 eq. 3.12–3.17 (decay coefficients a, b, c, B1–B3,
+//! equivalent damping, Bertin's N). Text, JSON (`--json`) or SVG (`--plot`).
 
 use super::{Failure, RecordArgs, selection, usage};
 use clap::Args;

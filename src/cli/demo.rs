@@ -1,4 +1,6 @@
-//! `seda demo`: the end-to-end demonstration ([`seda::demo::run`]).
+//! `seda demo`: the end-to-end demonstration ([`seda::demo::run`]): every
+//! shipped diagram run, fitted, diagnosed, scaled and drawn, and the strip
+//! theory, written to the pictures folder in one transaction.
 
 use super::Failure;
 use clap::Args;

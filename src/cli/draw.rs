@@ -1,4 +1,5 @@
-//! `seda draw`: the wiring diagram with the analog symbols (SVG).
+//! `seda draw`: the wiring diagram with the analog symbols (SVG), as in
+//! Hallberg's Figs. 30–31 ([`seda::plot::wiring_svg`]).
 
 use super::{Failure, diagram_files, load};
 use clap::Args;

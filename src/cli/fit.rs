@@ -1,5 +1,7 @@
 //! `seda fit`: fit pots to free-decay records (Levenberg–Marquardt), with
-//! uncertainties; the report is [`seda::fit::summary::FitSummary`].
+//! uncertainties; the report is [`seda::fit::summary::FitSummary`]. This is
+//! Hallberg's procedure done digitally: the pots of eq. 8–11 tuned until
+//! the solution matches free-decay tests 1 and 2.
 
 use super::{Failure, PotArgs, RecordArgs, diagram_files, load, pair, selection, usage};
 use clap::Args;

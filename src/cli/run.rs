@@ -1,5 +1,6 @@
 //! `seda run`: run a diagram — CSV trace, pen-recorder SVG, JSON summary;
-//! or its machine-unit program (`--machine-units`, `--overload-check`).
+//! or its machine-unit program (`--machine-units`, `--overload-check`;
+//! Hallberg App. 5).
 
 use super::{Failure, PotArgs, diagram_files, load, usage};
 use clap::Args;

@@ -1,5 +1,6 @@
 //! `seda scale`: the diagram scaled for the analog machine — ±100 V, time
-//! scale, the pot-setting sheet, the machine-unit diagram and its run.
+//! scale, the pot-setting sheet, the machine-unit diagram and its run
+//! (Hallberg App. 5; [`seda::scale`]).
 
 use super::{Failure, PotArgs, diagram_files, load};
 use clap::Args;

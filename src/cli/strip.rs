@@ -1,5 +1,6 @@
 //! `seda strip`: strip theory — hull → added mass, damping, restoring, wave
-//! forces, RAOs; pots for a diagram ([`seda::strip`]).
+//! forces, RAOs; pots for a diagram ([`seda::strip`]; Beukelman eq. 4–12,
+//! Smith correction eq. 9).
 
 use super::{Failure, diagram_files, frequencies, load, load_hull, usage};
 use clap::Args;

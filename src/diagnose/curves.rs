@@ -1,6 +1,9 @@
 //! Decay curves (Δ/x_m against x_m, [`crate::fit::decay`]) of each record
 //! channel and of the models' solutions at the same samples, before and
 //! after a diagnosis: what `seda diagnose --plot` draws beside the records.
+//! The curves are Hallberg's Fig. 10 (ITTC §3.3, eq. 3.12): a diagnosis
+//! that found the right damping brings the model's points onto the
+//! record's.
 
 use crate::fit::decay::{DecayOptions, DecayReport, analyse};
 use crate::record::Trimmed;

@@ -7,7 +7,8 @@
 //! algebraic loops it tears are what Hallberg's complete equations make of
 //! the coupled accelerations q_z2 θ'' and q_θ2 z'' (eq. 8–9): two summers
 //! feeding each other, which the engine solves at every step for the torn
-//! outputs (a linear solve when the loop holds only summers and pots).
+//! outputs (a linear solve when the loop holds only summers and pots,
+//! Newton iteration otherwise).
 //! The equations themselves are the diagram's.
 
 use crate::engine::program::{

@@ -1,16 +1,16 @@
 //! Wiring diagrams: validation of the typed model ([`crate::model`]) with
-//! positions, and compilation to a flat [`Program`](crate::engine::Program).
+//! positions, and compilation to a flat [`Program`].
 //!
-//! Entry points: [`load`] (file), [`compile`] (text) and [`compile_model`]
+//! Entry points: [`load`] (file), [`compile()`] (text) and [`compile_model`]
 //! (a diagram built or patched in code), then [`load_pot_file`] /
 //! [`resolve_overrides`] for `--pots` and `--set`. The format is documented
 //! in `diagrams/README.md`.
 //!
 //! Owns reading diagram and pot files from disk (with `extends` resolved),
 //! [`DiagramError`], and the pot assignments from outside the diagram;
-//! [`compile`] owns validation and the flat program. The equations a
-//! diagram wires (Hallberg eq. 8–11, 16–18) are the diagram's, not coded
-//! here.
+//! [`compile`](mod@compile) owns validation and the flat program. The
+//! equations a diagram wires (Hallberg eq. 8–11, 16–18) are the diagram's,
+//! not coded here.
 
 pub mod compile;
 

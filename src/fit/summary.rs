@@ -2,6 +2,9 @@
 //! path, as JSON ([`FitSummary`] derives `Serialize`; field names are the
 //! ones `seda fit --json` has always printed) and as the printed table
 //! (`Display`); and the pot file of the fitted values ([`FitSummary::pot_file`]).
+//! Presentation only: the fitted pots (Hallberg's coefficients of eq. 8–11
+//! when his diagrams are fitted) and their uncertainties come from
+//! [`crate::fit`].
 
 use super::FitReport;
 use crate::engine::Program;

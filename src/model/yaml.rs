@@ -1,5 +1,5 @@
 //! YAML is the diagram's I/O: [`read`] turns a file's text into a typed
-//! [`Diagram`] with the position of every value kept, and [`write`] /
+//! [`Diagram`] with the position of every value kept, and [`write()`] /
 //! [`write_pot_file`] are the project's one YAML writer (for patched
 //! diagrams, machine-unit diagrams and pot files). The format is documented
 //! in `diagrams/README.md`.

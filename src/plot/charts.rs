@@ -2,7 +2,9 @@
 //! run with overlays ([`run_svg`]), a fit against its records
 //! ([`fit_svg`]), a diagnosis before and after with its decay curves
 //! ([`diagnosis_svgs`]) and a machine-unit run ([`machine_svg`]). Each
-//! returns SVG text; the caller decides where it goes.
+//! returns SVG text; the caller decides where it goes. The run and fit
+//! charts are Hallberg's Figs. 2–9 ("model test result" against "solution
+//! of the equation of motion"); the decay panels his Fig. 10 (ITTC §3.3).
 
 use super::{DecayPanel, Lane, PlotError, RecorderChart, decay_compare_svg_string};
 use crate::diagnose::DiagnoseReport;

@@ -1,5 +1,12 @@
 //! Signal processing on recordings: noise level, quantisation, release
 //! point, initial slope.
+//!
+//! Owns the statistics the fit, the decay analysis and the diagnosis take
+//! from a record itself: its noise σ (what a residual is measured
+//! against), its quantisation step, the release of a free decay (where
+//! Hallberg's tests 1 and 2 start), and the start value and slope that
+//! seed the position and velocity integrators. No paper equations; the
+//! estimators are stated on each function.
 
 /// Median of a slice (NaN-free); 0 for an empty slice.
 pub fn median(v: &[f64]) -> f64 {

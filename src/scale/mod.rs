@@ -24,7 +24,7 @@
 //!
 //! Owns the scaling ([`scale`] → [`ScaleReport`] and the machine-unit
 //! [`Diagram`]), the Markdown pot-setting sheet and the overload check of
-//! the scaled program ([`overload_check`]); [`program`] compiles the
+//! the scaled program ([`overload_check`]); [`machine_program`] compiles the
 //! machine-unit diagram for `seda scale`, `seda run --machine-units` and the
 //! demo. Implements Hallberg App. 5 (machine units, time scale, pots and
 //! gains); the equations it scales are the user's diagram's.

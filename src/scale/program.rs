@@ -1,5 +1,7 @@
 //! The machine-unit program of a diagram, compiled: what `seda scale`,
-//! `seda run --machine-units` and the demo run.
+//! `seda run --machine-units` and the demo run (Hallberg App. 5: ±100 V
+//! machine units, computer time β × real time). Owns [`machine_program`]
+//! and the summaries of the scaling and of the overload check.
 
 use super::{ScaleError, ScaleReport, scale};
 use crate::engine::Program;
