@@ -9,12 +9,19 @@
 //! modified Lentz method. Tested against mpmath (30 digits) on a grid of
 //! moduli 1e-3 … 60 and arguments 0 … ±3.1 rad (`tests/data/e1_mpmath.csv`,
 //! checked by `tests/seda/e1.rs`).
+//!
+//! Used by [`super::multipole`] for the Ursell–Tasai wave source
+//! F_S = e^{−iKw} [E1(−iKw) − iπ]; no paper equation of the project's
+//! seeds is implemented here.
 
 use nalgebra::Complex;
 
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 
-/// E1(z) for complex z ≠ 0.
+/// E1(z) for complex z ≠ 0, principal branch (cut along the negative
+/// real axis), to a relative error below 1e-12 on the tested grid (series
+/// for |z| ≤ 2 and in the left half-plane near the real axis, continued
+/// fraction elsewhere). E1(0) is returned as +∞.
 pub fn e1(z: Complex<f64>) -> Complex<f64> {
     let r = z.norm();
     if r == 0.0 {

@@ -10,15 +10,29 @@
 //! sections alone (the Davidson-A check of REFERENCE §2), and [`Hull`], a
 //! hull as loaded from a hull file (`hullfile`), with its mass properties,
 //! each station's contour and its mapping; [`Hull::hydrostatics`] gives the
-//! particulars and the linear restoring coefficients about the CG.
+//! particulars and the linear restoring coefficients about the CG
+//! (C33, C35 = C53, C55 of Beukelman's equations, REFERENCE §2, whose
+//! negatives are Hallberg's linear b_z, p_z, p_θ, b_θ of eq. 33; the
+//! conventions are on [`HullHydrostatics`]).
+//!
+//! Also here: [`integrate`], the quadrature along x every strip integral
+//! uses (Simpson's rule and its non-uniform form), and the exact polygon
+//! cut of a station's contour at any waterline ([`immersion`],
+//! [`half_breadth_at`]) that the exact and non-linear hydrostatics
+//! ([`super::nonlinear`], Hallberg App. 6) are built on. Units SI (m, kg,
+//! kg/m³, m/s²).
 
 use super::section::Mapping;
 
-/// A station.
+/// A station given by its conformal mapping alone (no offsets): the
+/// input of [`hydrostatics`], as for the Davidson-A sections of
+/// Beukelman's Table 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Station {
     /// From the aft perpendicular (m).
     pub x: f64,
+    /// The mapped section at the design waterline; its half-breadth and
+    /// area give the waterplane and the displacement.
     pub section: Mapping,
 }
 
@@ -86,12 +100,17 @@ pub fn integrate(x: &[f64], f: &[f64]) -> f64 {
 }
 
 impl Station {
+    /// The station at `x` (m from the aft perpendicular) with the mapped
+    /// `section`.
     pub fn new(x: f64, section: Mapping) -> Self {
         Station { x, section }
     }
 }
 
-/// Hydrostatics of a hull given by its stations.
+/// Hydrostatics of a hull given by its mapped stations (ordered aft to
+/// forward): ∇ = ∫S dx with S the mapping's area, LCB, A_wp = ∫2y_w dx,
+/// LCF and I_L about the LCF, by [`integrate`]. No mass properties, so no
+/// restoring coefficients; for a loaded hull use [`Hull::hydrostatics`].
 pub fn hydrostatics(stations: &[Station]) -> Hydrostatics {
     let x: Vec<f64> = stations.iter().map(|s| s.x).collect();
     let area: Vec<f64> = stations.iter().map(|s| s.section.area()).collect();
@@ -122,6 +141,8 @@ pub fn hydrostatics(stations: &[Station]) -> Hydrostatics {
 /// particulars, mass properties and stations. Units SI throughout.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hull {
+    /// The hull's name for reports and plot titles: the file's `name`, or
+    /// the file's stem when it has none.
     pub name: String,
     /// Length between perpendiculars (m).
     pub lpp: f64,
@@ -283,7 +304,7 @@ pub fn half_breadth_at(contour: &[(f64, f64)], z: f64) -> f64 {
 ///
 /// C55 is the pitch stiffness about the CG with the CG held at its height:
 /// the waterplane's inertia about the CG plus the (KB − KG)∇ term from the
-/// buoyancy's line of action moving with the heel of the hull. ρ g ∇ GM_L
+/// buoyancy's line of action moving as the hull pitches. ρ g ∇ GM_L
 /// (GM_L = KB + BM_L − KG, BM_L = I_L/∇ with I_L about the centre of
 /// flotation) is the stiffness with heave free: C55 − C35²/C33 = ρ g ∇ GM_L.
 /// The two differ by ρ g A_wp (LCF − LCG)², which vanishes only when the

@@ -7,6 +7,24 @@
 //! mapped by [`Mapping::close_fit`]) or by `coefficients` (Beukelman's
 //! multi-coefficient mappings, REFERENCE §2, Table 1). Every error found
 //! is reported, not only the first; unknown keys get a "did you mean".
+//!
+//! This module owns the file format and its checks, and the making of
+//! each [`HullStation`]: for offsets, the waterline half-breadth, the
+//! immersed contour resampled and mapped by the nearest of the close fit
+//! with `close_fit_terms` coefficients (default
+//! [`DEFAULT_CLOSE_FIT_TERMS`], [`Mapping::close_fit`]; fewer where that
+//! loops) and the Lewis form of the section's beam, draught and area, with
+//! its fit error; for coefficients, the mapping of Beukelman's Table 1 form
+//! ([`Mapping::from_coefficients`], M = y_w / (1 + Σa)) and a contour drawn
+//! from it for the exact hydrostatics; in both cases a section too narrow
+//! or too shallow is kept as degenerate (no mapping, no added mass). The
+//! hull is SI, in the axes of [`super::hull`] (x from the aft
+//! perpendicular forward, z up from the base line, the design waterline
+//! at z = T); density and gravity default to [`DEFAULT_DENSITY`] and
+//! [`DEFAULT_G`]. Findings that do not stop the use of the hull (loops,
+//! poor fits, a hull that would not float at its draught with its mass)
+//! are the hull's `warnings`. No paper equations are implemented here:
+//! the physics is in [`super::section`] and [`super::hull`].
 
 use super::section::{Mapping, SectionError};
 use crate::source::{Diagnostic, Diagnostics, Pos, nearest};

@@ -36,6 +36,17 @@
 //! condition, is reported as the check on the solution (where the
 //! truncated series fails, e.g. near irregular frequencies or for sections
 //! far from a circle, these grow and a warning is due).
+//!
+//! This module owns the 2-D radiation problem: [`HeaveSolver`] (symmetric:
+//! m′, N′ of heave, the input of [`super::theory`]'s strip integrals) and
+//! [`SwayRollSolver`] (antisymmetric: m22, m24, m42, m44 and N22 … N44
+//! about the section's waterline at the centre plane), each prepared once
+//! per section and solved per frequency; the closed-form limits that check
+//! them ([`added_mass_infinite_frequency`],
+//! [`sway_added_mass_zero_frequency`]); and the Gauss–Legendre rule
+//! ([`gauss_legendre`]) the contour integrals use. Units SI, per unit
+//! length of the section, both sides: m′ in kg/m, N′ in N s/m²; ω in
+//! rad/s, ρ in kg/m³, g in m/s². Errors are [`SectionError`]s.
 
 use super::e1::e1;
 use super::section::{Mapping, SectionError};
@@ -241,6 +252,7 @@ impl HeaveSolver {
 /// F_i = −m_ij ẍ_j − N_ij ẋ_j per unit length (N/m and N m/m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SwayRollCoefficients {
+    /// Circular frequency of the oscillation (rad/s).
     pub omega: f64,
     /// m22 (kg/m), m24 (kg m/m), m42, m44 (kg m²/m).
     pub added_mass: [[f64; 2]; 2],
@@ -289,6 +301,9 @@ pub struct SwayRollSolver {
 }
 
 impl SwayRollSolver {
+    /// Prepare a section with `multipoles` antisymmetric wave-free
+    /// multipoles and `points` Gauss points on the half contour, as
+    /// [`HeaveSolver::new`].
     pub fn new(map: &Mapping, multipoles: usize, points: usize) -> Self {
         let (theta, weights) = gauss_legendre(points, 0.0, 0.5 * PI);
         let nm = multipoles;

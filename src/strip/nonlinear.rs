@@ -43,6 +43,13 @@
 //! b_t1 = −C55. For the Canada model (REFERENCE §1), with its centre of
 //! flotation aft of the CG, p_z1 and p_t1 are negative, as in Hallberg's
 //! table.
+//!
+//! This module owns the exact immersed-hull force and moment
+//! ([`force_moment`], by the polygon cut of every station's contour,
+//! [`super::hull::immersion`], integrated along x), the sampling grid
+//! ([`NonlinearOptions`]) and the least-squares fit of the twelve
+//! coefficients ([`fit`] → [`NonlinearHydrostatics`]). Units SI (N, N m,
+//! m, rad; see [`UNITS`]); [`super::report`] converts to kp for the pots.
 
 use super::hull::{Hull, immersion, integrate};
 use thiserror::Error;
@@ -65,9 +72,13 @@ pub struct NonlinearOptions {
     pub z_max: f64,
     /// Pitch range ±θ_max (rad).
     pub theta_max: f64,
-    /// Grid points in z and in θ (odd numbers include the equilibrium).
+    /// Grid points in z (odd numbers include the equilibrium); at least 4
+    /// for the cubic.
     pub nz: usize,
+    /// Grid points in θ, as `nz`.
     pub ntheta: usize,
+    /// How the pitch moment's lever is taken (exact, or Hallberg's
+    /// App. 6 reading).
     pub lever: Lever,
 }
 
@@ -90,6 +101,10 @@ impl NonlinearOptions {
     }
 }
 
+/// Why the non-linear hydrostatics could not be fitted: a grid that
+/// cannot determine the polynomial or is beyond small pitch, a hull that
+/// does not float ([`crate::error::ErrorKind::Input`]), or results that are
+/// not finite (a run that failed).
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum NonlinearError {
     /// The heave or pitch range of the grid is not a finite number > 0.
@@ -114,6 +129,8 @@ pub enum NonlinearError {
         /// Pitch range (rad).
         theta_max: f64,
     },
+    /// The hull's stations enclose no area below the design waterline:
+    /// ∇₀ = 0 at equilibrium, so there is no buoyancy to expand.
     #[error("the hull displaces no water at its draught")]
     NoDisplacement,
     /// The sampled forces or the fitted coefficients are not finite.
@@ -161,12 +178,17 @@ pub struct NonlinearHydrostatics {
     pub force_rms_rel: f64,
     /// RMS residual of the moment fit over the range of the sampled moment.
     pub moment_rms_rel: f64,
-    /// Grid values of z (m) and θ (rad).
+    /// Grid values of the heave z (m, up), from −z_max to z_max.
     pub z: Vec<f64>,
+    /// Grid values of the pitch θ (rad, bow down), from −θ_max to θ_max.
     pub theta: Vec<f64>,
-    /// Exact force (N) and moment (N m) at the grid points, `[iz][iθ]`.
+    /// Exact hydrostatic heave force F_z (N, up) minus its equilibrium
+    /// value at the grid points, `[iz][iθ]`.
     pub force: Vec<Vec<f64>>,
+    /// Exact hydrostatic pitch moment M_θ about the CG (N m, bow down)
+    /// minus its equilibrium value at the grid points, `[iz][iθ]`.
     pub moment: Vec<Vec<f64>>,
+    /// The grid and lever the fit was made with.
     pub options: NonlinearOptions,
     /// Stations immersed above their contour's last point somewhere on the
     /// grid (the contour is then continued wall-sided), by x (m).

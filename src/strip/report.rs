@@ -1,6 +1,32 @@
 //! What `seda strip` reports: the JSON document (SI, the conventions of
 //! [`super::theory`]), and pot settings for a diagram in Hallberg's
 //! kp–m–s units with every term on the right-hand side.
+//!
+//! This module owns the translation of strip-theory results into what a
+//! reader or a diagram takes:
+//!
+//! * the JSON document ([`sweep_json`], [`frequency_json`],
+//!   [`hydrostatics_json`], [`nonlinear_json`]) and the printed table
+//!   ([`text_table`]), SI or kp–m–s, with the conventions stated in
+//!   [`CONVENTIONS`];
+//! * Beukelman's non-dimensional coefficient forms, eq. 13
+//!   ([`nondimensional`], and the coefficient picture
+//!   [`coefficient_plot`]): A/(ρ∇Lⁿ), B/(ρ∇Lⁿ)·√(L/g) with n = 0 for 33,
+//!   1 for 35 and 53, 2 for 55; |F3|/(ρg A_w ζ_a), |F5|/(ρg I_w k ζ_a);
+//!   against ω_e√(L/g);
+//! * the pot settings of a Hallberg diagram ([`pot_settings`],
+//!   [`pot_file`]): the strip coefficients (left-hand side, SI) turned into
+//!   Hallberg's right-hand-side coefficients of eq. 8 and 10 (damping and
+//!   restoring negative) and divided by g₀ = 9.80665 N/kp ([`KP`]); the
+//!   linear hydrostatics of eq. 33 and, when fitted, the polynomial
+//!   hydrostatics of eq. 32 (Hallberg App. 6, [`super::nonlinear`]); the
+//!   exciting terms F_z cos(ωt + ε_z), F_θ sin(ωt + ε_θ) of eq. 8 and 16
+//!   (ω there the encounter frequency, t = 0 at a crest over the CG);
+//! * the reverse, coefficients fitted to model tests marked on the
+//!   coefficient picture ([`FitMark`]).
+//!
+//! Pitch is bow down positive in both conventions (Hallberg's ψ), so no
+//! sign changes between them beyond the move to the right-hand side.
 
 use super::hull::{Hull, HullHydrostatics};
 use super::nonlinear::NonlinearHydrostatics;
@@ -93,7 +119,10 @@ fn eq13(model: &StripModel, volume: f64) -> [Eq13; 8] {
     ]
 }
 
-/// One frequency as JSON.
+/// One frequency as JSON (SI, [`CONVENTIONS`]): ω, ω_e, k, λ/L, the
+/// twelve coefficients, F3 and F5 with their Froude–Krylov parts as
+/// amplitude and phase (deg), the RAOs, the eq. 13 forms
+/// ([`nondimensional`]), the section check and the warnings.
 pub fn frequency_json(model: &StripModel, volume: f64, r: &FrequencyResult) -> Value {
     let c = &r.coefficients;
     let (h, hp) = r.rao_heave();
@@ -117,7 +146,11 @@ pub fn frequency_json(model: &StripModel, volume: f64, r: &FrequencyResult) -> V
     })
 }
 
-/// The hydrostatics object.
+/// The hydrostatics object of the JSON document: particulars at the
+/// design waterline (∇, ρ∇, LCB, KB, A_wp, LCF, I_L, BM_L, GM_L, C_B, C_wp,
+/// SI, positions from the aft perpendicular) and the restoring
+/// coefficients C33, C35, C55 in its three readings (see
+/// [`HullHydrostatics`]).
 pub fn hydrostatics_json(hull: &Hull, h: &HullHydrostatics) -> Value {
     json!({
         "volume_m3": h.volume,
@@ -210,12 +243,19 @@ impl crate::error::Classify for ReportError {
     }
 }
 
-/// A pot value with where it came from.
+/// A pot value with where it came from: one line of a pot file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PotSetting {
+    /// The diagram's pot name (Hallberg's coefficient: `a_z`, `n_z1`,
+    /// `q_t2`, `F_z`, …; t for θ).
     pub name: String,
+    /// The setting, right-hand-side sign, in the unit of `unit`.
     pub value: f64,
+    /// Its unit: kp–m–s (`kp s²/m`, `kp m/rad`, …) when the force unit is
+    /// the kp, else the SI equivalent.
     pub unit: &'static str,
+    /// How the value was obtained (formula, frequency, source), written
+    /// beside it in the pot file.
     pub comment: String,
 }
 
@@ -423,7 +463,12 @@ pub fn sweep_json(
     })
 }
 
-/// The printed table.
+/// The table `seda strip` prints: the hull and its hydrostatics, the
+/// non-linear hydrostatics when fitted, one row per frequency (ω, ω_e,
+/// A33 … B55, |F3|, |F5|, heave and pitch RAOs with phases) and the
+/// restoring coefficients, then each kind of warning once with the
+/// frequencies it applies to. Forces are divided by `force_unit`: 1 for
+/// SI, [`KP`] for kp–m–s (mass then in kp s²/m).
 pub fn text_table(
     hull: &Hull,
     h: &HullHydrostatics,
@@ -570,13 +615,25 @@ fn kp_unit(si: &'static str) -> &'static str {
 /// A35 = −g0·q_z2, B35 = −g0·q_z1, A53 = −g0·q_θ2, B53 = −g0·q_θ1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FitMark {
+    /// The legend text for the mark (the fit report's file stem).
     pub label: String,
+    /// The wave frequency ω (rad/s) at which the fitted coefficients are
+    /// taken to apply; the plot places the mark at its encounter
+    /// frequency, ω_e√(L/g).
     pub omega: f64,
     /// (coefficient name "A33" …, value SI)
     pub values: Vec<(&'static str, f64)>,
 }
 
 impl FitMark {
+    /// The mark of a fit's pots (`pots`: name and value, kp–m–s, as
+    /// `seda fit --json` writes them), converted to the strip convention by
+    /// the formulas on [`FitMark`] with the mass and inertia of `model`.
+    /// `omega` is the frequency of the mark; without it, the natural heave
+    /// frequency √(−b_z/a_z) (b_z1 when there is no b_z). Errors: no a_z
+    /// and b_z for the natural frequency, a_z ≤ 0 or b_z ≥ 0 (no
+    /// oscillation), a frequency that is not finite and > 0, or none of
+    /// the eight coefficients among the pots.
     pub fn from_pots(
         label: &str,
         pots: &[(String, f64)],

@@ -4,15 +4,35 @@
 //! circle under
 //!
 //! ```text
-//! y + i z = M Σ_{n=0}^{N} a_{2n−1} σ^{−(2n−1)},   a_{−1} = 1,  σ = e^{iθ},
+//! y + i z = M Σ_{n=0}^{N} a_{2n−1} σ^{−(2n−1)},   a_{−1} = 1,  σ = e^{−iθ},
 //! ```
+//! θ running from 0 at the waterline to π/2 at the keel (so that
+//! y = M(cos θ + Σ a_{2n−1} cos (2n−1)θ), z = M(−sin θ + Σ a_{2n−1} sin (2n−1)θ),
+//! as [`Mapping::point`] computes; the same σ as in [`super::multipole`]),
 //! so that the half-breadth at the waterline is M(1 + a1 + a3 + …) and the
-//! draught M(1 − a1 + a3 − a5 + …). Lewis forms are the two-term case
-//! (a1, a3) fitted to a section's beam, draught and area coefficient.
+//! draught M(1 − a1 + a3 − a5 + …); the area of both sides below the
+//! waterline is S = (π/2) M² (1 − Σ (2n−1) a²_{2n−1}). Lengths in m, angles
+//! in rad.
+//!
+//! This module owns [`Mapping`] and its three constructions: from
+//! Beukelman's multi-coefficient tables ([`Mapping::from_coefficients`],
+//! Table 1: M from y_w), the Lewis form ([`Mapping::lewis`]: the two-term
+//! case a1, a3 fitted to a section's beam B, draught T and area coefficient
+//! σ = S/(BT) by the standard closed form, with the range of σ a Lewis form
+//! without loops admits, [`lewis_sigma_range`]) and the close fit of
+//! offsets ([`Mapping::close_fit`], any number of terms). It also owns the
+//! section's geometry (points, tangents, regularity) and the Smith factor
+//! e^{−kT*} of the wave pressure (Beukelman eq. 9, [`Mapping::smith_factor`],
+//! [`SmithTable`]), and [`SectionError`], the errors of a section and of
+//! its 2-D solution. The hydrodynamics of the mapped section are in
+//! [`super::multipole`].
 
 use std::f64::consts::PI;
 
-/// A mapped section.
+/// A ship section as the image of the unit circle under the mapping of
+/// the module documentation: scale factor M and coefficients a1, a3, ….
+/// Not every set of coefficients gives a section without loops; see
+/// [`Mapping::is_regular`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mapping {
     /// Scale factor M (m).
@@ -21,17 +41,28 @@ pub struct Mapping {
     pub a: Vec<f64>,
 }
 
+/// Why a section could not be mapped, or its 2-D added mass and damping
+/// not computed. All are input errors ([`crate::error::ErrorKind::Input`])
+/// except [`SectionError::NoSolution`], a run that failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SectionError {
+    /// A Lewis form asked for with proportions no Lewis form without loops
+    /// has: σ outside the range [`lewis_sigma_range`] gives for B/2T.
     #[error(
         "a Lewis form cannot represent this section: beam {beam} m, draught {draught} m, area coefficient {sigma} (for B/2T = {h:.3} a Lewis form needs σ in [{lo:.4}, {hi:.4}]); use a close-fit mapping of the offsets"
     )]
     LewisOutOfRange {
+        /// Beam B (m).
         beam: f64,
+        /// Draught T (m).
         draught: f64,
+        /// Area coefficient σ = S/(BT) asked for.
         sigma: f64,
+        /// Half-beam to draught ratio B/2T.
         h: f64,
+        /// Smallest σ of a regular Lewis form at this B/2T.
         lo: f64,
+        /// Largest σ of a regular Lewis form at this B/2T.
         hi: f64,
     },
     /// A Lewis form asked for with dimensions out of range.
@@ -450,7 +481,9 @@ fn lewis_coefficients(h: f64, sigma: f64) -> Option<(f64, f64)> {
 }
 
 /// The range of area coefficients a regular Lewis form can have at
-/// B/2T = h, found by bisection on the regularity of the form.
+/// B/2T = h, found by bisection on the regularity of the form: returns
+/// (σ_min, σ_max) within [0.05, 1], or (π/4, π/4) when not even σ = π/4
+/// gives a form without loops.
 pub fn lewis_sigma_range(h: f64) -> (f64, f64) {
     let ok = |s: f64| {
         lewis_coefficients(h, s).is_some_and(|(a1, a3)| {

@@ -2,6 +2,16 @@
 //! and roll) added mass and damping over frequency (Ursell–Tasai
 //! multipoles), as JSON (`Serialize`), as the printed table (`Display`) and
 //! as the coefficient picture ([`SectionReport::svg`]).
+//!
+//! The numbers are those of [`super::multipole`] (Ursell 1949, Tasai
+//! 1959: the 2-D radiation problem of a section mapped by
+//! [`super::section`]), SI, per unit length of the section (both sides):
+//! force F = −m′z̈ − N′ż on a heaving section, z up. The customary
+//! non-dimensional forms are given beside them: the added-mass coefficient
+//! C = m′/(ρπ(B/2)²/2) and N̄ = N′/(ρπ(B/2)²/2·ω), against
+//! ξ = ω²(B/2)/g. Each row carries the solution's two checks (energy
+//! balance of the damping, body-condition residual) and a warning where
+//! either exceeds [`SECTION_CHECK_LIMIT`].
 
 use super::multipole::{
     HeaveSolver, SectionCoefficients, SwayRollCoefficients, SwayRollSolver,
@@ -36,17 +46,22 @@ pub struct HeaveRow {
     pub added_mass: f64,
     /// N′ (N s/m²).
     pub damping: f64,
-    /// m′ / (ρπ(B/2)²/2).
+    /// Added-mass coefficient C = m′ / (ρπ(B/2)²/2): 1 for a circle at
+    /// infinite frequency.
     pub added_mass_coefficient: f64,
-    /// N′ / (ρπ(B/2)²/2 ω).
+    /// Damping coefficient N̄ = N′ / (ρπ(B/2)²/2 · ω).
     pub damping_coefficient: f64,
-    /// Ā.
+    /// Ā: amplitude of the radiated waves (each side) per unit heave
+    /// amplitude (m/m).
     pub wave_ratio: f64,
-    /// The energy check.
+    /// Relative difference between the pressure-integral damping and the
+    /// damping from the radiated wave energy, ρg²Ā²/ω³ (see
+    /// [`SectionCoefficients::energy_error`]).
     pub energy_check: f64,
-    /// The body-condition residual.
+    /// RMS residual of the body condition ψ = −V y, relative to V·y_w.
     pub body_condition_residual: f64,
-    /// Set when the checks fail.
+    /// "do not trust these values" when either check exceeds
+    /// [`SECTION_CHECK_LIMIT`]; absent otherwise.
     pub warning: Option<&'static str>,
 }
 
@@ -58,46 +73,51 @@ pub struct SwayRollRow {
     pub omega: f64,
     /// Axes and signs.
     pub conventions: &'static str,
-    /// m22 (kg/m).
+    /// Sway added mass m22 (kg/m): sway force per sway acceleration.
     pub m22: f64,
-    /// m24 (kg).
+    /// Sway–roll added mass m24 (kg m/m = kg): sway force per roll
+    /// acceleration, roll about the waterline at the centre plane.
     pub m24: f64,
-    /// m42 (kg).
+    /// Roll–sway added mass m42 (kg): roll moment per sway acceleration.
     pub m42: f64,
-    /// m44 (kg m).
+    /// Roll added moment of inertia m44 (kg m²/m = kg m) about the
+    /// waterline at the centre plane.
     pub m44: f64,
-    /// N22.
+    /// Sway damping N22 (N s/m²).
     pub N22: f64,
-    /// N24.
+    /// Sway–roll damping N24 (N s/m): sway force per roll velocity.
     pub N24: f64,
-    /// N42.
+    /// Roll–sway damping N42 (N s/m): roll moment per sway velocity.
     pub N42: f64,
-    /// N44.
+    /// Roll damping N44 (N m s/m), the wave part of roll damping only
+    /// (no viscous terms).
     pub N44: f64,
-    /// Radiated wave amplitude per sway amplitude.
+    /// Radiated wave amplitude (each side) per unit sway amplitude (m/m).
     pub wave_ratio_sway: f64,
     /// Radiated wave amplitude per roll amplitude (m/rad).
     pub wave_ratio_roll_per_rad: f64,
-    /// The energy check.
+    /// The energy check of N22 and N44, as for heave.
     pub energy_check: f64,
-    /// The body-condition residual.
+    /// RMS residual of the sway and roll body conditions, relative to the
+    /// section's size.
     pub body_condition_residual: f64,
-    /// Set when the checks fail.
+    /// "do not trust these values" when either check exceeds
+    /// [`SECTION_CHECK_LIMIT`]; absent otherwise.
     pub warning: Option<&'static str>,
 }
 
 /// A section's coefficients over frequency.
 #[derive(Debug, Clone, Serialize)]
 pub struct SectionReport {
-    /// Units and signs.
+    /// Units and signs of the heave rows, as printed in the JSON.
     pub conventions: &'static str,
-    /// B (m).
+    /// Beam at the waterline B = 2y_w (m) of the mapped section.
     pub beam: f64,
-    /// T (m).
+    /// Draught T (m) of the mapped section.
     pub draught: f64,
-    /// σ.
+    /// Area coefficient σ = S/(BT) of the mapped section.
     pub area_coefficient: f64,
-    /// The mapping.
+    /// The conformal mapping solved for.
     pub mapping: MappingJson,
     /// m′ at infinite frequency (kg/m).
     pub added_mass_infinite_frequency: f64,

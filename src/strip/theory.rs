@@ -3,6 +3,21 @@
 //! REFERENCE §2), with the transom end terms, about the centre of
 //! gravity.
 //!
+//! This module owns the strip integration: [`StripModel`] (the strips
+//! of a hull about its CG, with each strip's prepared 2-D solver and Smith
+//! quadrature), the twelve radiation and restoring [`Coefficients`]
+//! (Beukelman eq. 5, derived again below), the wave force and moment
+//! (eq. 6–7) with the Smith correction (eq. 9, from
+//! [`Mapping::smith_table`]), the coupled response and RAOs
+//! ([`StripModel::respond`], [`FrequencyResult::rao_heave`],
+//! [`FrequencyResult::rao_pitch`]), the frequency sweep, and the two
+//! quadratures along the hull that need more than
+//! [`super::hull::integrate`]: [`derivative`] and [`filon`] (Filon's rule
+//! for the wave factor e^{iskx}). The sectional m′, N′ come from
+//! [`super::multipole`] (Ursell–Tasai); the non-dimensional forms of
+//! Beukelman eq. 13 and the conversion to Hallberg's pots are in
+//! [`super::report`].
+//!
 //! # Conventions (SI)
 //! x forward from the CG (m), z up; x₃ = heave of the CG (m, up),
 //! x₅ = pitch (rad, bow down positive). The equations are
@@ -31,7 +46,7 @@
 //! removed by integration by parts over [x_A, x_F] (aft and fore ends);
 //! where the hull ends in a transom, m′(x_A) ≠ 0 and its end values stay
 //! in the coefficients (the momentum of the added mass leaves with the
-//! wake). With [f] = f(x_F) − f(x_A):
+//! wake). With \[f\] = f(x_F) − f(x_A):
 //!
 //! ```text
 //! A₃₃ = ∫m′        B₃₃ = ∫N′ − V[m′]               C₃₃ = ∫c′
@@ -51,7 +66,23 @@
 //! `f_w = [c′ − ω² m′ + iω (N′ − V dm′/dx)] e^{−kT*} e^{iskx}`
 //! (D/Dt of the wave is iω, the wave frequency), the first term being the
 //! Froude–Krylov part and the others the diffraction part of the
-//! relative-motion approach.
+//! relative-motion approach. The −V dm′/dx term is integrated by parts as
+//! in the coefficients, and the rapidly varying e^{iskx} by [`filon`], so
+//! short waves need no more strips than the hull's shape does.
+//!
+//! # Beukelman's letters and the coefficient forms of eq. 13
+//! Beukelman writes the equations (REFERENCE §2) as
+//! (ρ∇ + a) z̈ + b ż + c z − d θ̈ − e θ̇ − g θ = F and
+//! (I_yy + A) θ̈ + B θ̇ + C θ − D z̈ − E ż − G z = M; in this module's
+//! notation a = A₃₃, b = B₃₃, c = C₃₃, d = −A₃₅, e = −B₃₅, g = −C₃₅,
+//! A = A₅₅, B = B₅₅, C = C₅₅, D = −A₅₃, E = −B₅₃, G = −C₅₃. His
+//! non-dimensional forms (eq. 13), plotted against ω_e√(L/g), are
+//! A₃₃/ρ∇, B₃₃/ρ∇·√(L/g), A₃₅/ρ∇L, B₃₅/ρ∇L·√(L/g) (and 53 alike),
+//! A₅₅/ρ∇L², B₅₅/ρ∇L²·√(L/g), F₃/(ρg A_w ζ_a) and F₅/(ρg I_w k ζ_a) with
+//! A_w = 2∫y_w dx, I_w = 2∫y_w x² dx; they are computed by
+//! [`super::report::nondimensional`]. All quantities here are SI: A in kg,
+//! kg m, kg m²; B in N s/m, N s, N m s; C in N/m, N/rad (N m/m), N m/rad;
+//! F₃ in N and F₅ in N m per metre of wave amplitude.
 
 use super::multipole::{HeaveSolver, SectionCoefficients};
 use super::section::{Mapping, SectionError};
@@ -142,6 +173,8 @@ impl Heading {
             Heading::Following => -1.0,
         }
     }
+    /// The heading's name as `seda strip --heading` takes it and the
+    /// reports print it: `head` or `following`.
     pub fn name(self) -> &'static str {
         match self {
             Heading::Head => "head",
@@ -162,16 +195,25 @@ pub struct Strip {
     pub mapping: Option<Mapping>,
 }
 
-/// The hull as strip theory sees it.
+/// The hull as strip theory sees it: strips about the CG, with the 2-D
+/// heave solver and the Smith-factor quadrature of each mapped section
+/// prepared once for every frequency, and the mass properties, water and
+/// speed. SI units.
 #[derive(Debug, Clone)]
 pub struct StripModel {
+    /// The strips, ordered from aft to forward (x increasing), at least
+    /// two for a result.
     pub strips: Vec<Strip>,
     solvers: Vec<Option<HeaveSolver>>,
     smith: Vec<Option<super::section::SmithTable>>,
-    /// Mass (kg) and pitch moment of inertia about the CG (kg m²).
+    /// Mass m of the ship (kg): M₃₃ in the equations.
     pub mass: f64,
+    /// Pitch moment of inertia about the CG, I_yy (kg m²): M₅₅.
     pub inertia: f64,
+    /// Water density ρ (kg/m³).
     pub rho: f64,
+    /// Acceleration of gravity g (m/s²); also sets the deep-water
+    /// dispersion k = ω²/g.
     pub g: f64,
     /// Forward speed (m/s).
     pub speed: f64,
@@ -179,42 +221,81 @@ pub struct StripModel {
     pub lpp: f64,
 }
 
-/// The twelve coefficients of the heave–pitch equations (SI; see the
-/// module documentation for the convention).
+/// The twelve coefficients of the heave–pitch equations at one encounter
+/// frequency (SI), all on the left-hand side:
+/// Σ_j (M_ij + A_ij) ẍ_j + B_ij ẋ_j + C_ij x_j = F_i, i, j ∈ {3, 5}, x₃
+/// heave of the CG (m, up), x₅ pitch (rad, bow down). Formulas: the table
+/// of the module documentation (version I, Beukelman eq. 5, with transom
+/// terms). Index ij is the force in mode i due to motion in mode j.
+/// Hallberg's right-hand-side pots are their negatives (divided by g₀ for
+/// kp), see [`super::report::pot_settings`].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Coefficients {
+    /// Heave added mass A₃₃ = ∫m′ dx (kg).
     pub a33: f64,
+    /// Heave damping B₃₃ = ∫N′ dx − V[m′] (N s/m).
     pub b33: f64,
+    /// Heave restoring C₃₃ = ρg∫2y_w dx = ρg A_wp (N/m).
     pub c33: f64,
+    /// Pitch-acceleration coupling in heave, A₃₅ = −∫m′x dx − V B₃₃/ω_e²
+    /// (kg m); Beukelman's −d.
     pub a35: f64,
+    /// Pitch-velocity coupling in heave, B₃₅ = −∫N′x dx + V∫m′ dx + V[m′x]
+    /// (N s); Beukelman's −e.
     pub b35: f64,
+    /// Pitch restoring coupling in heave, C₃₅ = −ρg∫2y_w x dx (N/rad);
+    /// Beukelman's −g.
     pub c35: f64,
+    /// Heave-acceleration coupling in pitch, A₅₃ = −∫m′x dx (kg m);
+    /// Beukelman's −D.
     pub a53: f64,
+    /// Heave-velocity coupling in pitch, B₅₃ = −∫N′x dx − V∫m′ dx + V[m′x]
+    /// (N s); Beukelman's −E.
     pub b53: f64,
+    /// Heave restoring coupling in pitch, C₅₃ = −ρg∫2y_w x dx (N m/m);
+    /// equal to C₃₅; Beukelman's −G.
     pub c53: f64,
+    /// Pitch added moment of inertia, A₅₅ = ∫m′x² dx − V B₅₃/ω_e² (kg m²).
     pub a55: f64,
+    /// Pitch damping B₅₅ = ∫N′x² dx − V[m′x²] (N m s).
     pub b55: f64,
+    /// Pitch restoring C₅₅ = ρg∫2y_w x² dx about the CG (N m/rad), the
+    /// waterplane term only (no ρg∇(KB − KG)), as Beukelman and Hallberg
+    /// eq. 33.
     pub c55: f64,
 }
 
-/// Results at one wave frequency.
+/// Results at one wave frequency: coefficients, wave loads and motions,
+/// SI; complex amplitudes with phases relative to the wave crest at the CG
+/// (x(t) = Re[X e^{iω_e t}] = |X| cos(ω_e t + arg X)).
 #[derive(Debug, Clone)]
 pub struct FrequencyResult {
-    /// Wave frequency ω and encounter frequency ω_e (rad/s); wave number k
-    /// (rad/m).
+    /// Wave frequency ω (rad/s), as seen from the earth.
     pub omega: f64,
+    /// Encounter frequency ω_e = ω + s k V (rad/s), the frequency of the
+    /// motions and of the coefficients (which use |ω_e|); negative in
+    /// following waves the ship overtakes (ω > g/V).
     pub omega_e: f64,
+    /// Wave number k = ω²/g (rad/m, deep water).
     pub k: f64,
+    /// The radiation and restoring coefficients at ω_e.
     pub coefficients: Coefficients,
-    /// Wave force (N) and bow-down moment (N m) per metre of wave
-    /// amplitude, complex: F = |F| cos(ω_e t + arg F).
+    /// Wave force (N, up) per metre of wave amplitude, complex:
+    /// F₃ = |F₃| cos(ω_e t + arg F₃) (Beukelman eq. 6).
     pub f3: C64,
+    /// Wave moment (N m, bow down) per metre of wave amplitude, complex,
+    /// as [`FrequencyResult::f3`] (Beukelman eq. 7).
     pub f5: C64,
-    /// Their Froude–Krylov parts (the c′ e^{−kT*} terms).
+    /// The Froude–Krylov part of F₃ (the c′ e^{−kT*} terms: undisturbed
+    /// wave pressure with the Smith correction) (N per m).
     pub f3_froude_krylov: C64,
+    /// The Froude–Krylov part of F₅ (N m per m).
     pub f5_froude_krylov: C64,
-    /// Heave (m per m of wave amplitude) and pitch (rad per m) responses.
+    /// Heave response of the CG, complex (m per m of wave amplitude).
     pub heave: C64,
+    /// Pitch response, complex (rad per m of wave amplitude, bow down);
+    /// divide by k for the usual RAO |θ|/(kζ_a), see
+    /// [`FrequencyResult::rao_pitch`].
     pub pitch: C64,
     /// Largest check error of the section solutions (energy balance or
     /// body-condition residual) at this frequency.
@@ -269,7 +350,10 @@ impl StripModel {
         }
     }
 
-    /// Encounter frequency of waves of frequency ω.
+    /// Encounter frequency ω_e = ω + s ω² V / g (rad/s) of waves of
+    /// frequency ω (rad/s), s = [`Heading::sign`]; in following waves it
+    /// is negative for ω > g/V (the ship overtakes waves slower than it)
+    /// and zero at ω = g/V.
     pub fn encounter(&self, omega: f64, heading: Heading) -> f64 {
         omega + heading.sign() * omega * omega / self.g * self.speed
     }
@@ -362,8 +446,11 @@ impl StripModel {
         super::hull::integrate(&x, f)
     }
 
-    /// Radiation and restoring coefficients from sectional m′, N′ (per
-    /// strip) at encounter frequency ω_e.
+    /// Radiation and restoring coefficients from sectional m′ (kg/m) and
+    /// N′ (N s/m²), one value per strip, at encounter frequency ω_e
+    /// (rad/s): the integrals of the module documentation's table, along
+    /// the strips by [`super::hull::integrate`], with the transom end
+    /// values taken from the first and last strips.
     pub fn coefficients(&self, m: &[f64], n: &[f64], omega_e: f64) -> Coefficients {
         let v = self.speed;
         let rg2 = 2.0 * self.rho * self.g;
@@ -398,9 +485,12 @@ impl StripModel {
         }
     }
 
-    /// Wave force and moment per unit wave amplitude (total and
-    /// Froude–Krylov part) from sectional m′, N′ at ω_e, for waves of
-    /// frequency ω.
+    /// Wave force and moment per unit wave amplitude (Beukelman eq. 6–7)
+    /// from sectional m′, N′ at ω_e, for waves of frequency ω: returns
+    /// ((F₃, F₅), (F₃ Froude–Krylov, F₅ Froude–Krylov), strips whose Smith
+    /// factor e^{−kT*} (eq. 9) came out ≤ 0 and was taken as 0). F₃ in N
+    /// and F₅ in N m (bow down) per metre of wave amplitude, complex,
+    /// phases relative to the crest at the CG.
     pub fn excitation(
         &self,
         m: &[f64],
@@ -563,7 +653,11 @@ impl StripModel {
         })
     }
 
-    /// Solve the coupled equations for the complex heave and pitch.
+    /// Solve the coupled equations for the complex heave and pitch at
+    /// encounter frequency ω_e: [C − ω_e²(M + A) + iω_e B] x = F, the 2×2
+    /// complex system of the module's equations. Returns (heave in m, pitch
+    /// in rad) per unit of the given forces' wave amplitude; NaN for both
+    /// when the system is singular.
     pub fn respond(&self, c: &Coefficients, omega_e: f64, f3: C64, f5: C64) -> (C64, C64) {
         let w2 = omega_e * omega_e;
         let iw = C64::new(0.0, omega_e);
@@ -873,11 +967,14 @@ mod tests {
 }
 
 /// ∫ f(x) e^{iκx} dx over the stations, f slowly varying: Filon's rule.
-/// f is interpolated by parabolas over pairs of equal intervals (odd
-/// count or unequal spacing: straight lines) and the product with e^{iκx}
-/// integrated exactly, so that short waves need no more stations than the
-/// hull's shape does; at κ = 0 it is Simpson's (trapezoidal) rule, the
-/// rule of [`super::hull::integrate`].
+/// f is interpolated by parabolas over pairs of equal intervals (with an
+/// odd count of intervals or unequal spacing: by straight lines over each
+/// interval) and the product with e^{iκx} integrated exactly, so that
+/// short waves need no more stations than the hull's shape does. At κ = 0
+/// it is Simpson's rule for equal intervals of even count, as
+/// [`super::hull::integrate`]; otherwise the trapezoidal rule, where
+/// `integrate` uses its non-uniform Simpson form. κ in rad/m, x in m
+/// (increasing); fewer than two stations give 0.
 pub fn filon(x: &[f64], f: &[C64], kappa: f64) -> C64 {
     let n = x.len();
     if n < 2 {
