@@ -24,7 +24,7 @@ use crate::output::{OutputError, OutputSet};
 use crate::plot::PlotError;
 use crate::plot::charts::{self, ChartError, RunLabels};
 use crate::pots::{PotError, PotSources};
-use crate::record::{From, Record, RecordError, Selection, Trimmed};
+use crate::record::{Record, RecordError, Selection, Start, Trimmed};
 use crate::scale::ScaleError;
 use crate::source::Diagnostics;
 use crate::strip::report::FitMark;
@@ -486,7 +486,7 @@ fn steps(demo: &mut Demo, paths: &DemoPaths) -> Result<(), DemoError> {
     }
     let kvlcc2 = paths.data.join("kvlcc2/model_test_21337.csv");
     let release = Selection {
-        from: Some(From::Release),
+        from: Some(Start::Release),
         ..Selection::default()
     };
     demo.fit(

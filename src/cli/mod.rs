@@ -344,7 +344,7 @@ fn pair(s: &str, what: &str) -> Result<(String, String), Failure> {
 }
 
 fn selection(r: &RecordArgs) -> Result<seda::record::Selection, Failure> {
-    use seda::record::From;
+    use seda::record::Start;
     let map = r
         .map
         .iter()
@@ -357,9 +357,9 @@ fn selection(r: &RecordArgs) -> Result<seda::record::Selection, Failure> {
         .collect::<Result<_, _>>()?;
     let from = match r.from.as_deref() {
         None => None,
-        Some("release") => Some(From::Release),
+        Some("release") => Some(Start::Release),
         Some(x) => match x.trim().parse::<f64>() {
-            Ok(t) if t.is_finite() => Some(From::Time(t)),
+            Ok(t) if t.is_finite() => Some(Start::Time(t)),
             _ => {
                 return Err(usage(format!(
                     "--from {x}: give a finite time in s or `release`"

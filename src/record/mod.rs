@@ -244,7 +244,7 @@ impl Record {
 
 /// Where a fitted part of a record starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum From {
+pub enum Start {
     /// At this time (s).
     Time(f64),
     /// At the release of the decay: the extremum at the largest excursion.
@@ -259,7 +259,7 @@ pub struct Selection {
     /// (diagram channel, unit of the column): `deg`, `rad`, `mm`, `cm`, `m`.
     pub units: Vec<(String, String)>,
     /// Trim before this point; `None` keeps the record from its first sample.
-    pub from: Option<From>,
+    pub from: Option<Start>,
     /// Trim after this time (s).
     pub to: Option<f64>,
 }
@@ -361,8 +361,8 @@ impl Record {
         // Trim.
         let mut i0 = 0;
         match sel.from {
-            Some(From::Time(t)) => i0 = self.t.partition_point(|&x| x < t),
-            Some(From::Release) => {
+            Some(Start::Time(t)) => i0 = self.t.partition_point(|&x| x < t),
+            Some(Start::Release) => {
                 let v = &self.columns[picked[0].2];
                 i0 = signal::release_index(v).ok_or_else(|| {
                     whole(

@@ -301,7 +301,7 @@ fn kvlcc2_release_is_found_and_the_record_fits() {
     let path = root().join("tests/data/kvlcc2/model_test_21337.csv");
     let rec = Record::load(&path).unwrap();
     let sel = Selection {
-        from: Some(seda::record::From::Release),
+        from: Some(seda::record::Start::Release),
         ..Selection::default()
     };
     let t = rec
@@ -393,7 +393,7 @@ fn record_selection_errors_name_the_problem() {
         "{e}"
     );
     let sel = Selection {
-        from: Some(seda::record::From::Time(100.0)),
+        from: Some(seda::record::Start::Time(100.0)),
         ..Selection::default()
     };
     let e = rec.select(&["phi".to_string()], &[], &sel).unwrap_err();
