@@ -430,10 +430,7 @@ impl From<RecordError> for Failure {
 
 impl From<EngineError> for Failure {
     fn from(e: EngineError) -> Self {
-        let code = match e {
-            EngineError::Diverged { .. } | EngineError::LoopNotConverged { .. } => 1,
-            _ => 2,
-        };
+        let code = seda::error::Classify::kind(&e).exit_code();
         let help = match &e {
             EngineError::Diverged { .. } => {
                 "\n  help: check the signs of damping and restoring pots (negative on the right-hand side), or reduce dt"

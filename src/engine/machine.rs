@@ -967,12 +967,17 @@ fn newton(
         run_body(body, terms, sig, t);
         let mut rmax = 0.0f64;
         let mut gmax = 0.0f64;
+        let mut finite = true;
         for i in 0..n {
             f0[i] = sig[lp.scratch[i] as usize];
-            rmax = rmax.max((f0[i] - g[i]).abs());
+            let r = (f0[i] - g[i]).abs();
+            // `f64::max` drops a NaN: test every residual, or a loop with no
+            // real solution (sqrt of a negative) would "converge" on NaN.
+            finite &= r.is_finite() && g[i].is_finite();
+            rmax = rmax.max(r);
             gmax = gmax.max(g[i].abs());
         }
-        if !rmax.is_finite() {
+        if !finite {
             break;
         }
         if rmax <= NEWTON_TOL * (1.0 + gmax) {

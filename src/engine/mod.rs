@@ -46,12 +46,74 @@ pub enum EngineError {
         value: f64,
         origin: Option<String>,
     },
+    /// A recorded channel is NaN or infinite although every state is
+    /// finite (e.g. the square root of a negative signal on the recorder).
+    #[error(
+        "channel `{channel}` is {value} at t = {time:.6} s: the recorder would hold a non-finite value (a function generator outside its domain, e.g. sqrt of a negative signal, or a division by zero)"
+    )]
+    NonFiniteSignal {
+        /// The recorder channel's name.
+        channel: String,
+        /// The sample time (s).
+        time: f64,
+        /// The value recorded (NaN or ±inf).
+        value: f64,
+    },
     #[error("invalid run settings: {0}")]
     Settings(String),
 }
 
+impl crate::error::Classify for EngineError {
+    fn kind(&self) -> crate::error::ErrorKind {
+        use crate::error::ErrorKind;
+        match self {
+            EngineError::Diverged { .. }
+            | EngineError::LoopNotConverged { .. }
+            | EngineError::NonFiniteSignal { .. } => ErrorKind::Failed,
+            EngineError::BadCoefficient { .. }
+            | EngineError::SingularLoop { .. }
+            | EngineError::Settings(_) => ErrorKind::Input,
+        }
+    }
+}
+
+/// Most samples a run records per channel: 2·10⁷ (160 MB per channel).
+pub const MAX_SAMPLES: usize = 20_000_000;
+/// Most RK4 steps a run takes: 10⁹ (minutes of work on one core).
+pub const MAX_STEPS: f64 = 1e9;
+
 impl RunSettings {
+    /// Check the settings before a run that records every `sample`:
+    /// finite positive numbers, `dt < t_end`, at least two samples, at most
+    /// [`MAX_SAMPLES`] samples per channel and [`MAX_STEPS`] steps.
     pub fn validate(&self) -> Result<(), EngineError> {
+        self.validate_steps()?;
+        if self.dt >= self.t_end {
+            return Err(EngineError::Settings(format!(
+                "dt = {} s is not smaller than t_end = {} s: the run would be a single step; give a smaller dt or a longer t_end",
+                self.dt, self.t_end
+            )));
+        }
+        let samples = (self.t_end / self.sample + 1e-9).floor() + 1.0;
+        if samples < 2.0 {
+            return Err(EngineError::Settings(format!(
+                "sample = {} s is longer than t_end = {} s: the trace would hold a single row; give a sample interval below t_end",
+                self.sample, self.t_end
+            )));
+        }
+        if samples > MAX_SAMPLES as f64 {
+            return Err(EngineError::Settings(format!(
+                "t_end / sample = {samples:.3e} samples per channel is more than {MAX_SAMPLES:.0e} (the trace would take {:.1} GB per channel); raise the sample interval (--sample) or shorten t_end",
+                samples * 8.0 / 1e9
+            )));
+        }
+        Ok(())
+    }
+
+    /// The checks that do not depend on the sample interval (used when
+    /// the sample times are given, as by a fit): finite positive numbers
+    /// and at most [`MAX_STEPS`] steps.
+    pub fn validate_steps(&self) -> Result<(), EngineError> {
         let bad = |what: &str, v: f64| {
             Err(EngineError::Settings(format!(
                 "{what} must be a finite number > 0, got {v}"
@@ -69,9 +131,9 @@ impl RunSettings {
         if !(self.limit.is_finite() && self.limit > 0.0) {
             return bad("limit", self.limit);
         }
-        if self.t_end / self.dt > 1e10 {
+        if self.t_end / self.dt > MAX_STEPS {
             return Err(EngineError::Settings(format!(
-                "t_end / dt = {:.3e} steps is more than 1e10",
+                "t_end / dt = {:.3e} steps is more than {MAX_STEPS:.0e}; give a larger dt or a shorter t_end",
                 self.t_end / self.dt
             )));
         }
@@ -81,6 +143,37 @@ impl RunSettings {
     /// Number of RK4 steps: the last is shortened to end exactly at `t_end`.
     pub fn steps(&self) -> usize {
         (self.t_end / self.dt - 1e-9).ceil().max(1.0) as usize
+    }
+
+    /// The sample times of a run that records every `sample`, from 0 to
+    /// `t_end` (the last sample at most `t_end`).
+    pub fn sample_times(&self) -> Vec<f64> {
+        let n_samples = (self.t_end / self.sample + 1e-9).floor() as usize + 1;
+        (0..n_samples)
+            .map(|k| (k as f64 * self.sample).min(self.t_end))
+            .collect()
+    }
+
+    /// Check sample times given to a run: increasing from t >= 0, finite,
+    /// at most [`MAX_SAMPLES`].
+    pub(crate) fn check_times(&self, times: &[f64]) -> Result<(), EngineError> {
+        self.validate_steps()?;
+        if times.len() > MAX_SAMPLES {
+            return Err(EngineError::Settings(format!(
+                "{} sample times is more than {MAX_SAMPLES:.0e} (the trace would take {:.1} GB per channel); record fewer samples",
+                times.len(),
+                times.len() as f64 * 8.0 / 1e9
+            )));
+        }
+        if times.first().is_some_and(|&t| !(t >= 0.0))
+            || times.iter().any(|t| !t.is_finite())
+            || times.windows(2).any(|w| w[1] < w[0])
+        {
+            return Err(EngineError::Settings(
+                "sample times must be finite and increase from t >= 0".into(),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -99,10 +192,7 @@ pub fn simulate(
     run: &RunSettings,
 ) -> Result<Trace, EngineError> {
     run.validate()?;
-    let n_samples = (run.t_end / run.sample + 1e-9).floor() as usize + 1;
-    let times: Vec<f64> = (0..n_samples)
-        .map(|k| (k as f64 * run.sample).min(run.t_end))
-        .collect();
+    let times = run.sample_times();
     simulate_at(machine, x0, run, &times)
 }
 
@@ -115,12 +205,7 @@ pub fn simulate_at(
     run: &RunSettings,
     times: &[f64],
 ) -> Result<Trace, EngineError> {
-    run.validate()?;
-    if times.first().is_some_and(|&t| t < 0.0) || times.windows(2).any(|w| w[1] < w[0]) {
-        return Err(EngineError::Settings(
-            "sample times must increase from t >= 0".into(),
-        ));
-    }
+    run.check_times(times)?;
     let p = machine.program;
     let n = p.states.len();
     let steps = run.steps();
@@ -137,7 +222,7 @@ pub fn simulate_at(
 
     machine.derivatives(0.0, &x, &mut rk.k1)?;
     while next_sample < n_samples && sample_time(next_sample) <= 1e-9 * run.dt {
-        trace.push(sample_time(next_sample), machine);
+        trace.push(sample_time(next_sample), machine)?;
         next_sample += 1;
     }
     let mut t = 0.0;
@@ -179,7 +264,7 @@ pub fn simulate_at(
                 if clobbered {
                     machine.derivatives(t_next, &x, &mut scratch)?;
                 }
-                trace.push(ts, machine);
+                trace.push(ts, machine)?;
             } else {
                 let th = (ts - t) / h;
                 let (t2, t3) = (th * th, th * th * th);
@@ -192,7 +277,7 @@ pub fn simulate_at(
                         h00 * x_prev[i] + h10 * h * f_prev[i] + h01 * x[i] + h11 * h * rk.k1[i];
                 }
                 machine.derivatives(ts, &x_interp, &mut scratch)?;
-                trace.push(ts, machine);
+                trace.push(ts, machine)?;
                 clobbered = true;
             }
             next_sample += 1;
@@ -203,3 +288,6 @@ pub fn simulate_at(
     trace.final_state = x;
     Ok(trace)
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,6 +1,6 @@
 //! The recorded solution: sample times and one column per recorder channel.
 
-use super::{Machine, Program};
+use super::{EngineError, Machine, Program};
 use serde::Serialize;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -50,11 +50,31 @@ impl Trace {
         }
     }
 
-    pub(crate) fn push(&mut self, t: f64, m: &Machine) {
+    /// Record the machine's channels at time `t`; a non-finite value is
+    /// an error naming the channel (never a silent NaN in a trace).
+    pub(crate) fn push(&mut self, t: f64, m: &Machine) -> Result<(), EngineError> {
+        self.push_values(t, |s| m.sig[s as usize])
+    }
+
+    /// Record one sample, reading each channel's slot through `value`.
+    pub(crate) fn push_values(
+        &mut self,
+        t: f64,
+        value: impl Fn(u32) -> f64,
+    ) -> Result<(), EngineError> {
         self.t.push(t);
-        for (col, &s) in self.values.iter_mut().zip(&self.slots) {
-            col.push(m.sig[s as usize]);
+        for (c, (col, &s)) in self.values.iter_mut().zip(&self.slots).enumerate() {
+            let v = value(s);
+            if !v.is_finite() {
+                return Err(EngineError::NonFiniteSignal {
+                    channel: self.names[c].clone(),
+                    time: t,
+                    value: v,
+                });
+            }
+            col.push(v);
         }
+        Ok(())
     }
 
     pub fn channel(&self, name: &str) -> Option<&[f64]> {
