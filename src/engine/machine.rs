@@ -26,18 +26,18 @@ use super::program::{Function, Op, Program};
 /// is in says what it does with x: k·x, k·x², k·x³, k·x|x| or k·x·y, with y
 /// at `slot2` (unused otherwise).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct BTerm {
-    slot: u32,
-    slot2: u32,
-    k: f64,
+pub(super) struct BTerm {
+    pub slot: u32,
+    pub slot2: u32,
+    pub k: f64,
 }
 
 /// Number of polynomial term groups: x, x², x³, x|x|, x·y.
-const GROUPS: usize = 5;
+pub(super) const GROUPS: usize = 5;
 
 /// An operation with its coefficients bound to numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum BOp {
+pub(super) enum BOp {
     /// `sig[out] = Σ k·x` over `terms[first .. first + n]`.
     Lin {
         out: u32,
@@ -116,15 +116,15 @@ impl BOp {
 /// A linear algebraic loop, solved: every unknown is a weighted sum of the
 /// same polynomial terms of outside signals.
 #[derive(Debug, Clone)]
-struct Multi {
+pub(super) struct Multi {
     /// The loop's unknowns (output slots).
-    outs: Vec<u32>,
+    pub outs: Vec<u32>,
     /// Terms per group (x, x², x³, x|x|, x·y).
-    n: [u16; GROUPS],
+    pub n: [u16; GROUPS],
     /// (x, y) slots of each term.
-    slots: Vec<(u32, u32)>,
+    pub slots: Vec<(u32, u32)>,
     /// Weights: `w[t * outs.len() + r]` for term t and unknown r.
-    w: Vec<f64>,
+    pub w: Vec<f64>,
     acc: Vec<f64>,
     /// Before folding: each unknown's outside sum, and (I − A)⁻¹ row-major.
     rows: Vec<Vec<(usize, BTerm)>>,
@@ -153,13 +153,37 @@ pub struct Machine<'p> {
     pub pots: Vec<f64>,
     /// Signal values after the latest evaluation.
     pub sig: Vec<f64>,
-    ops: Vec<BOp>,
+    pub(super) ops: Vec<BOp>,
     /// `ops[..n_time_ops]` depend on time alone.
-    n_time_ops: usize,
+    pub(super) n_time_ops: usize,
     last_t: f64,
-    terms: Vec<BTerm>,
+    pub(super) terms: Vec<BTerm>,
     loops: Vec<BoundLoop>,
-    multis: Vec<Multi>,
+    pub(super) multis: Vec<Multi>,
+    /// Operations between `bind_pre` and `finish` (empty afterwards).
+    pending: Vec<BOp>,
+}
+
+/// Which terms of a binding are kept (not dropped as zero): by term index,
+/// and by solved linear loop and term.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct ZeroMask {
+    pub terms: Vec<bool>,
+    pub multis: Vec<Vec<bool>>,
+}
+
+impl ZeroMask {
+    /// Keep what either mask keeps.
+    pub fn union(&mut self, other: &ZeroMask) {
+        for (a, b) in self.terms.iter_mut().zip(&other.terms) {
+            *a |= *b;
+        }
+        for (ma, mb) in self.multis.iter_mut().zip(&other.multis) {
+            for (a, b) in ma.iter_mut().zip(mb) {
+                *a |= *b;
+            }
+        }
+    }
 }
 
 /// Newton iteration limits for non-linear algebraic loops.
@@ -180,6 +204,41 @@ impl<'p> Machine<'p> {
     }
 
     fn bind(program: &'p Program, pots: Vec<f64>, optimise: bool) -> Result<Self, EngineError> {
+        let (m, ops) = Self::bind_pre(program, pots, optimise)?;
+        m.finish(ops, optimise, None)
+    }
+
+    /// The terms and solved-loop weights a binding would drop as zero
+    /// (`drop_dead`), before dropping them: a batch keeps what any of its
+    /// lanes needs, so that every lane has the same operations.
+    pub(super) fn zero_pattern(&self) -> ZeroMask {
+        let mut terms = vec![false; self.terms.len()];
+        for op in &self.pending {
+            if let BOp::Lin { first, n, .. } = *op {
+                for i in first as usize..(first + n) as usize {
+                    terms[i] = self.terms[i].k != 0.0;
+                }
+            }
+        }
+        let multis = self
+            .multis
+            .iter()
+            .map(|m| {
+                let r_n = m.outs.len();
+                (0..m.slots.len())
+                    .map(|t| m.w[t * r_n..(t + 1) * r_n].iter().any(|&x| x != 0.0))
+                    .collect()
+            })
+            .collect();
+        ZeroMask { terms, multis }
+    }
+
+    /// Bind up to (not including) dropping zero terms and dead operations.
+    pub(super) fn bind_pre(
+        program: &'p Program,
+        pots: Vec<f64>,
+        optimise: bool,
+    ) -> Result<(Self, Vec<BOp>), EngineError> {
         let mut k = Vec::with_capacity(program.coefs.len());
         for c in &program.coefs {
             k.push(c.eval(&pots));
@@ -214,6 +273,7 @@ impl<'p> Machine<'p> {
             terms: Vec::new(),
             loops: Vec::new(),
             multis: Vec::new(),
+            pending: Vec::new(),
         };
         let mut ops: Vec<BOp> = Vec::with_capacity(program.ops.len());
         for op in &program.ops {
@@ -247,14 +307,40 @@ impl<'p> Machine<'p> {
             }
         }
         let ops = if optimise {
-            let ops = m.fold_generators(ops);
-            m.drop_dead(ops)
+            m.fold_generators(ops)
         } else {
             m.fold_generators_none(ops)
         };
-        m.split_time_only(ops);
-        m.verify_slots()?;
-        Ok(m)
+        m.pending = ops.clone();
+        Ok((m, ops))
+    }
+
+    /// Finish a binding: drop zero terms (those `mask` does not keep, or
+    /// every exact zero without a mask) and dead operations, put the
+    /// time-only operations first, verify every slot.
+    pub(super) fn finish(
+        mut self,
+        ops: Vec<BOp>,
+        optimise: bool,
+        mask: Option<&ZeroMask>,
+    ) -> Result<Self, EngineError> {
+        let own;
+        let mask = match mask {
+            Some(m) => m,
+            None => {
+                own = self.zero_pattern();
+                &own
+            }
+        };
+        let ops = if optimise {
+            self.drop_dead(ops, mask)
+        } else {
+            ops
+        };
+        self.pending = Vec::new();
+        self.split_time_only(ops);
+        self.verify_slots()?;
+        Ok(self)
     }
 
     /// Bind one non-loop operation; constants are written into `sig` now.
@@ -529,22 +615,21 @@ impl<'p> Machine<'p> {
     /// its input, as on the machine) and then, repeatedly, the operations
     /// whose outputs nothing reads, records or integrates — e.g. the whole
     /// forcing network of a free-decay run with F_z = F_t = 0.
-    fn drop_dead(&mut self, mut ops: Vec<BOp>) -> Vec<BOp> {
+    fn drop_dead(&mut self, mut ops: Vec<BOp>, mask: &ZeroMask) -> Vec<BOp> {
         let p = self.program;
         for op in &mut ops {
             if let BOp::Lin { first, n, .. } = op {
                 let (f, c) = (*first as usize, *n as usize);
-                let kept: Vec<BTerm> = self.terms[f..f + c]
-                    .iter()
-                    .filter(|t| t.k != 0.0)
-                    .copied()
+                let kept: Vec<BTerm> = (f..f + c)
+                    .filter(|&i| mask.terms.get(i).copied().unwrap_or(true))
+                    .map(|i| self.terms[i])
                     .collect();
                 *first = self.terms.len() as u32;
                 *n = kept.len() as u32;
                 self.terms.extend(kept);
             }
         }
-        for m in &mut self.multis {
+        for (mi, m) in self.multis.iter_mut().enumerate() {
             let r_n = m.outs.len();
             let mut g0 = 0;
             let mut keep_slots = Vec::new();
@@ -553,7 +638,12 @@ impl<'p> Machine<'p> {
             for (g, &c) in m.n.iter().enumerate() {
                 for t in g0..g0 + c as usize {
                     let w = &m.w[t * r_n..(t + 1) * r_n];
-                    if w.iter().any(|&x| x != 0.0) {
+                    let keep = mask
+                        .multis
+                        .get(mi)
+                        .and_then(|k| k.get(t).copied())
+                        .unwrap_or(true);
+                    if keep {
                         keep_slots.push(m.slots[t]);
                         keep_w.extend_from_slice(w);
                         counts[g] += 1;

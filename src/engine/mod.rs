@@ -4,11 +4,13 @@
 //! [`System`], as `ode_solvers` keeps its solvers generic; [`Machine`]
 //! (a compiled diagram with pots bound) is one such system.
 
+mod batch;
 mod machine;
 pub mod program;
 mod rk4;
 mod trace;
 
+pub use batch::{Batch, simulate_batch};
 pub use machine::Machine;
 pub use program::{Program, RunSettings};
 pub use rk4::{Rk4, System};

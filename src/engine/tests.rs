@@ -140,3 +140,166 @@ recorder: [{signal: x}]
     let tr = simulate_at(&mut m, &x0, &p.run, &[0.0, 0.5, 1.0]).unwrap();
     assert_eq!(tr.t.len(), 3);
 }
+
+fn hallberg() -> Program {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("diagrams/hallberg_complete.yaml");
+    crate::diagram::load(&path)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .program
+}
+
+/// Pot sets of Hallberg's diagram: forced, each with one pot scaled.
+fn hallberg_sets(p: &Program, scaled: &[(&str, f64)]) -> Vec<Vec<f64>> {
+    let forcing = [("F_z", -10.0), ("F_t", -15.0), ("omega", 5.4)];
+    let base: Vec<(usize, f64)> = forcing
+        .iter()
+        .map(|(n, v)| (p.pot_index(n).unwrap(), *v))
+        .collect();
+    let v0 = p.pot_values(&base);
+    scaled
+        .iter()
+        .map(|(n, f)| {
+            let mut ov = base.clone();
+            if let Some(i) = p.pot_index(n) {
+                ov.push((i, v0[i] * f));
+            }
+            p.pot_values(&ov)
+        })
+        .collect()
+}
+
+fn single(p: &Program, pots: &[f64], x0: &[f64], run: &RunSettings, times: &[f64]) -> Trace {
+    let mut m = Machine::new(p, pots.to_vec()).unwrap();
+    simulate_at(&mut m, x0, run, times).unwrap()
+}
+
+#[test]
+fn a_batch_is_bit_identical_to_single_runs() {
+    let p = hallberg();
+    let scaled = [
+        ("", 1.0),
+        ("a_z", 1.01),
+        ("n_z1", 0.9),
+        ("n_z2", 1.2),
+        ("q_z1", 1.1),
+        ("q_z2", 0.8),
+        ("a_t", 0.99),
+        ("n_t1", 1.05),
+        ("F_z", 1.3),
+        ("omega", 1.02),
+        ("b_t3", 1.5),
+    ];
+    let sets = hallberg_sets(&p, &scaled);
+    let batch = Batch::new(&p, &sets);
+    assert!(batch.is_batched());
+    let mut x0 = batch.initial_states();
+    x0[3][0] += 0.01; // a lane with its own initial state
+    let run = RunSettings {
+        t_end: 4.0,
+        dt: 0.005,
+        sample: 0.02,
+        limit: 1e9,
+    };
+    // irregular sample times, between and on step points
+    let times: Vec<f64> = (0..300).map(|k| k as f64 * 0.0131).collect();
+    for ts in [None, Some(&times[..])] {
+        let got = simulate_batch(&batch, &x0, &run, ts);
+        let want_times = ts.map(|t| t.to_vec()).unwrap_or_else(|| run.sample_times());
+        for (lane, r) in got.iter().enumerate() {
+            let tr = r.as_ref().unwrap();
+            let one = single(&p, &sets[lane], &x0[lane], &run, &want_times);
+            assert_eq!(tr.t, one.t);
+            assert_eq!(tr.steps, one.steps);
+            assert_eq!(tr.final_state, one.final_state, "lane {lane}");
+            assert_eq!(tr.values, one.values, "lane {lane}");
+        }
+    }
+}
+
+#[test]
+fn lanes_that_disagree_on_zero_terms_agree_to_round_off() {
+    // F_z = 0 in one lane (its forcing terms are zero) and a zero pot made
+    // non-zero in another: the batch keeps the terms for every lane.
+    let p = hallberg();
+    let mut sets = hallberg_sets(&p, &[("", 1.0), ("F_z", 0.0), ("F_t", 0.0)]);
+    let i = p.pot_index("p_zt").unwrap();
+    sets.push(p.pot_values(&[(i, 0.5)]));
+    let batch = Batch::new(&p, &sets);
+    assert!(batch.is_batched());
+    let x0 = batch.initial_states();
+    let run = RunSettings {
+        t_end: 3.0,
+        dt: 0.005,
+        sample: 0.01,
+        limit: 1e9,
+    };
+    let got = simulate_batch(&batch, &x0, &run, None);
+    for (lane, r) in got.iter().enumerate() {
+        let tr = r.as_ref().unwrap();
+        let one = single(&p, &sets[lane], &x0[lane], &run, &run.sample_times());
+        for (a, b) in tr.values.iter().flatten().zip(one.values.iter().flatten()) {
+            assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-3), "{a} {b}");
+        }
+    }
+}
+
+#[test]
+fn one_lane_failing_does_not_poison_the_others() {
+    let p = hallberg();
+    // lane 1 diverges (its heave damping feeds energy in), lane 2 has a NaN pot
+    let mut sets = hallberg_sets(&p, &[("", 1.0), ("n_z1", -20.0), ("", 1.0), ("a_t", 1.1)]);
+    let i = p.pot_index("a_z").unwrap();
+    sets[2][i] = f64::NAN;
+    let batch = Batch::new(&p, &sets);
+    assert!(batch.is_batched());
+    let x0 = batch.initial_states();
+    let run = RunSettings {
+        t_end: 8.0,
+        dt: 0.005,
+        sample: 0.02,
+        limit: 10.0,
+    };
+    let got = simulate_batch(&batch, &x0, &run, None);
+    assert!(
+        matches!(&got[1], Err(EngineError::Diverged { block, .. }) if !block.is_empty()),
+        "{:?}",
+        got[1].as_ref().err()
+    );
+    let mut m = Machine::new(&p, sets[1].clone()).unwrap();
+    let want = simulate(&mut m, &x0[1], &run).unwrap_err();
+    assert_eq!(got[1].as_ref().unwrap_err(), &want);
+    assert!(matches!(&got[2], Err(EngineError::BadCoefficient { .. })));
+    for lane in [0, 3] {
+        let one = single(&p, &sets[lane], &x0[lane], &run, &run.sample_times());
+        assert_eq!(got[lane].as_ref().unwrap().values, one.values);
+    }
+}
+
+#[test]
+fn a_program_with_a_newton_loop_runs_lane_by_lane() {
+    let p = compile(
+        r#"
+run: {t_end: 2.0, dt: 0.01, sample: 0.1}
+pots: {k: 0.5, x0: 1.5}
+blocks:
+  - {id: x, kind: integrator, input: -y, initial: x0}
+  - {id: y3, kind: function, fn: cube, input: y}
+  - {id: ky3, kind: pot, input: y3, pot: k}
+  - {id: y, kind: summer, inputs: [x, -ky3]}
+recorder: [{signal: y}, {signal: x}]
+"#,
+    );
+    let k = p.pot_index("k").unwrap();
+    let sets: Vec<Vec<f64>> = [0.5, 0.6]
+        .iter()
+        .map(|&v| p.pot_values(&[(k, v)]))
+        .collect();
+    let batch = Batch::new(&p, &sets);
+    assert!(!batch.is_batched());
+    let x0 = batch.initial_states();
+    let got = simulate_batch(&batch, &x0, &p.run, None);
+    for (lane, r) in got.iter().enumerate() {
+        let one = single(&p, &sets[lane], &x0[lane], &p.run, &p.run.sample_times());
+        assert_eq!(r.as_ref().unwrap().values, one.values);
+    }
+}

@@ -1,0 +1,723 @@
+//! The batched engine: several pot sets of one program run in lock-step.
+//!
+//! A fit is hundreds of runs of one structure with different pots (a
+//! Jacobian column per tuned pot). [`Batch`] binds every pot set (a *lane*)
+//! to the same lowered operations — terms that are zero in every lane are
+//! dropped, those zero in only some are kept — and evaluates them as a
+//! struct of arrays: every signal, state and coefficient is a row of one
+//! value per lane (`sig[slot * lanes + lane]`), so each operation is decoded
+//! once per evaluation for all lanes and its inner loop over the lanes
+//! vectorises. RK4 steps all lanes together at the same step times, with
+//! the same recording as [`simulate_at`](super::simulate_at).
+//!
+//! Each lane does exactly the arithmetic, in exactly the order, of a single
+//! run of a [`Machine`] bound to the same pots, so its trace is bit-identical
+//! to the single run's whenever the lanes agree on which terms are zero
+//! (and equal to round-off otherwise: a kept zero term can change the
+//! grouping of a long sum). A lane that diverges, or whose recorder meets a
+//! non-finite value, fails alone: its error is reported for it and the
+//! other lanes go on.
+//!
+//! Programs with a non-linear algebraic loop (Newton iteration at every
+//! evaluation, whose iteration count differs by lane) and lanes whose pots
+//! give different operations are run lane by lane with [`Machine`]: same
+//! results, no batching.
+
+use super::machine::{BOp, Machine};
+use super::trace::Trace;
+use super::{EngineError, Program, RunSettings};
+
+/// Several pot sets of one program, bound for lock-step runs.
+///
+/// ```
+/// use seda::engine::{Batch, simulate_batch};
+/// let c = seda::diagram::load(std::path::Path::new("diagrams/hallberg_complete.yaml")).unwrap();
+/// let p = &c.program;
+/// let a_z = p.pot_index("a_z").unwrap();
+/// let sets: Vec<Vec<f64>> = [1.0, 1.01, 0.99]
+///     .iter()
+///     .map(|f| p.pot_values(&[(a_z, p.pot_values(&[])[a_z] * f)]))
+///     .collect();
+/// let batch = Batch::new(p, &sets);
+/// let x0 = batch.initial_states();
+/// let traces = simulate_batch(&batch, &x0, &p.run, None);
+/// assert_eq!(traces.len(), 3);
+/// assert!(traces.iter().all(|t| t.is_ok()));
+/// ```
+pub struct Batch<'p> {
+    program: &'p Program,
+    /// One machine per lane (or the error binding its pots gave).
+    lanes: Vec<Result<Machine<'p>, EngineError>>,
+    /// The lanes run together, if the program can be batched.
+    kernel: Option<Kernel>,
+}
+
+/// The lowered operations of the batched lanes, as rows over the lanes.
+#[derive(Clone)]
+struct Kernel {
+    /// Lane indices (into `Batch::lanes`) in kernel order.
+    members: Vec<usize>,
+    /// Number of lanes in the kernel.
+    l: usize,
+    /// Operations, with for a multiplier the row of its coefficient in `mul_k`.
+    ops: Vec<(BOp, u32)>,
+    n_time_ops: usize,
+    /// Term slots (x, y) and coefficients `k[term * l + lane]`.
+    slots: Vec<(u32, u32)>,
+    k: Vec<f64>,
+    mul_k: Vec<f64>,
+    multis: Vec<KMulti>,
+    /// Signals after the last evaluation, `sig[slot * l + lane]`; constants
+    /// are written once at binding.
+    sig: Vec<f64>,
+}
+
+/// A solved linear loop over the lanes: weights `w[(t * outs + r) * l + lane]`.
+#[derive(Clone)]
+struct KMulti {
+    outs: Vec<u32>,
+    n: [u16; super::machine::GROUPS],
+    slots: Vec<(u32, u32)>,
+    w: Vec<f64>,
+}
+
+impl<'p> Batch<'p> {
+    /// Bind each pot set (values by pot index, as [`Machine::new`] takes
+    /// them) as one lane of a batch.
+    pub fn new(program: &'p Program, pot_sets: &[Vec<f64>]) -> Self {
+        let pre: Vec<Result<_, EngineError>> = pot_sets
+            .iter()
+            .map(|pots| Machine::bind_pre(program, pots.clone(), true))
+            .collect();
+        // Keep every term any lane needs, so that all lanes lower alike.
+        let mut mask = None;
+        for (m, _) in pre.iter().flatten() {
+            let z = m.zero_pattern();
+            match &mut mask {
+                None => mask = Some(z),
+                Some(u) => u.union(&z),
+            }
+        }
+        let lanes: Vec<Result<Machine<'p>, EngineError>> = pre
+            .into_iter()
+            .map(|r| r.and_then(|(m, ops)| m.finish(ops, true, mask.as_ref())))
+            .collect();
+        let kernel = Kernel::build(&lanes);
+        Batch {
+            program,
+            lanes,
+            kernel,
+        }
+    }
+
+    /// Number of lanes (pot sets).
+    pub fn len(&self) -> usize {
+        self.lanes.len()
+    }
+
+    /// True when the batch has no lanes.
+    pub fn is_empty(&self) -> bool {
+        self.lanes.is_empty()
+    }
+
+    /// True when the lanes run in lock-step (else lane by lane).
+    pub fn is_batched(&self) -> bool {
+        self.kernel.is_some()
+    }
+
+    /// The program the lanes run.
+    pub fn program(&self) -> &'p Program {
+        self.program
+    }
+
+    /// Each lane's initial state (its integrators' initial conditions);
+    /// empty for a lane whose pots could not be bound.
+    pub fn initial_states(&self) -> Vec<Vec<f64>> {
+        self.lanes
+            .iter()
+            .map(|m| m.as_ref().map(|m| m.initial_state()).unwrap_or_default())
+            .collect()
+    }
+
+    /// Each lane's machine (or its binding error).
+    pub fn lane(&self, i: usize) -> Option<&Result<Machine<'p>, EngineError>> {
+        self.lanes.get(i)
+    }
+}
+
+impl Kernel {
+    fn build(lanes: &[Result<Machine<'_>, EngineError>]) -> Option<Kernel> {
+        let members: Vec<usize> = (0..lanes.len()).filter(|&i| lanes[i].is_ok()).collect();
+        let ms: Vec<&Machine> = members
+            .iter()
+            .filter_map(|&i| lanes[i].as_ref().ok())
+            .collect();
+        let first = ms.first()?;
+        if first.ops.iter().any(|op| matches!(op, BOp::Loop { .. })) {
+            return None;
+        }
+        let shape = |op: &BOp| match *op {
+            BOp::Mul { out, a, b, .. } => BOp::Mul { out, a, b, k: 0.0 },
+            other => other,
+        };
+        let same = ms.iter().all(|m| {
+            m.ops.len() == first.ops.len()
+                && m.ops
+                    .iter()
+                    .zip(&first.ops)
+                    .all(|(a, b)| shape(a) == shape(b))
+                && m.n_time_ops == first.n_time_ops
+                && m.terms.len() == first.terms.len()
+                && m.terms
+                    .iter()
+                    .zip(&first.terms)
+                    .all(|(a, b)| a.slot == b.slot && a.slot2 == b.slot2)
+                && m.multis.len() == first.multis.len()
+                && m.multis.iter().zip(&first.multis).all(|(a, b)| {
+                    a.outs == b.outs && a.n == b.n && a.slots == b.slots && a.w.len() == b.w.len()
+                })
+                && m.sig.len() == first.sig.len()
+        });
+        if !same {
+            return None;
+        }
+        let l = ms.len();
+        let rows = |n: usize, value: &dyn Fn(&Machine, usize) -> f64| -> Vec<f64> {
+            let mut v = vec![0.0; n * l];
+            for (lane, m) in ms.iter().enumerate() {
+                for i in 0..n {
+                    v[i * l + lane] = value(m, i);
+                }
+            }
+            v
+        };
+        let mut ops = Vec::with_capacity(first.ops.len());
+        let mut mul_ops = Vec::new();
+        for (i, op) in first.ops.iter().enumerate() {
+            let row = if let BOp::Mul { .. } = op {
+                mul_ops.push(i);
+                mul_ops.len() as u32 - 1
+            } else {
+                0
+            };
+            ops.push((*op, row));
+        }
+        let mul_k = rows(mul_ops.len(), &|m, r| match m.ops[mul_ops[r]] {
+            BOp::Mul { k, .. } => k,
+            _ => 0.0,
+        });
+        let multis = first
+            .multis
+            .iter()
+            .enumerate()
+            .map(|(mi, mu)| KMulti {
+                outs: mu.outs.clone(),
+                n: mu.n,
+                slots: mu.slots.clone(),
+                w: rows(mu.w.len(), &|m, i| m.multis[mi].w[i]),
+            })
+            .collect();
+        Some(Kernel {
+            members,
+            l,
+            ops,
+            n_time_ops: first.n_time_ops,
+            slots: first.terms.iter().map(|t| (t.slot, t.slot2)).collect(),
+            k: rows(first.terms.len(), &|m, i| m.terms[i].k),
+            mul_k,
+            multis,
+            sig: rows(first.sig.len(), &|m, i| m.sig[i]),
+        })
+    }
+}
+
+/// Row `i` (one value per lane) of a lane-minor array.
+#[inline(always)]
+fn row(v: &[f64], i: u32, l: usize) -> &[f64] {
+    let s = i as usize * l;
+    &v[s..s + l]
+}
+
+/// The evaluator's scratch rows.
+struct Scratch {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    d: Vec<f64>,
+    acc: Vec<f64>,
+    g: Vec<f64>,
+}
+
+impl Scratch {
+    fn new(l: usize, max_outs: usize) -> Self {
+        Scratch {
+            a: vec![0.0; l],
+            b: vec![0.0; l],
+            d: vec![0.0; l],
+            acc: vec![0.0; 4.max(max_outs) * l],
+            g: vec![0.0; l],
+        }
+    }
+}
+
+/// The value `Iterator::sum` of `f64` starts from (kept so that a lane's
+/// short sums round exactly as a single run's).
+fn sum_start() -> f64 {
+    std::iter::empty::<f64>().sum()
+}
+
+impl Kernel {
+    /// Evaluate every lane at time `t` and states `x` (`x[state * l + lane]`);
+    /// the state derivatives go to `dx`, the signals stay in `self.sig`.
+    fn derivatives(
+        &mut self,
+        p: &Program,
+        t: f64,
+        last_t: &mut f64,
+        x: &[f64],
+        dx: &mut [f64],
+        sc: &mut Scratch,
+    ) {
+        let l = self.l;
+        let sig = &mut self.sig;
+        for (i, st) in p.states.iter().enumerate() {
+            let s = st.slot as usize * l;
+            sig[s..s + l].copy_from_slice(&x[i * l..(i + 1) * l]);
+        }
+        let start = if t == *last_t { self.n_time_ops } else { 0 };
+        *last_t = t;
+        let z = sum_start();
+        for &(op, ki) in &self.ops[start..] {
+            match op {
+                BOp::Lin { out, first, n } => {
+                    let (f, n) = (first as usize, n as usize);
+                    let acc = &mut sc.a;
+                    if n < 4 {
+                        acc.fill(z);
+                        for j in f..f + n {
+                            let (xs, kr) =
+                                (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
+                            for ((a, k), x) in acc.iter_mut().zip(kr).zip(xs) {
+                                *a += k * x;
+                            }
+                        }
+                    } else {
+                        let acc4 = &mut sc.acc[..4 * l];
+                        acc4.fill(0.0);
+                        let chunks = n / 4;
+                        for c in 0..chunks {
+                            for q in 0..4 {
+                                let j = f + 4 * c + q;
+                                let (xs, kr) =
+                                    (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
+                                let aq = &mut acc4[q * l..(q + 1) * l];
+                                for ((a, k), x) in aq.iter_mut().zip(kr).zip(xs) {
+                                    *a += k * x;
+                                }
+                            }
+                        }
+                        let (a01, a23) = acc4.split_at(2 * l);
+                        let (a0, a1) = a01.split_at(l);
+                        let (a2, a3) = a23.split_at(l);
+                        for (i, s) in acc.iter_mut().enumerate() {
+                            *s = (a0[i] + a1[i]) + (a2[i] + a3[i]);
+                        }
+                        for j in f + 4 * chunks..f + n {
+                            let (xs, kr) =
+                                (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
+                            for ((a, k), x) in acc.iter_mut().zip(kr).zip(xs) {
+                                *a += k * x;
+                            }
+                        }
+                    }
+                    let o = out as usize * l;
+                    sig[o..o + l].copy_from_slice(acc);
+                }
+                BOp::Poly { out, first, n } => {
+                    let [n0, n1, n2, n3, n4] = n.map(usize::from);
+                    let f = first as usize;
+                    let (a, b, d) = (&mut sc.a, &mut sc.b, &mut sc.d);
+                    a.fill(0.0);
+                    b.fill(0.0);
+                    d.fill(0.0);
+                    let mut j = f;
+                    for _ in 0..n0 {
+                        let (xs, kr) = (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
+                        for ((a, k), x) in a.iter_mut().zip(kr).zip(xs) {
+                            *a += k * x;
+                        }
+                        j += 1;
+                    }
+                    for _ in 0..n1 {
+                        let (xs, kr) = (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
+                        for ((b, k), x) in b.iter_mut().zip(kr).zip(xs) {
+                            *b += k * x * x;
+                        }
+                        j += 1;
+                    }
+                    for _ in 0..n2 {
+                        let (xs, kr) = (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
+                        for ((d, k), x) in d.iter_mut().zip(kr).zip(xs) {
+                            *d += k * x * x * x;
+                        }
+                        j += 1;
+                    }
+                    for _ in 0..n3 {
+                        let (xs, kr) = (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
+                        for ((d, k), x) in d.iter_mut().zip(kr).zip(xs) {
+                            *d += k * x * x.abs();
+                        }
+                        j += 1;
+                    }
+                    for _ in 0..n4 {
+                        let (xs, ys, kr) = (
+                            row(sig, self.slots[j].0, l),
+                            row(sig, self.slots[j].1, l),
+                            row(&self.k, j as u32, l),
+                        );
+                        for (((b, k), x), y) in b.iter_mut().zip(kr).zip(xs).zip(ys) {
+                            *b += k * x * y;
+                        }
+                        j += 1;
+                    }
+                    for ((a, b), d) in a.iter_mut().zip(b.iter()).zip(d.iter()) {
+                        *a = (*a + b) + d;
+                    }
+                    let o = out as usize * l;
+                    sig[o..o + l].copy_from_slice(a);
+                }
+                BOp::Multi { index } => {
+                    let m = &self.multis[index as usize];
+                    let r_n = m.outs.len();
+                    let acc = &mut sc.acc[..r_n * l];
+                    acc.fill(0.0);
+                    let [n0, n1, n2, n3, _] = m.n.map(usize::from);
+                    let g = &mut sc.g;
+                    for (t, &(xs, ys)) in m.slots.iter().enumerate() {
+                        let xr = row(sig, xs, l);
+                        if t < n0 {
+                            g.copy_from_slice(xr);
+                        } else if t < n0 + n1 {
+                            g.iter_mut().zip(xr).for_each(|(g, v)| *g = v * v);
+                        } else if t < n0 + n1 + n2 {
+                            g.iter_mut().zip(xr).for_each(|(g, v)| *g = v * v * v);
+                        } else if t < n0 + n1 + n2 + n3 {
+                            g.iter_mut().zip(xr).for_each(|(g, v)| *g = v * v.abs());
+                        } else {
+                            let yr = row(sig, ys, l);
+                            g.iter_mut()
+                                .zip(xr)
+                                .zip(yr)
+                                .for_each(|((g, x), y)| *g = x * y);
+                        }
+                        let w = &m.w[t * r_n * l..(t + 1) * r_n * l];
+                        for (ar, wr) in acc.chunks_exact_mut(l).zip(w.chunks_exact(l)) {
+                            for ((a, w), g) in ar.iter_mut().zip(wr).zip(g.iter()) {
+                                *a += w * g;
+                            }
+                        }
+                    }
+                    for (r, &o) in m.outs.iter().enumerate() {
+                        let o = o as usize * l;
+                        sig[o..o + l].copy_from_slice(&acc[r * l..(r + 1) * l]);
+                    }
+                }
+                BOp::Time { out } => {
+                    let o = out as usize * l;
+                    sig[o..o + l].fill(t);
+                }
+                BOp::Loop { .. } => unreachable!("programs with Newton loops are not batched"),
+                other => {
+                    // One input, one output, elementwise.
+                    let (out, input) = match other {
+                        BOp::Mul { out, a, .. } => (out, a),
+                        BOp::Square { out, input }
+                        | BOp::Cube { out, input }
+                        | BOp::XAbs { out, input }
+                        | BOp::Sin { out, input }
+                        | BOp::Cos { out, input }
+                        | BOp::Func { out, input, .. } => (out, input),
+                        _ => unreachable!(),
+                    };
+                    let g = &mut sc.g;
+                    let xr = row(sig, input, l);
+                    match other {
+                        BOp::Mul { b, .. } => {
+                            let (yr, kr) = (row(sig, b, l), row(&self.mul_k, ki, l));
+                            for (((g, k), x), y) in g.iter_mut().zip(kr).zip(xr).zip(yr) {
+                                *g = k * x * y;
+                            }
+                        }
+                        BOp::Square { .. } => {
+                            g.iter_mut().zip(xr).for_each(|(g, x)| *g = x * x);
+                        }
+                        BOp::Cube { .. } => {
+                            g.iter_mut().zip(xr).for_each(|(g, x)| *g = x * x * x);
+                        }
+                        BOp::XAbs { .. } => {
+                            g.iter_mut().zip(xr).for_each(|(g, x)| *g = x * x.abs());
+                        }
+                        BOp::Sin { .. } => g.iter_mut().zip(xr).for_each(|(g, x)| *g = x.sin()),
+                        BOp::Cos { .. } => g.iter_mut().zip(xr).for_each(|(g, x)| *g = x.cos()),
+                        BOp::Func { f, negate, .. } => g
+                            .iter_mut()
+                            .zip(xr)
+                            .for_each(|(g, &x)| *g = f.apply(if negate { -x } else { x })),
+                        _ => unreachable!(),
+                    }
+                    let o = out as usize * l;
+                    sig[o..o + l].copy_from_slice(g);
+                }
+            }
+        }
+        for (i, st) in p.states.iter().enumerate() {
+            let s = st.deriv_slot as usize * l;
+            dx[i * l..(i + 1) * l].copy_from_slice(&sig[s..s + l]);
+        }
+    }
+}
+
+/// Run every lane of `batch` from its initial state `x0[lane]` (e.g.
+/// [`Batch::initial_states`]) with the settings `run`, recording at `times`
+/// (increasing, from 0 to at most `run.t_end`) or, with `None`, every
+/// `run.sample` as [`simulate`](super::simulate) does. Returns one result per
+/// lane, in lane order: its trace, or the error that stopped it (a binding
+/// error, a divergence, a non-finite recorded value) — a lane's failure does
+/// not stop the others.
+pub fn simulate_batch(
+    batch: &Batch<'_>,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: Option<&[f64]>,
+) -> Vec<Result<Trace, EngineError>> {
+    let owned;
+    let times = match times {
+        Some(t) => t,
+        None => {
+            if let Err(e) = run.validate() {
+                return vec![Err(e); batch.len()];
+            }
+            owned = run.sample_times();
+            &owned
+        }
+    };
+    if let Err(e) = run.check_times(times) {
+        return vec![Err(e); batch.len()];
+    }
+    let p = batch.program;
+    let n = p.states.len();
+    let mut out: Vec<Option<Result<Trace, EngineError>>> = (0..batch.len()).map(|_| None).collect();
+    for (i, lane) in batch.lanes.iter().enumerate() {
+        if let Err(e) = lane {
+            out[i] = Some(Err(e.clone()));
+        } else if x0.get(i).is_none_or(|x| x.len() != n) {
+            out[i] = Some(Err(EngineError::Settings(format!(
+                "lane {i}: the initial state must have {n} values"
+            ))));
+        }
+    }
+    match &batch.kernel {
+        Some(kernel) => {
+            let mut kernel = kernel.clone();
+            let results = run_kernel(batch, &mut kernel, x0, run, times, &out);
+            for (lane, r) in kernel.members.iter().zip(results) {
+                if out[*lane].is_none() {
+                    out[*lane] = Some(r);
+                }
+            }
+        }
+        None => {
+            for (i, lane) in batch.lanes.iter().enumerate() {
+                if out[i].is_none() {
+                    if let Ok(m) = lane {
+                        let mut m = m.clone();
+                        out[i] = Some(super::simulate_at(&mut m, &x0[i], run, times));
+                    }
+                }
+            }
+        }
+    }
+    out.into_iter()
+        .map(|r| r.unwrap_or_else(|| Err(EngineError::Settings("lane not run".into()))))
+        .collect()
+}
+
+/// The lock-step run of the kernel's lanes: [`super::simulate_at`] over
+/// rows of lanes.
+fn run_kernel(
+    batch: &Batch<'_>,
+    kn: &mut Kernel,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: &[f64],
+    pre: &[Option<Result<Trace, EngineError>>],
+) -> Vec<Result<Trace, EngineError>> {
+    let p = batch.program;
+    let n = p.states.len();
+    let l = kn.l;
+    let members = kn.members.clone();
+    // Lanes that already failed (a wrong initial state) start dead.
+    let mut failed: Vec<Option<EngineError>> = members
+        .iter()
+        .map(|&i| match &pre[i] {
+            Some(Err(e)) => Some(e.clone()),
+            _ => None,
+        })
+        .collect();
+    let mut x = vec![0.0; n * l];
+    for (lane, &i) in members.iter().enumerate() {
+        if failed[lane].is_none() {
+            for s in 0..n {
+                x[s * l + lane] = x0[i][s];
+            }
+        }
+    }
+    let n_samples = times.len();
+    let steps = run.steps();
+    let mut traces: Vec<Trace> = (0..l).map(|_| Trace::new(p, n_samples)).collect();
+    let max_outs = kn.multis.iter().map(|m| m.outs.len()).max().unwrap_or(0);
+    let mut sc = Scratch::new(l, max_outs);
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+        vec![0.0; n * l],
+        vec![0.0; n * l],
+        vec![0.0; n * l],
+        vec![0.0; n * l],
+        vec![0.0; n * l],
+    );
+    let mut x_prev = x.clone();
+    let mut f_prev = vec![0.0; n * l];
+    let mut x_interp = vec![0.0; n * l];
+    let mut scratch = vec![0.0; n * l];
+    let mut last_t = f64::NAN;
+    let mut next_sample = 0usize;
+    let sample_time = |k: usize| times[k].min(run.t_end);
+
+    // Record the kernel's current signals for every live lane.
+    let record =
+        |kn: &Kernel, ts: f64, traces: &mut [Trace], failed: &mut [Option<EngineError>]| {
+            for lane in 0..l {
+                if failed[lane].is_none() {
+                    if let Err(e) = traces[lane].push_values(ts, |s| kn.sig[s as usize * l + lane])
+                    {
+                        failed[lane] = Some(e);
+                    }
+                }
+            }
+        };
+
+    kn.derivatives(p, 0.0, &mut last_t, &x, &mut k1, &mut sc);
+    while next_sample < n_samples && sample_time(next_sample) <= 1e-9 * run.dt {
+        record(kn, sample_time(next_sample), &mut traces, &mut failed);
+        next_sample += 1;
+    }
+    let mut t = 0.0;
+    let mut taken = 0;
+    for step in 0..steps {
+        if next_sample >= n_samples || failed.iter().all(|f| f.is_some()) {
+            break;
+        }
+        taken += 1;
+        let t_next = if step + 1 == steps {
+            run.t_end
+        } else {
+            (step + 1) as f64 * run.dt
+        };
+        let h = t_next - t;
+        x_prev.copy_from_slice(&x);
+        f_prev.copy_from_slice(&k1);
+        // RK4, as `Rk4::step_from_k1`, on every lane at once.
+        let half = 0.5 * h;
+        for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k1) {
+            *tm = xi + half * k;
+        }
+        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k2, &mut sc);
+        for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k2) {
+            *tm = xi + half * k;
+        }
+        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k3, &mut sc);
+        for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k3) {
+            *tm = xi + h * k;
+        }
+        kn.derivatives(p, t_next, &mut last_t, &tmp, &mut k4, &mut sc);
+        let sixth = h / 6.0;
+        for ((((xi, a), b), c), d) in x.iter_mut().zip(&k1).zip(&k2).zip(&k3).zip(&k4) {
+            *xi += sixth * (a + 2.0 * (b + c) + d);
+        }
+        // Divergence, lane by lane.
+        let bad = x.iter().any(|xi| !xi.is_finite() || xi.abs() > run.limit);
+        if bad {
+            for lane in 0..l {
+                if failed[lane].is_some() {
+                    continue;
+                }
+                if let Some(i) = (0..n).find(|&i| {
+                    let xi = x[i * l + lane];
+                    !xi.is_finite() || xi.abs() > run.limit
+                }) {
+                    let mut m = match &batch.lanes[members[lane]] {
+                        Ok(m) => m.clone(),
+                        Err(_) => continue,
+                    };
+                    for (s, v) in m.sig.iter_mut().enumerate() {
+                        *v = kn.sig[s * l + lane];
+                    }
+                    failed[lane] = Some(EngineError::Diverged {
+                        time: t_next,
+                        block: p.blocks[p.states[i].slot as usize].id.clone(),
+                        value: x[i * l + lane],
+                        origin: m.first_non_finite(),
+                    });
+                }
+            }
+            // Dead lanes carry zeros from here on (their values are unused).
+            for lane in 0..l {
+                if failed[lane].is_some() {
+                    for i in 0..n {
+                        x[i * l + lane] = 0.0;
+                    }
+                }
+            }
+        }
+        kn.derivatives(p, t_next, &mut last_t, &x, &mut k1, &mut sc);
+        let mut clobbered = false;
+        while next_sample < n_samples {
+            let ts = sample_time(next_sample);
+            if ts > t_next + 1e-9 * run.dt {
+                break;
+            }
+            if (ts - t_next).abs() <= 1e-9 * run.dt {
+                if clobbered {
+                    kn.derivatives(p, t_next, &mut last_t, &x, &mut scratch, &mut sc);
+                }
+                record(kn, ts, &mut traces, &mut failed);
+            } else {
+                let th = (ts - t) / h;
+                let (t2, t3) = (th * th, th * th * th);
+                let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+                let h10 = t3 - 2.0 * t2 + th;
+                let h01 = -2.0 * t3 + 3.0 * t2;
+                let h11 = t3 - t2;
+                for i in 0..n * l {
+                    x_interp[i] =
+                        h00 * x_prev[i] + h10 * h * f_prev[i] + h01 * x[i] + h11 * h * k1[i];
+                }
+                kn.derivatives(p, ts, &mut last_t, &x_interp, &mut scratch, &mut sc);
+                record(kn, ts, &mut traces, &mut failed);
+                clobbered = true;
+            }
+            next_sample += 1;
+        }
+        t = t_next;
+    }
+    traces
+        .into_iter()
+        .enumerate()
+        .map(|(lane, mut tr)| match failed[lane].take() {
+            Some(e) => Err(e),
+            None => {
+                tr.steps = taken;
+                tr.final_state = (0..n).map(|i| x[i * l + lane]).collect();
+                Ok(tr)
+            }
+        })
+        .collect()
+}
