@@ -181,10 +181,12 @@ impl Kernel {
         if !same {
             return None;
         }
-        let l = ms.len();
+        // Pad to whole blocks of W lanes; a padding lane repeats lane 0.
+        let l = ms.len().div_ceil(W) * W;
         let rows = |n: usize, value: &dyn Fn(&Machine, usize) -> f64| -> Vec<f64> {
             let mut v = vec![0.0; n * l];
-            for (lane, m) in ms.iter().enumerate() {
+            for lane in 0..l {
+                let m = ms.get(lane).unwrap_or(first);
                 for i in 0..n {
                     v[i * l + lane] = value(m, i);
                 }
@@ -231,32 +233,29 @@ impl Kernel {
     }
 }
 
-/// Row `i` (one value per lane) of a lane-minor array.
+/// Lanes evaluated together in fixed-size blocks (the batch is padded to
+/// a multiple): each row operation is then a loop of constant length over
+/// `[f64; W]` in registers, which the compiler unrolls and vectorises.
+pub(super) const W: usize = 4;
+
+/// Block `b` (W lanes) of row `i` of a lane-minor array of `l` lanes.
 #[inline(always)]
-fn row(v: &[f64], i: u32, l: usize) -> &[f64] {
-    let s = i as usize * l;
-    &v[s..s + l]
+fn get(v: &[f64], i: u32, l: usize, b: usize) -> [f64; W] {
+    let s = i as usize * l + b * W;
+    let mut out = [0.0; W];
+    out.copy_from_slice(&v[s..s + W]);
+    out
 }
 
-/// The evaluator's scratch rows.
-struct Scratch {
-    a: Vec<f64>,
-    b: Vec<f64>,
-    d: Vec<f64>,
-    acc: Vec<f64>,
-    g: Vec<f64>,
+#[inline(always)]
+fn put(v: &mut [f64], i: u32, l: usize, b: usize, x: [f64; W]) {
+    let s = i as usize * l + b * W;
+    v[s..s + W].copy_from_slice(&x);
 }
 
-impl Scratch {
-    fn new(l: usize, max_outs: usize) -> Self {
-        Scratch {
-            a: vec![0.0; l],
-            b: vec![0.0; l],
-            d: vec![0.0; l],
-            acc: vec![0.0; 4.max(max_outs) * l],
-            g: vec![0.0; l],
-        }
-    }
+#[inline(always)]
+fn map1(x: [f64; W], f: impl Fn(f64) -> f64) -> [f64; W] {
+    x.map(f)
 }
 
 /// The value `Iterator::sum` of `f64` starts from (kept so that a lane's
@@ -268,16 +267,9 @@ fn sum_start() -> f64 {
 impl Kernel {
     /// Evaluate every lane at time `t` and states `x` (`x[state * l + lane]`);
     /// the state derivatives go to `dx`, the signals stay in `self.sig`.
-    fn derivatives(
-        &mut self,
-        p: &Program,
-        t: f64,
-        last_t: &mut f64,
-        x: &[f64],
-        dx: &mut [f64],
-        sc: &mut Scratch,
-    ) {
+    fn derivatives(&mut self, p: &Program, t: f64, last_t: &mut f64, x: &[f64], dx: &mut [f64]) {
         let l = self.l;
+        let nb = l / W;
         let sig = &mut self.sig;
         for (i, st) in p.states.iter().enumerate() {
             let s = st.slot as usize * l;
@@ -286,139 +278,167 @@ impl Kernel {
         let start = if t == *last_t { self.n_time_ops } else { 0 };
         *last_t = t;
         let z = sum_start();
+        let (slots, kk) = (&self.slots, &self.k);
         for &(op, ki) in &self.ops[start..] {
             match op {
                 BOp::Lin { out, first, n } => {
                     let (f, n) = (first as usize, n as usize);
-                    let acc = &mut sc.a;
-                    if n < 4 {
-                        acc.fill(z);
-                        for j in f..f + n {
-                            let (xs, kr) =
-                                (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
-                            for ((a, k), x) in acc.iter_mut().zip(kr).zip(xs) {
-                                *a += k * x;
+                    for b in 0..nb {
+                        let mut acc;
+                        if n < 4 {
+                            acc = [z; W];
+                            for j in f..f + n {
+                                let (x, k) = (get(sig, slots[j].0, l, b), get(kk, j as u32, l, b));
+                                for w in 0..W {
+                                    acc[w] += k[w] * x[w];
+                                }
                             }
-                        }
-                    } else {
-                        let acc4 = &mut sc.acc[..4 * l];
-                        acc4.fill(0.0);
-                        let chunks = n / 4;
-                        for c in 0..chunks {
-                            for q in 0..4 {
-                                let j = f + 4 * c + q;
-                                let (xs, kr) =
-                                    (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
-                                let aq = &mut acc4[q * l..(q + 1) * l];
-                                for ((a, k), x) in aq.iter_mut().zip(kr).zip(xs) {
-                                    *a += k * x;
+                        } else {
+                            let mut a4 = [[0.0; W]; 4];
+                            let chunks = n / 4;
+                            for c in 0..chunks {
+                                for (q, aq) in a4.iter_mut().enumerate() {
+                                    let j = f + 4 * c + q;
+                                    let (x, k) =
+                                        (get(sig, slots[j].0, l, b), get(kk, j as u32, l, b));
+                                    for w in 0..W {
+                                        aq[w] += k[w] * x[w];
+                                    }
+                                }
+                            }
+                            acc = [0.0; W];
+                            for w in 0..W {
+                                acc[w] = (a4[0][w] + a4[1][w]) + (a4[2][w] + a4[3][w]);
+                            }
+                            for j in f + 4 * chunks..f + n {
+                                let (x, k) = (get(sig, slots[j].0, l, b), get(kk, j as u32, l, b));
+                                for w in 0..W {
+                                    acc[w] += k[w] * x[w];
                                 }
                             }
                         }
-                        let (a01, a23) = acc4.split_at(2 * l);
-                        let (a0, a1) = a01.split_at(l);
-                        let (a2, a3) = a23.split_at(l);
-                        for (i, s) in acc.iter_mut().enumerate() {
-                            *s = (a0[i] + a1[i]) + (a2[i] + a3[i]);
-                        }
-                        for j in f + 4 * chunks..f + n {
-                            let (xs, kr) =
-                                (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
-                            for ((a, k), x) in acc.iter_mut().zip(kr).zip(xs) {
-                                *a += k * x;
-                            }
-                        }
+                        put(sig, out, l, b, acc);
                     }
-                    let o = out as usize * l;
-                    sig[o..o + l].copy_from_slice(acc);
                 }
                 BOp::Poly { out, first, n } => {
                     let [n0, n1, n2, n3, n4] = n.map(usize::from);
                     let f = first as usize;
-                    let (a, b, d) = (&mut sc.a, &mut sc.b, &mut sc.d);
-                    a.fill(0.0);
-                    b.fill(0.0);
-                    d.fill(0.0);
-                    let mut j = f;
-                    for _ in 0..n0 {
-                        let (xs, kr) = (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
-                        for ((a, k), x) in a.iter_mut().zip(kr).zip(xs) {
-                            *a += k * x;
+                    for bl in 0..nb {
+                        let (mut a, mut b, mut d) = ([0.0; W], [0.0; W], [0.0; W]);
+                        let mut j = f;
+                        for _ in 0..n0 {
+                            let (x, k) = (get(sig, slots[j].0, l, bl), get(kk, j as u32, l, bl));
+                            for w in 0..W {
+                                a[w] += k[w] * x[w];
+                            }
+                            j += 1;
                         }
-                        j += 1;
-                    }
-                    for _ in 0..n1 {
-                        let (xs, kr) = (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
-                        for ((b, k), x) in b.iter_mut().zip(kr).zip(xs) {
-                            *b += k * x * x;
+                        for _ in 0..n1 {
+                            let (x, k) = (get(sig, slots[j].0, l, bl), get(kk, j as u32, l, bl));
+                            for w in 0..W {
+                                b[w] += k[w] * x[w] * x[w];
+                            }
+                            j += 1;
                         }
-                        j += 1;
-                    }
-                    for _ in 0..n2 {
-                        let (xs, kr) = (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
-                        for ((d, k), x) in d.iter_mut().zip(kr).zip(xs) {
-                            *d += k * x * x * x;
+                        for _ in 0..n2 {
+                            let (x, k) = (get(sig, slots[j].0, l, bl), get(kk, j as u32, l, bl));
+                            for w in 0..W {
+                                d[w] += k[w] * x[w] * x[w] * x[w];
+                            }
+                            j += 1;
                         }
-                        j += 1;
-                    }
-                    for _ in 0..n3 {
-                        let (xs, kr) = (row(sig, self.slots[j].0, l), row(&self.k, j as u32, l));
-                        for ((d, k), x) in d.iter_mut().zip(kr).zip(xs) {
-                            *d += k * x * x.abs();
+                        for _ in 0..n3 {
+                            let (x, k) = (get(sig, slots[j].0, l, bl), get(kk, j as u32, l, bl));
+                            for w in 0..W {
+                                d[w] += k[w] * x[w] * x[w].abs();
+                            }
+                            j += 1;
                         }
-                        j += 1;
-                    }
-                    for _ in 0..n4 {
-                        let (xs, ys, kr) = (
-                            row(sig, self.slots[j].0, l),
-                            row(sig, self.slots[j].1, l),
-                            row(&self.k, j as u32, l),
-                        );
-                        for (((b, k), x), y) in b.iter_mut().zip(kr).zip(xs).zip(ys) {
-                            *b += k * x * y;
+                        for _ in 0..n4 {
+                            let (x, y, k) = (
+                                get(sig, slots[j].0, l, bl),
+                                get(sig, slots[j].1, l, bl),
+                                get(kk, j as u32, l, bl),
+                            );
+                            for w in 0..W {
+                                b[w] += k[w] * x[w] * y[w];
+                            }
+                            j += 1;
                         }
-                        j += 1;
+                        for w in 0..W {
+                            a[w] = (a[w] + b[w]) + d[w];
+                        }
+                        put(sig, out, l, bl, a);
                     }
-                    for ((a, b), d) in a.iter_mut().zip(b.iter()).zip(d.iter()) {
-                        *a = (*a + b) + d;
-                    }
-                    let o = out as usize * l;
-                    sig[o..o + l].copy_from_slice(a);
                 }
                 BOp::Multi { index } => {
                     let m = &self.multis[index as usize];
-                    let r_n = m.outs.len();
-                    let acc = &mut sc.acc[..r_n * l];
-                    acc.fill(0.0);
                     let [n0, n1, n2, n3, _] = m.n.map(usize::from);
-                    let g = &mut sc.g;
-                    for (t, &(xs, ys)) in m.slots.iter().enumerate() {
-                        let xr = row(sig, xs, l);
-                        if t < n0 {
-                            g.copy_from_slice(xr);
-                        } else if t < n0 + n1 {
-                            g.iter_mut().zip(xr).for_each(|(g, v)| *g = v * v);
-                        } else if t < n0 + n1 + n2 {
-                            g.iter_mut().zip(xr).for_each(|(g, v)| *g = v * v * v);
-                        } else if t < n0 + n1 + n2 + n3 {
-                            g.iter_mut().zip(xr).for_each(|(g, v)| *g = v * v.abs());
-                        } else {
-                            let yr = row(sig, ys, l);
-                            g.iter_mut()
-                                .zip(xr)
-                                .zip(yr)
-                                .for_each(|((g, x), y)| *g = x * y);
+                    let (e1, e2, e3) = (n0 + n1, n0 + n1 + n2, n0 + n1 + n2 + n3);
+                    if let &[o0, o1] = &m.outs[..] {
+                        for bl in 0..nb {
+                            let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
+                            for (t, &(xs, ys)) in m.slots.iter().enumerate() {
+                                let x = get(sig, xs, l, bl);
+                                let g = if t < n0 {
+                                    x
+                                } else if t < e1 {
+                                    map1(x, |v| v * v)
+                                } else if t < e2 {
+                                    map1(x, |v| v * v * v)
+                                } else if t < e3 {
+                                    map1(x, |v| v * v.abs())
+                                } else {
+                                    let y = get(sig, ys, l, bl);
+                                    let mut g = x;
+                                    for w in 0..W {
+                                        g[w] = x[w] * y[w];
+                                    }
+                                    g
+                                };
+                                let w0 = get(&m.w, (2 * t) as u32, l, bl);
+                                let w1 = get(&m.w, (2 * t + 1) as u32, l, bl);
+                                for w in 0..W {
+                                    a0[w] += w0[w] * g[w];
+                                    a1[w] += w1[w] * g[w];
+                                }
+                            }
+                            put(sig, o0, l, bl, a0);
+                            put(sig, o1, l, bl, a1);
                         }
-                        let w = &m.w[t * r_n * l..(t + 1) * r_n * l];
-                        for (ar, wr) in acc.chunks_exact_mut(l).zip(w.chunks_exact(l)) {
-                            for ((a, w), g) in ar.iter_mut().zip(wr).zip(g.iter()) {
-                                *a += w * g;
+                        continue;
+                    }
+                    let r_n = m.outs.len();
+                    for bl in 0..nb {
+                        let mut acc = vec![[0.0; W]; r_n];
+                        for (t, &(xs, ys)) in m.slots.iter().enumerate() {
+                            let x = get(sig, xs, l, bl);
+                            let g = if t < n0 {
+                                x
+                            } else if t < e1 {
+                                map1(x, |v| v * v)
+                            } else if t < e2 {
+                                map1(x, |v| v * v * v)
+                            } else if t < e3 {
+                                map1(x, |v| v * v.abs())
+                            } else {
+                                let y = get(sig, ys, l, bl);
+                                let mut g = x;
+                                for w in 0..W {
+                                    g[w] = x[w] * y[w];
+                                }
+                                g
+                            };
+                            for (r, a) in acc.iter_mut().enumerate() {
+                                let wr = get(&m.w, (t * r_n + r) as u32, l, bl);
+                                for w in 0..W {
+                                    a[w] += wr[w] * g[w];
+                                }
                             }
                         }
-                    }
-                    for (r, &o) in m.outs.iter().enumerate() {
-                        let o = o as usize * l;
-                        sig[o..o + l].copy_from_slice(&acc[r * l..(r + 1) * l]);
+                        for (r, &o) in m.outs.iter().enumerate() {
+                            put(sig, o, l, bl, acc[r]);
+                        }
                     }
                 }
                 BOp::Time { out } => {
@@ -426,46 +446,41 @@ impl Kernel {
                     sig[o..o + l].fill(t);
                 }
                 BOp::Loop { .. } => unreachable!("programs with Newton loops are not batched"),
-                other => {
-                    // One input, one output, elementwise.
-                    let (out, input) = match other {
-                        BOp::Mul { out, a, .. } => (out, a),
-                        BOp::Square { out, input }
-                        | BOp::Cube { out, input }
-                        | BOp::XAbs { out, input }
-                        | BOp::Sin { out, input }
-                        | BOp::Cos { out, input }
-                        | BOp::Func { out, input, .. } => (out, input),
-                        _ => unreachable!(),
-                    };
-                    let g = &mut sc.g;
-                    let xr = row(sig, input, l);
-                    match other {
-                        BOp::Mul { b, .. } => {
-                            let (yr, kr) = (row(sig, b, l), row(&self.mul_k, ki, l));
-                            for (((g, k), x), y) in g.iter_mut().zip(kr).zip(xr).zip(yr) {
-                                *g = k * x * y;
-                            }
+                BOp::Mul { out, a, b, .. } => {
+                    for bl in 0..nb {
+                        let (x, y, k) = (
+                            get(sig, a, l, bl),
+                            get(sig, b, l, bl),
+                            get(&self.mul_k, ki, l, bl),
+                        );
+                        let mut g = [0.0; W];
+                        for w in 0..W {
+                            g[w] = k[w] * x[w] * y[w];
                         }
-                        BOp::Square { .. } => {
-                            g.iter_mut().zip(xr).for_each(|(g, x)| *g = x * x);
-                        }
-                        BOp::Cube { .. } => {
-                            g.iter_mut().zip(xr).for_each(|(g, x)| *g = x * x * x);
-                        }
-                        BOp::XAbs { .. } => {
-                            g.iter_mut().zip(xr).for_each(|(g, x)| *g = x * x.abs());
-                        }
-                        BOp::Sin { .. } => g.iter_mut().zip(xr).for_each(|(g, x)| *g = x.sin()),
-                        BOp::Cos { .. } => g.iter_mut().zip(xr).for_each(|(g, x)| *g = x.cos()),
-                        BOp::Func { f, negate, .. } => g
-                            .iter_mut()
-                            .zip(xr)
-                            .for_each(|(g, &x)| *g = f.apply(if negate { -x } else { x })),
-                        _ => unreachable!(),
+                        put(sig, out, l, bl, g);
                     }
-                    let o = out as usize * l;
-                    sig[o..o + l].copy_from_slice(g);
+                }
+                BOp::Square { out, input }
+                | BOp::Cube { out, input }
+                | BOp::XAbs { out, input }
+                | BOp::Sin { out, input }
+                | BOp::Cos { out, input }
+                | BOp::Func { out, input, .. } => {
+                    for bl in 0..nb {
+                        let x = get(sig, input, l, bl);
+                        let g = match op {
+                            BOp::Square { .. } => map1(x, |v| v * v),
+                            BOp::Cube { .. } => map1(x, |v| v * v * v),
+                            BOp::XAbs { .. } => map1(x, |v| v * v.abs()),
+                            BOp::Sin { .. } => map1(x, f64::sin),
+                            BOp::Cos { .. } => map1(x, f64::cos),
+                            BOp::Func { f, negate, .. } => {
+                                map1(x, |v| f.apply(if negate { -v } else { v }))
+                            }
+                            _ => x,
+                        };
+                        put(sig, out, l, bl, g);
+                    }
                 }
             }
         }
@@ -555,27 +570,28 @@ fn run_kernel(
     let n = p.states.len();
     let l = kn.l;
     let members = kn.members.clone();
-    // Lanes that already failed (a wrong initial state) start dead.
-    let mut failed: Vec<Option<EngineError>> = members
-        .iter()
-        .map(|&i| match &pre[i] {
-            Some(Err(e)) => Some(e.clone()),
-            _ => None,
+    let real = members.len();
+    // Lanes that already failed (a wrong initial state) start dead, and so
+    // do the padding lanes (which repeat lane 0 and are never reported).
+    let mut failed: Vec<Option<EngineError>> = (0..l)
+        .map(|lane| match members.get(lane).map(|&i| &pre[i]) {
+            Some(Some(Err(e))) => Some(e.clone()),
+            Some(_) => None,
+            None => Some(EngineError::Settings("padding lane".into())),
         })
         .collect();
     let mut x = vec![0.0; n * l];
-    for (lane, &i) in members.iter().enumerate() {
-        if failed[lane].is_none() {
+    for lane in 0..l {
+        let i = members[if lane < real { lane } else { 0 }];
+        if let Some(xi) = x0.get(i).filter(|x| x.len() == n) {
             for s in 0..n {
-                x[s * l + lane] = x0[i][s];
+                x[s * l + lane] = xi[s];
             }
         }
     }
     let n_samples = times.len();
     let steps = run.steps();
-    let mut traces: Vec<Trace> = (0..l).map(|_| Trace::new(p, n_samples)).collect();
-    let max_outs = kn.multis.iter().map(|m| m.outs.len()).max().unwrap_or(0);
-    let mut sc = Scratch::new(l, max_outs);
+    let mut traces: Vec<Trace> = (0..real).map(|_| Trace::new(p, n_samples)).collect();
     let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
         vec![0.0; n * l],
         vec![0.0; n * l],
@@ -604,7 +620,7 @@ fn run_kernel(
             }
         };
 
-    kn.derivatives(p, 0.0, &mut last_t, &x, &mut k1, &mut sc);
+    kn.derivatives(p, 0.0, &mut last_t, &x, &mut k1);
     while next_sample < n_samples && sample_time(next_sample) <= 1e-9 * run.dt {
         record(kn, sample_time(next_sample), &mut traces, &mut failed);
         next_sample += 1;
@@ -612,7 +628,7 @@ fn run_kernel(
     let mut t = 0.0;
     let mut taken = 0;
     for step in 0..steps {
-        if next_sample >= n_samples || failed.iter().all(|f| f.is_some()) {
+        if next_sample >= n_samples || failed[..real].iter().all(|f| f.is_some()) {
             break;
         }
         taken += 1;
@@ -629,15 +645,15 @@ fn run_kernel(
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k1) {
             *tm = xi + half * k;
         }
-        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k2, &mut sc);
+        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k2);
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k2) {
             *tm = xi + half * k;
         }
-        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k3, &mut sc);
+        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k3);
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k3) {
             *tm = xi + h * k;
         }
-        kn.derivatives(p, t_next, &mut last_t, &tmp, &mut k4, &mut sc);
+        kn.derivatives(p, t_next, &mut last_t, &tmp, &mut k4);
         let sixth = h / 6.0;
         for ((((xi, a), b), c), d) in x.iter_mut().zip(&k1).zip(&k2).zip(&k3).zip(&k4) {
             *xi += sixth * (a + 2.0 * (b + c) + d);
@@ -645,7 +661,7 @@ fn run_kernel(
         // Divergence, lane by lane.
         let bad = x.iter().any(|xi| !xi.is_finite() || xi.abs() > run.limit);
         if bad {
-            for lane in 0..l {
+            for lane in 0..real {
                 if failed[lane].is_some() {
                     continue;
                 }
@@ -677,7 +693,7 @@ fn run_kernel(
                 }
             }
         }
-        kn.derivatives(p, t_next, &mut last_t, &x, &mut k1, &mut sc);
+        kn.derivatives(p, t_next, &mut last_t, &x, &mut k1);
         let mut clobbered = false;
         while next_sample < n_samples {
             let ts = sample_time(next_sample);
@@ -686,7 +702,7 @@ fn run_kernel(
             }
             if (ts - t_next).abs() <= 1e-9 * run.dt {
                 if clobbered {
-                    kn.derivatives(p, t_next, &mut last_t, &x, &mut scratch, &mut sc);
+                    kn.derivatives(p, t_next, &mut last_t, &x, &mut scratch);
                 }
                 record(kn, ts, &mut traces, &mut failed);
             } else {
@@ -700,7 +716,7 @@ fn run_kernel(
                     x_interp[i] =
                         h00 * x_prev[i] + h10 * h * f_prev[i] + h01 * x[i] + h11 * h * k1[i];
                 }
-                kn.derivatives(p, ts, &mut last_t, &x_interp, &mut scratch, &mut sc);
+                kn.derivatives(p, ts, &mut last_t, &x_interp, &mut scratch);
                 record(kn, ts, &mut traces, &mut failed);
                 clobbered = true;
             }

@@ -18,6 +18,16 @@ pub trait Problem {
     /// Residuals at u into `r` (resized by the callee); `false` if the model
     /// cannot be evaluated there (e.g. the solution diverges).
     fn residuals(&mut self, u: &[f64], r: &mut Vec<f64>) -> bool;
+
+    /// Residuals at several points at once (`r[i]` for `us[i]`), e.g. the
+    /// columns of a finite-difference Jacobian run as one batch; returns
+    /// which could be evaluated. By default one point at a time.
+    fn residuals_many(&mut self, us: &[Vec<f64>], r: &mut [Vec<f64>]) -> Vec<bool> {
+        us.iter()
+            .zip(r.iter_mut())
+            .map(|(u, r)| self.residuals(u, r))
+            .collect()
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -61,28 +71,36 @@ fn jacobian<P: Problem>(
 ) -> Option<DMatrix<f64>> {
     let (m, n) = (r0.len(), u.len());
     let mut j = DMatrix::<f64>::zeros(m, n);
-    let mut r = Vec::with_capacity(m);
-    let mut up = u.to_vec();
+    // Every column's forward step, evaluated together.
+    let mut hs = Vec::with_capacity(n);
+    let mut ups = Vec::with_capacity(n);
     for c in 0..n {
         let mut h = 1e-6 * u[c].abs().max(1.0);
         if u[c] + h > o.upper[c] {
             h = -h;
         }
+        let mut up = u.to_vec();
         up[c] = u[c] + h;
-        *evals += 1;
-        if !p.residuals(&up, &mut r) || r.len() != m {
+        hs.push(h);
+        ups.push(up);
+    }
+    let mut rs = vec![Vec::with_capacity(m); n];
+    *evals += n;
+    let ok = p.residuals_many(&ups, &mut rs);
+    for c in 0..n {
+        let mut h = hs[c];
+        if !ok.get(c).copied().unwrap_or(false) || rs[c].len() != m {
             // try the other side
             h = -h;
-            up[c] = u[c] + h;
+            ups[c][c] = u[c] + h;
             *evals += 1;
-            if !p.residuals(&up, &mut r) || r.len() != m {
+            if !p.residuals(&ups[c], &mut rs[c]) || rs[c].len() != m {
                 return None;
             }
         }
         for i in 0..m {
-            j[(i, c)] = (r[i] - r0[i]) / h;
+            j[(i, c)] = (rs[c][i] - r0[i]) / h;
         }
-        up[c] = u[c];
     }
     Some(j)
 }

@@ -15,7 +15,9 @@
 pub mod decay;
 pub mod lm;
 
-use crate::engine::{EngineError, Machine, Program, RunSettings, simulate_at};
+use crate::engine::{
+    Batch, EngineError, Machine, Program, RunSettings, simulate_at, simulate_batch,
+};
 use crate::record::Trimmed;
 use crate::source::nearest;
 use serde::Serialize;
@@ -182,47 +184,83 @@ impl Problem<'_> {
         self.program.pot_values(&overrides)
     }
 
+    /// Record `r`'s start state for parameters `u`, from the machine's
+    /// initial state `x0`.
+    fn start_state(&self, mut x0: Vec<f64>, r: usize, u: &[f64]) -> Vec<f64> {
+        let n_pots = self.tuned.len();
+        for (k, &(si, v)) in self.setups[r].ics.iter().enumerate() {
+            x0[si] = v;
+            if let Some(j) = self
+                .ic_params
+                .iter()
+                .position(|&(rr, kk)| rr == r && kk == k)
+            {
+                x0[si] = u[n_pots + j] * self.scale[n_pots + j];
+            }
+        }
+        x0
+    }
+
+    /// Record `r`'s used sample times and run settings.
+    fn run_for(&self, r: usize) -> (&[f64], RunSettings) {
+        let n = self.used[r];
+        let times = &self.records[r].channels[0].t[..n];
+        let run = RunSettings {
+            t_end: times[n - 1].max(self.dt),
+            dt: self.dt,
+            sample: self.dt,
+            limit: self.program.run.limit,
+        };
+        (times, run)
+    }
+
     /// The model at every used sample of every record.
     fn predict(&self, u: &[f64]) -> Result<Vec<Vec<Vec<f64>>>, EngineError> {
         let pots = self.pots_at(u);
         let mut m = Machine::new(self.program, pots)?;
-        let n_pots = self.tuned.len();
         let mut out = Vec::with_capacity(self.records.len());
-        for (r, rec) in self.records.iter().enumerate() {
-            let setup = &self.setups[r];
-            let mut x0 = m.initial_state();
-            for (k, &(si, v)) in setup.ics.iter().enumerate() {
-                x0[si] = v;
-                if let Some(j) = self
-                    .ic_params
-                    .iter()
-                    .position(|&(rr, kk)| rr == r && kk == k)
-                {
-                    x0[si] = u[n_pots + j] * self.scale[n_pots + j];
-                }
-            }
-            let n = self.used[r];
-            let times = &rec.channels[0].t[..n];
-            let run = RunSettings {
-                t_end: times[n - 1].max(self.dt),
-                dt: self.dt,
-                sample: self.dt,
-                limit: self.program.run.limit,
-            };
+        for r in 0..self.records.len() {
+            let x0 = self.start_state(m.initial_state(), r, u);
+            let (times, run) = self.run_for(r);
             let trace = simulate_at(&mut m, &x0, &run, times)?;
             out.push(trace.values);
         }
         Ok(out)
     }
-}
 
-impl lm::Problem for Problem<'_> {
-    fn residuals(&mut self, u: &[f64], r: &mut Vec<f64>) -> bool {
-        self.evaluations += 1;
+    /// [`Self::predict`] at several parameter sets, run as one batch per
+    /// record: `[set][record][channel][sample]`, or the set's error.
+    fn predict_many(&self, us: &[Vec<f64>]) -> Vec<Result<Vec<Vec<Vec<f64>>>, EngineError>> {
+        let pots: Vec<Vec<f64>> = us.iter().map(|u| self.pots_at(u)).collect();
+        let batch = Batch::new(self.program, &pots);
+        let init = batch.initial_states();
+        let mut out: Vec<Result<Vec<Vec<Vec<f64>>>, EngineError>> =
+            us.iter().map(|_| Ok(Vec::new())).collect();
+        for r in 0..self.records.len() {
+            let x0: Vec<Vec<f64>> = us
+                .iter()
+                .zip(&init)
+                .map(|(u, x)| self.start_state(x.clone(), r, u))
+                .collect();
+            let (times, run) = self.run_for(r);
+            for (o, tr) in out
+                .iter_mut()
+                .zip(simulate_batch(&batch, &x0, &run, Some(times)))
+            {
+                if let Ok(v) = o {
+                    match tr {
+                        Ok(tr) => v.push(tr.values),
+                        Err(e) => *o = Err(e),
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Residuals of a prediction; `None` if it failed.
+    fn residuals_of(&self, pred: &[Vec<Vec<f64>>], r: &mut Vec<f64>) {
         r.clear();
-        let Ok(pred) = self.predict(u) else {
-            return false;
-        };
         for (ri, rec) in self.records.iter().enumerate() {
             let setup = &self.setups[ri];
             for (pi, &(tc, rc)) in setup.pairs.iter().enumerate() {
@@ -233,9 +271,39 @@ impl lm::Problem for Problem<'_> {
                 }
             }
         }
+    }
+}
+
+impl lm::Problem for Problem<'_> {
+    fn residuals(&mut self, u: &[f64], r: &mut Vec<f64>) -> bool {
+        self.evaluations += 1;
+        r.clear();
+        let Ok(pred) = self.predict(u) else {
+            return false;
+        };
+        self.residuals_of(&pred, r);
         let cost = 0.5 * r.iter().map(|x| x * x).sum::<f64>();
         (self.progress)(self.evaluations, cost);
         true
+    }
+
+    fn residuals_many(&mut self, us: &[Vec<f64>], rs: &mut [Vec<f64>]) -> Vec<bool> {
+        let preds = self.predict_many(us);
+        preds
+            .into_iter()
+            .zip(rs.iter_mut())
+            .map(|(pred, r)| {
+                self.evaluations += 1;
+                r.clear();
+                let Ok(pred) = pred else {
+                    return false;
+                };
+                self.residuals_of(&pred, r);
+                let cost = 0.5 * r.iter().map(|x| x * x).sum::<f64>();
+                (self.progress)(self.evaluations, cost);
+                true
+            })
+            .collect()
     }
 }
 
