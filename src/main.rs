@@ -1629,21 +1629,7 @@ fn bench(a: &BenchArgs) -> Result<(), Failure> {
         if a.json {
             out!("{}", serde_json::to_string_pretty(&r).expect("json"));
         } else {
-            out!(
-                "fit of {} pots of {} to two 8-s records at 50 Hz (dt = 0.005 s, start 20 % off): {:.3} s, {} runs of the diagram, {} iterations, {}; largest error {:.2e} (relative), χ²_red {:.3}",
-                r.pots.len(),
-                a.diagram.display(),
-                r.wall_time_s,
-                r.evaluations,
-                r.iterations,
-                if r.converged {
-                    "converged"
-                } else {
-                    "NOT converged"
-                },
-                r.max_relative_error,
-                r.chi2_reduced
-            );
+            out!("{} of {}", r, a.diagram.display());
         }
         return Ok(());
     }
@@ -1661,32 +1647,23 @@ fn bench(a: &BenchArgs) -> Result<(), Failure> {
     };
     let values = pot_values(&program, &a.pots, &forcing)?;
     let mut machine = Machine::new(&program, values)?;
-    let r = seda::bench::run(&mut machine, program.run.dt, a.steps, a.repeats)?;
+    let concealed = ["test1.csv", "test2.csv"].map(|f| Path::new("tests/data/concealed").join(f));
+    let r = seda::bench::suite(
+        &a.diagram,
+        &mut machine,
+        a.steps,
+        a.repeats,
+        Path::new("diagrams/hallberg_simplified.yaml"),
+        &concealed,
+    )
+    .map_err(|e| Failure {
+        code: 1,
+        text: format!("error: {e}"),
+    })?;
     if a.json {
         out!("{}", serde_json::to_string_pretty(&r).expect("json"));
     } else {
-        out!(
-            "{} ({} steps of {} s, best of {}):",
-            a.diagram.display(),
-            r.steps,
-            r.dt,
-            r.repeats
-        );
-        out!(
-            "  compiled diagram  {:>8.3} M steps/s",
-            r.engine_steps_per_s / 1e6
-        );
-        out!(
-            "  hand-written Rust {:>8.3} M steps/s  ratio {:.2}  (forcing once per stage time, as the engine)",
-            r.hand_written_steps_per_s / 1e6,
-            r.ratio
-        );
-        out!(
-            "  hand-written Rust {:>8.3} M steps/s  ratio {:.2}  (plain: forcing at every stage)",
-            r.hand_written_plain_steps_per_s / 1e6,
-            r.ratio_plain
-        );
-        out!("  final states agree to {:.1e}", r.max_state_difference);
+        out!("{r}");
     }
     Ok(())
 }

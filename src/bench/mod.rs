@@ -317,9 +317,7 @@ pub struct FitBenchReport {
 pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
     use crate::engine::{RunSettings, simulate};
     use crate::record::{Record, Selection};
-    let names = [
-        "a_z", "n_z1", "n_z2", "q_z1", "q_z2", "a_t", "n_t1", "n_t2", "q_t1", "q_t2",
-    ];
+    let names = FIT_POTS;
     let truth = program.pot_values(&[]);
     let idx = |n: &str| {
         program
@@ -390,4 +388,316 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
         chi2_reduced: r.chi2_reduced,
         samples: r.samples,
     })
+}
+
+/// Figures of the Jacobian benchmark: the runs of one finite-difference
+/// Jacobian of the Hallberg fit, batched and one by one.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct JacobianBenchReport {
+    /// Perturbed pot sets (one per tuned pot).
+    pub lanes: usize,
+    /// Samples recorded per run.
+    pub samples: usize,
+    /// One batch of all lanes (s, best of `repeats`).
+    pub batched_s: f64,
+    /// The same runs one at a time with [`Machine`] (s, best of `repeats`).
+    pub separate_s: f64,
+    /// separate / batched (> 1: the batch is faster).
+    pub ratio: f64,
+    /// Largest difference between a lane and its single run (0: bit-identical).
+    pub max_difference: f64,
+    pub repeats: usize,
+}
+
+/// The pots the fit benchmark tunes: inertia, damping and coupling.
+pub const FIT_POTS: [&str; 10] = [
+    "a_z", "n_z1", "n_z2", "q_z1", "q_z2", "a_t", "n_t1", "n_t2", "q_t1", "q_t2",
+];
+
+/// Time the ten runs of one Jacobian of the fit benchmark (each of the
+/// [`FIT_POTS`] perturbed by 1e-6 relative; an 8-s run at dt = 0.005 s
+/// recorded at 50 Hz) as one [`Batch`](crate::engine::Batch) and as ten
+/// separate runs.
+pub fn jacobian_benchmark(
+    program: &Program,
+    repeats: usize,
+) -> Result<JacobianBenchReport, String> {
+    use crate::engine::{Batch, RunSettings, simulate_at, simulate_batch};
+    let truth = program.pot_values(&[]);
+    let mut sets = Vec::new();
+    for n in FIT_POTS {
+        let i = program
+            .pot_index(n)
+            .ok_or_else(|| format!("the diagram has no pot `{n}`"))?;
+        sets.push(program.pot_values(&[(i, truth[i] * (1.0 + 1e-6))]));
+    }
+    let run = RunSettings {
+        t_end: 8.0,
+        dt: 0.005,
+        sample: 0.02,
+        limit: 1e9,
+    };
+    let times = run.sample_times();
+    let repeats = repeats.max(1);
+    let (mut best_b, mut best_s) = (f64::INFINITY, f64::INFINITY);
+    let mut diff = 0.0f64;
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let batch = Batch::new(program, black_box(&sets));
+        let x0 = batch.initial_states();
+        let got = simulate_batch(&batch, &x0, &run, Some(&times));
+        best_b = best_b.min(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        let mut one = Vec::with_capacity(sets.len());
+        for pots in black_box(&sets) {
+            let mut m = Machine::new(program, pots.clone()).map_err(|e| e.to_string())?;
+            let x0 = m.initial_state();
+            one.push(simulate_at(&mut m, &x0, &run, &times).map_err(|e| e.to_string())?);
+        }
+        best_s = best_s.min(start.elapsed().as_secs_f64());
+        for (g, o) in got.iter().zip(&one) {
+            let g = g.as_ref().map_err(|e| e.to_string())?;
+            for (a, b) in g.values.iter().flatten().zip(o.values.iter().flatten()) {
+                diff = diff.max((a - b).abs());
+            }
+        }
+    }
+    Ok(JacobianBenchReport {
+        lanes: sets.len(),
+        samples: times.len(),
+        batched_s: best_b,
+        separate_s: best_s,
+        ratio: best_s / best_b,
+        max_difference: diff,
+        repeats,
+    })
+}
+
+/// Figures of the diagnosis benchmark.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DiagnoseBenchReport {
+    pub diagram: String,
+    pub records: Vec<String>,
+    /// Wall time of the whole diagnosis (s, best of `repeats`).
+    pub wall_time_s: f64,
+    pub fits: usize,
+    pub samples: usize,
+    /// The physics accepted, as `physics (equation)`.
+    pub found: Vec<String>,
+    pub threads: usize,
+    pub repeats: usize,
+}
+
+/// Time `seda diagnose DIAGRAM --record R1 --record R2 … --dt 0.005` as the
+/// library runs it (default options: the machine's cores, at most 4).
+pub fn diagnose_benchmark(
+    diagram: &std::path::Path,
+    records: &[std::path::PathBuf],
+    repeats: usize,
+) -> Result<DiagnoseBenchReport, String> {
+    use crate::diagnose::{DiagnoseOptions, diagnose};
+    use crate::record::{Record, Selection};
+    let program = crate::diagram::load(diagram)
+        .map_err(|e| e.to_string())?
+        .program;
+    let file = crate::diagram::load_flat(diagram).map_err(|e| e.to_string())?;
+    let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
+    let mut recs = Vec::new();
+    for path in records {
+        recs.push(
+            Record::load(path)
+                .and_then(|r| r.select(&wanted, &[], &Selection::default()))
+                .map_err(|e| e.to_string())?,
+        );
+    }
+    let options = DiagnoseOptions {
+        dt: Some(0.005),
+        ..DiagnoseOptions::default()
+    };
+    let repeats = repeats.max(1);
+    let mut best = f64::INFINITY;
+    let mut last = None;
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let r = diagnose(&file, &recs, &options, &|_| {}).map_err(|e| e.to_string())?;
+        best = best.min(start.elapsed().as_secs_f64());
+        last = Some(r);
+    }
+    let r = last.ok_or("no run")?;
+    Ok(DiagnoseBenchReport {
+        diagram: diagram.display().to_string(),
+        records: records.iter().map(|p| p.display().to_string()).collect(),
+        wall_time_s: best,
+        fits: r.fits,
+        samples: r.samples,
+        found: r
+            .findings
+            .iter()
+            .filter(|f| f.accepted)
+            .map(|f| format!("{} ({})", f.physics, f.equation))
+            .collect(),
+        threads: options.threads,
+        repeats,
+    })
+}
+
+/// The figures of seda 5c81175 (before the batched engine), measured on
+/// this 2-core machine with the release build (best of several runs):
+/// `seda bench --fit` and the diagnosis of the concealed records.
+pub const BASELINE_FIT_S: f64 = 0.0607;
+/// See [`BASELINE_FIT_S`].
+pub const BASELINE_DIAGNOSE_S: f64 = 2.00;
+
+/// Everything `seda bench` measures, side by side in one run.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SuiteReport {
+    pub diagram: String,
+    /// Single run: compiled diagram against hand-written Rust.
+    pub single: BenchReport,
+    /// A 10-pot Jacobian, batched against 10 separate runs.
+    pub jacobian: JacobianBenchReport,
+    /// The complete Hallberg fit of two records.
+    pub fit: FitBenchReport,
+    /// The diagnosis of the shipped concealed records (None if they are
+    /// not found).
+    pub diagnosis: Option<DiagnoseBenchReport>,
+    pub baseline_fit_s: f64,
+    pub baseline_diagnose_s: f64,
+}
+
+/// Run every benchmark: the single run (`steps` steps, best of `repeats`)
+/// of `machine` (a Hallberg diagram with its pots bound), the Jacobian and
+/// the fit of `machine.program`, and the diagnosis of `records` with
+/// `diagnose_diagram` (skipped if the records are missing).
+pub fn suite(
+    diagram: &std::path::Path,
+    machine: &mut Machine,
+    steps: usize,
+    repeats: usize,
+    diagnose_diagram: &std::path::Path,
+    records: &[std::path::PathBuf],
+) -> Result<SuiteReport, String> {
+    let program = machine.program;
+    let single = run(machine, program.run.dt, steps, repeats).map_err(|e| e.to_string())?;
+    let jacobian = jacobian_benchmark(program, 10 * repeats.max(1))?;
+    let mut fit: Option<FitBenchReport> = None;
+    for _ in 0..repeats.max(1) {
+        let r = fit_benchmark(program)?;
+        if fit.as_ref().is_none_or(|f| r.wall_time_s < f.wall_time_s) {
+            fit = Some(r);
+        }
+    }
+    let fit = fit.ok_or("no fit")?;
+    let diagnosis = if records.iter().all(|p| p.exists()) && diagnose_diagram.exists() {
+        Some(diagnose_benchmark(diagnose_diagram, records, 2)?)
+    } else {
+        None
+    };
+    Ok(SuiteReport {
+        diagram: diagram.display().to_string(),
+        single,
+        jacobian,
+        fit,
+        diagnosis,
+        baseline_fit_s: BASELINE_FIT_S,
+        baseline_diagnose_s: BASELINE_DIAGNOSE_S,
+    })
+}
+
+impl std::fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "  compiled diagram  {:>8.3} M steps/s",
+            self.engine_steps_per_s / 1e6
+        )?;
+        writeln!(
+            f,
+            "  hand-written Rust {:>8.3} M steps/s  ratio {:.2}  (forcing once per stage time, as the engine)",
+            self.hand_written_steps_per_s / 1e6,
+            self.ratio
+        )?;
+        writeln!(
+            f,
+            "  hand-written Rust {:>8.3} M steps/s  ratio {:.2}  (plain: forcing at every stage)",
+            self.hand_written_plain_steps_per_s / 1e6,
+            self.ratio_plain
+        )?;
+        write!(
+            f,
+            "  final states agree to {:.1e}",
+            self.max_state_difference
+        )
+    }
+}
+
+impl std::fmt::Display for FitBenchReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "fit of {} pots to two 8-s records at 50 Hz (dt = 0.005 s, start 20 % off): {:.3} s, {} runs of the diagram, {} iterations, {}; largest error {:.2e} (relative), χ²_red {:.3}",
+            self.pots.len(),
+            self.wall_time_s,
+            self.evaluations,
+            self.iterations,
+            if self.converged {
+                "converged"
+            } else {
+                "NOT converged"
+            },
+            self.max_relative_error,
+            self.chi2_reduced
+        )
+    }
+}
+
+impl std::fmt::Display for SuiteReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = &self.single;
+        writeln!(
+            f,
+            "{} — single run ({} steps of {} s, best of {}):",
+            self.diagram, s.steps, s.dt, s.repeats
+        )?;
+        writeln!(f, "{s}")?;
+        let j = &self.jacobian;
+        writeln!(
+            f,
+            "Jacobian of {} pots ({} runs of {} samples): batched {:.2} ms, separate {:.2} ms, ratio {:.2} (target ≥ 3); lanes equal single runs to {:.1e}",
+            j.lanes,
+            j.lanes,
+            j.samples,
+            j.batched_s * 1e3,
+            j.separate_s * 1e3,
+            j.ratio,
+            j.max_difference
+        )?;
+        writeln!(
+            f,
+            "Complete Hallberg {} — {:.2}× faster than before the batched engine ({:.4} s)",
+            self.fit,
+            self.baseline_fit_s / self.fit.wall_time_s,
+            self.baseline_fit_s
+        )?;
+        match &self.diagnosis {
+            Some(d) => write!(
+                f,
+                "Diagnosis of {} with {} ({} fits, {} threads, best of {}): {:.3} s — {:.2}× faster than before ({:.2} s); found: {}",
+                d.records.join(", "),
+                d.diagram,
+                d.fits,
+                d.threads,
+                d.repeats,
+                d.wall_time_s,
+                self.baseline_diagnose_s / d.wall_time_s,
+                self.baseline_diagnose_s,
+                if d.found.is_empty() {
+                    "nothing".to_string()
+                } else {
+                    d.found.join(", ")
+                }
+            ),
+            None => write!(f, "Diagnosis: the concealed records were not found"),
+        }
+    }
 }
