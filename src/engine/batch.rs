@@ -239,23 +239,45 @@ impl Kernel {
 pub(super) const W: usize = 4;
 
 /// Block `b` (W lanes) of row `i` of a lane-minor array of `l` lanes.
+///
+/// Unchecked: every row an operation names was verified against its
+/// array when the lanes were bound (`Machine::verify_slots` checks every
+/// slot and term of every lane; the kernel's arrays hold `l` lanes of each
+/// of those rows, `l` a multiple of W, and never change length), as the
+/// single-run evaluator's `Slots` relies on. Bounds checks here cost about
+/// a third of the batch's time.
 #[inline(always)]
 fn get(v: &[f64], i: u32, l: usize, b: usize) -> [f64; W] {
     let s = i as usize * l + b * W;
-    let mut out = [0.0; W];
-    out.copy_from_slice(&v[s..s + W]);
-    out
+    debug_assert!(s + W <= v.len());
+    // SAFETY: in bounds, see above; `[f64; W]` has the alignment of f64.
+    unsafe { std::ptr::read(v.as_ptr().add(s) as *const [f64; W]) }
 }
 
 #[inline(always)]
 fn put(v: &mut [f64], i: u32, l: usize, b: usize, x: [f64; W]) {
     let s = i as usize * l + b * W;
-    v[s..s + W].copy_from_slice(&x);
+    debug_assert!(s + W <= v.len());
+    // SAFETY: as for `get`.
+    unsafe { std::ptr::write(v.as_mut_ptr().add(s) as *mut [f64; W], x) }
+}
+
+/// Copy `n` rows of `l` lanes in whole blocks (fixed-size moves, not a
+/// call to `memcpy` per row).
+#[inline(always)]
+fn copy_row(dst: &mut [f64], d: u32, src: &[f64], s: u32, l: usize) {
+    for b in 0..l / W {
+        put(dst, d, l, b, get(src, s, l, b));
+    }
 }
 
 #[inline(always)]
 fn map1(x: [f64; W], f: impl Fn(f64) -> f64) -> [f64; W] {
-    x.map(f)
+    let mut o = x;
+    for w in 0..W {
+        o[w] = f(x[w]);
+    }
+    o
 }
 
 /// The value `Iterator::sum` of `f64` starts from (kept so that a lane's
@@ -267,13 +289,13 @@ fn sum_start() -> f64 {
 impl Kernel {
     /// Evaluate every lane at time `t` and states `x` (`x[state * l + lane]`);
     /// the state derivatives go to `dx`, the signals stay in `self.sig`.
+    #[inline(always)]
     fn derivatives(&mut self, p: &Program, t: f64, last_t: &mut f64, x: &[f64], dx: &mut [f64]) {
         let l = self.l;
         let nb = l / W;
         let sig = &mut self.sig;
         for (i, st) in p.states.iter().enumerate() {
-            let s = st.slot as usize * l;
-            sig[s..s + l].copy_from_slice(&x[i * l..(i + 1) * l]);
+            copy_row(sig, st.slot, x, i as u32, l);
         }
         let start = if t == *last_t { self.n_time_ops } else { 0 };
         *last_t = t;
@@ -485,8 +507,7 @@ impl Kernel {
             }
         }
         for (i, st) in p.states.iter().enumerate() {
-            let s = st.deriv_slot as usize * l;
-            dx[i * l..(i + 1) * l].copy_from_slice(&sig[s..s + l]);
+            copy_row(dx, i as u32, sig, st.deriv_slot, l);
         }
     }
 }
@@ -533,7 +554,7 @@ pub fn simulate_batch(
     match &batch.kernel {
         Some(kernel) => {
             let mut kernel = kernel.clone();
-            let results = run_kernel(batch, &mut kernel, x0, run, times, &out);
+            let results = run_kernel_best(batch, &mut kernel, x0, run, times, &out);
             for (lane, r) in kernel.members.iter().zip(results) {
                 if out[*lane].is_none() {
                     out[*lane] = Some(r);
@@ -556,8 +577,45 @@ pub fn simulate_batch(
         .collect()
 }
 
+/// [`run_kernel`] compiled for the widest vectors the processor has.
+///
+/// With AVX the lanes' rows are processed four at a time instead of two;
+/// the arithmetic is the same IEEE operations in the same order (Rust
+/// never fuses a multiply and an add), so results do not change.
+fn run_kernel_best(
+    batch: &Batch<'_>,
+    kn: &mut Kernel,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: &[f64],
+    pre: &[Option<Result<Trace, EngineError>>],
+) -> Vec<Result<Trace, EngineError>> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the processor supports AVX (checked just above).
+            return unsafe { run_kernel_avx(batch, kn, x0, run, times, pre) };
+        }
+    }
+    run_kernel(batch, kn, x0, run, times, pre)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn run_kernel_avx(
+    batch: &Batch<'_>,
+    kn: &mut Kernel,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: &[f64],
+    pre: &[Option<Result<Trace, EngineError>>],
+) -> Vec<Result<Trace, EngineError>> {
+    run_kernel(batch, kn, x0, run, times, pre)
+}
+
 /// The lock-step run of the kernel's lanes: [`super::simulate_at`] over
 /// rows of lanes.
+#[inline(always)]
 fn run_kernel(
     batch: &Batch<'_>,
     kn: &mut Kernel,
@@ -638,8 +696,12 @@ fn run_kernel(
             (step + 1) as f64 * run.dt
         };
         let h = t_next - t;
-        x_prev.copy_from_slice(&x);
-        f_prev.copy_from_slice(&k1);
+        // The step's start is kept only if a sample falls inside the step.
+        let interpolate = sample_time(next_sample) < t_next - 1e-9 * run.dt;
+        if interpolate {
+            x_prev.copy_from_slice(&x);
+            f_prev.copy_from_slice(&k1);
+        }
         // RK4, as `Rk4::step_from_k1`, on every lane at once.
         let half = 0.5 * h;
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k1) {

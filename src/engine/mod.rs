@@ -240,8 +240,11 @@ pub fn simulate_at(
             (step + 1) as f64 * run.dt
         };
         let h = t_next - t;
-        x_prev.copy_from_slice(&x);
-        f_prev.copy_from_slice(&rk.k1);
+        // The step's start is kept only if a sample falls inside the step.
+        if sample_time(next_sample) < t_next - 1e-9 * run.dt {
+            x_prev.copy_from_slice(&x);
+            f_prev.copy_from_slice(&rk.k1);
+        }
         rk.step_from_k1(machine, t, t_next, &mut x)?;
         for (i, &xi) in x.iter().enumerate() {
             if !xi.is_finite() || xi.abs() > run.limit {
