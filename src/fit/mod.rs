@@ -164,7 +164,12 @@ struct Problem<'a> {
     dt: f64,
     evaluations: usize,
     progress: &'a mut dyn FnMut(usize, f64),
+    /// The last successful prediction: (parameters, samples used, prediction).
+    last: Option<(Vec<f64>, Vec<usize>, Prediction)>,
 }
+
+/// The model at every used sample of every record: `[record][channel][sample]`.
+type Prediction = Vec<Vec<Vec<f64>>>;
 
 impl Problem<'_> {
     fn pots_at(&self, u: &[f64]) -> Vec<f64> {
@@ -228,34 +233,84 @@ impl Problem<'_> {
         Ok(out)
     }
 
+    /// The one record a parameter set's prediction can differ in from the
+    /// last prediction's: `Some(r)` when `u` differs from its parameters
+    /// only in initial conditions of record r (a Jacobian column of a
+    /// fitted initial condition), `None` when every record must be run.
+    fn only_record(&self, u: &[f64]) -> Option<usize> {
+        let (u0, used, _) = self.last.as_ref()?;
+        if *used != self.used || u0.len() != u.len() {
+            return None;
+        }
+        let n_pots = self.tuned.len();
+        let mut record = None;
+        for (j, (a, b)) in u.iter().zip(u0).enumerate() {
+            if a != b {
+                let r = self.ic_params.get(j.checked_sub(n_pots)?)?.0;
+                if record.is_some_and(|q| q != r) {
+                    return None;
+                }
+                record = Some(r);
+            }
+        }
+        record
+    }
+
     /// [`Self::predict`] at several parameter sets, run as one batch per
-    /// record: `[set][record][channel][sample]`, or the set's error.
-    fn predict_many(&self, us: &[Vec<f64>]) -> Vec<Result<Vec<Vec<Vec<f64>>>, EngineError>> {
+    /// record (a set that differs from the last prediction only in another
+    /// record's initial conditions reuses the last prediction for this
+    /// record: the runs would be the same): `[set]`, or the set's error.
+    fn predict_many(&self, us: &[Vec<f64>]) -> Vec<Result<Prediction, EngineError>> {
         let pots: Vec<Vec<f64>> = us.iter().map(|u| self.pots_at(u)).collect();
-        let batch = Batch::new(self.program, &pots);
-        let init = batch.initial_states();
-        let mut out: Vec<Result<Vec<Vec<Vec<f64>>>, EngineError>> =
-            us.iter().map(|_| Ok(Vec::new())).collect();
-        for r in 0..self.records.len() {
-            let x0: Vec<Vec<f64>> = us
+        let only: Vec<Option<usize>> = us.iter().map(|u| self.only_record(u)).collect();
+        let n_rec = self.records.len();
+        let mut out: Vec<Result<Vec<Option<Vec<Vec<f64>>>>, EngineError>> =
+            us.iter().map(|_| Ok(vec![None; n_rec])).collect();
+        for r in 0..n_rec {
+            let lanes: Vec<usize> = (0..us.len())
+                .filter(|&i| only[i].is_none_or(|q| q == r))
+                .collect();
+            if let Some((_, _, pred)) = &self.last {
+                for i in (0..us.len()).filter(|i| !lanes.contains(i)) {
+                    if let Ok(v) = &mut out[i] {
+                        v[r] = Some(pred[r].clone());
+                    }
+                }
+            }
+            if lanes.is_empty() {
+                continue;
+            }
+            let sets: Vec<Vec<f64>> = lanes.iter().map(|&i| pots[i].clone()).collect();
+            let batch = Batch::new(self.program, &sets);
+            let x0: Vec<Vec<f64>> = lanes
                 .iter()
-                .zip(&init)
-                .map(|(u, x)| self.start_state(x.clone(), r, u))
+                .zip(batch.initial_states())
+                .map(|(&i, x)| self.start_state(x, r, &us[i]))
                 .collect();
             let (times, run) = self.run_for(r);
-            for (o, tr) in out
-                .iter_mut()
+            for (&i, tr) in lanes
+                .iter()
                 .zip(simulate_batch(&batch, &x0, &run, Some(times)))
             {
-                if let Ok(v) = o {
+                if let Ok(v) = &mut out[i] {
                     match tr {
-                        Ok(tr) => v.push(tr.values),
-                        Err(e) => *o = Err(e),
+                        Ok(tr) => v[r] = Some(tr.values),
+                        Err(e) => out[i] = Err(e),
                     }
                 }
             }
         }
-        out
+        out.into_iter()
+            .map(|o| {
+                o.and_then(|v| {
+                    v.into_iter()
+                        .map(|x| {
+                            x.ok_or_else(|| EngineError::Settings("record not run".into()))
+                        })
+                        .collect()
+                })
+            })
+            .collect()
     }
 
     /// Residuals of a prediction; `None` if it failed.
@@ -282,6 +337,7 @@ impl lm::Problem for Problem<'_> {
             return false;
         };
         self.residuals_of(&pred, r);
+        self.last = Some((u.to_vec(), self.used.clone(), pred));
         let cost = 0.5 * r.iter().map(|x| x * x).sum::<f64>();
         (self.progress)(self.evaluations, cost);
         true
@@ -486,6 +542,7 @@ pub fn fit(
         dt,
         evaluations: 0,
         progress,
+        last: None,
     };
     let mut u = u0.clone();
     let mut iterations = 0;
