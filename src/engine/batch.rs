@@ -48,8 +48,9 @@ pub struct Batch<'p> {
     program: &'p Program,
     /// One machine per lane (or the error binding its pots gave).
     lanes: Vec<Result<Machine<'p>, EngineError>>,
-    /// The lanes run together, if the program can be batched.
-    kernel: Option<Kernel>,
+    /// The lanes run together (the program has no Newton loop and every
+    /// lane lowered to the same operations).
+    batchable: bool,
 }
 
 /// The lowered operations of the batched lanes, as rows over the lanes.
@@ -102,11 +103,12 @@ impl<'p> Batch<'p> {
             .into_iter()
             .map(|r| r.and_then(|(m, ops)| m.finish(ops, true, mask.as_ref())))
             .collect();
-        let kernel = Kernel::build(&lanes);
+        let refs: Vec<&Result<Machine<'p>, EngineError>> = lanes.iter().collect();
+        let batchable = Kernel::build(&refs).is_some();
         Batch {
             program,
             lanes,
-            kernel,
+            batchable,
         }
     }
 
@@ -122,7 +124,7 @@ impl<'p> Batch<'p> {
 
     /// True when the lanes run in lock-step (else lane by lane).
     pub fn is_batched(&self) -> bool {
-        self.kernel.is_some()
+        self.batchable
     }
 
     /// The program the lanes run.
@@ -146,7 +148,8 @@ impl<'p> Batch<'p> {
 }
 
 impl Kernel {
-    fn build(lanes: &[Result<Machine<'_>, EngineError>]) -> Option<Kernel> {
+    /// The kernel of the lanes that bound (`members` index into `lanes`).
+    fn build(lanes: &[&Result<Machine<'_>, EngineError>]) -> Option<Kernel> {
         let members: Vec<usize> = (0..lanes.len()).filter(|&i| lanes[i].is_ok()).collect();
         let ms: Vec<&Machine> = members
             .iter()
@@ -525,48 +528,69 @@ pub fn simulate_batch(
     run: &RunSettings,
     times: Option<&[f64]>,
 ) -> Vec<Result<Trace, EngineError>> {
+    let all: Vec<usize> = (0..batch.len()).collect();
+    simulate_batch_lanes(batch, &all, x0, run, times)
+}
+
+/// As [`simulate_batch`] for the lanes `lanes` of `batch` only (indices,
+/// each with its initial state `x0[k]` for `lanes[k]`): one binding of the
+/// pot sets serves runs of different subsets (e.g. one per record, each
+/// with only the lanes whose runs differ). Returns one result per listed
+/// lane.
+pub fn simulate_batch_lanes(
+    batch: &Batch<'_>,
+    lanes: &[usize],
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: Option<&[f64]>,
+) -> Vec<Result<Trace, EngineError>> {
     let owned;
     let times = match times {
         Some(t) => t,
         None => {
             if let Err(e) = run.validate() {
-                return vec![Err(e); batch.len()];
+                return vec![Err(e); lanes.len()];
             }
             owned = run.sample_times();
             &owned
         }
     };
     if let Err(e) = run.check_times(times) {
-        return vec![Err(e); batch.len()];
+        return vec![Err(e); lanes.len()];
     }
     let p = batch.program;
     let n = p.states.len();
-    let mut out: Vec<Option<Result<Trace, EngineError>>> = (0..batch.len()).map(|_| None).collect();
-    for (i, lane) in batch.lanes.iter().enumerate() {
+    let missing = Err(EngineError::Settings("no such lane in the batch".into()));
+    let sel: Vec<&Result<Machine, EngineError>> = lanes
+        .iter()
+        .map(|&i| batch.lanes.get(i).unwrap_or(&missing))
+        .collect();
+    let mut out: Vec<Option<Result<Trace, EngineError>>> = (0..lanes.len()).map(|_| None).collect();
+    for (k, lane) in sel.iter().enumerate() {
         if let Err(e) = lane {
-            out[i] = Some(Err(e.clone()));
-        } else if x0.get(i).is_none_or(|x| x.len() != n) {
-            out[i] = Some(Err(EngineError::Settings(format!(
-                "lane {i}: the initial state must have {n} values"
+            out[k] = Some(Err(e.clone()));
+        } else if x0.get(k).is_none_or(|x| x.len() != n) {
+            out[k] = Some(Err(EngineError::Settings(format!(
+                "lane {}: the initial state must have {n} values",
+                lanes[k]
             ))));
         }
     }
-    match &batch.kernel {
-        Some(kernel) => {
-            let mut kernel = kernel.clone();
-            let results = run_kernel_best(batch, &mut kernel, x0, run, times, &out);
-            for (lane, r) in kernel.members.iter().zip(results) {
-                if out[*lane].is_none() {
-                    out[*lane] = Some(r);
+    match Kernel::build(&sel).filter(|_| batch.batchable) {
+        Some(mut kernel) => {
+            let results = run_kernel_best(p, &sel, &mut kernel, x0, run, times, &out);
+            for (k, r) in kernel.members.iter().zip(results) {
+                if out[*k].is_none() {
+                    out[*k] = Some(r);
                 }
             }
         }
         None => {
-            for (i, lane) in batch.lanes.iter().enumerate() {
-                if out[i].is_none() {
+            for (k, lane) in sel.iter().enumerate() {
+                if out[k].is_none() {
                     if let Ok(m) = lane {
                         let mut m = m.clone();
-                        out[i] = Some(super::simulate_at(&mut m, &x0[i], run, times));
+                        out[k] = Some(super::simulate_at(&mut m, &x0[k], run, times));
                     }
                 }
             }
@@ -583,7 +607,8 @@ pub fn simulate_batch(
 /// the arithmetic is the same IEEE operations in the same order (Rust
 /// never fuses a multiply and an add), so results do not change.
 fn run_kernel_best(
-    batch: &Batch<'_>,
+    p: &Program,
+    machines: &[&Result<Machine<'_>, EngineError>],
     kn: &mut Kernel,
     x0: &[Vec<f64>],
     run: &RunSettings,
@@ -594,37 +619,38 @@ fn run_kernel_best(
     {
         if std::arch::is_x86_feature_detected!("avx") {
             // SAFETY: the processor supports AVX (checked just above).
-            return unsafe { run_kernel_avx(batch, kn, x0, run, times, pre) };
+            return unsafe { run_kernel_avx(p, machines, kn, x0, run, times, pre) };
         }
     }
-    run_kernel(batch, kn, x0, run, times, pre)
+    run_kernel(p, machines, kn, x0, run, times, pre)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn run_kernel_avx(
-    batch: &Batch<'_>,
+    p: &Program,
+    machines: &[&Result<Machine<'_>, EngineError>],
     kn: &mut Kernel,
     x0: &[Vec<f64>],
     run: &RunSettings,
     times: &[f64],
     pre: &[Option<Result<Trace, EngineError>>],
 ) -> Vec<Result<Trace, EngineError>> {
-    run_kernel(batch, kn, x0, run, times, pre)
+    run_kernel(p, machines, kn, x0, run, times, pre)
 }
 
 /// The lock-step run of the kernel's lanes: [`super::simulate_at`] over
 /// rows of lanes.
 #[inline(always)]
 fn run_kernel(
-    batch: &Batch<'_>,
+    p: &Program,
+    machines: &[&Result<Machine<'_>, EngineError>],
     kn: &mut Kernel,
     x0: &[Vec<f64>],
     run: &RunSettings,
     times: &[f64],
     pre: &[Option<Result<Trace, EngineError>>],
 ) -> Vec<Result<Trace, EngineError>> {
-    let p = batch.program;
     let n = p.states.len();
     let l = kn.l;
     let members = kn.members.clone();
@@ -731,7 +757,7 @@ fn run_kernel(
                     let xi = x[i * l + lane];
                     !xi.is_finite() || xi.abs() > run.limit
                 }) {
-                    let mut m = match &batch.lanes[members[lane]] {
+                    let mut m = match machines[members[lane]] {
                         Ok(m) => m.clone(),
                         Err(_) => continue,
                     };

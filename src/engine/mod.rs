@@ -10,7 +10,7 @@ pub mod program;
 mod rk4;
 mod trace;
 
-pub use batch::{Batch, simulate_batch};
+pub use batch::{Batch, simulate_batch, simulate_batch_lanes};
 pub use machine::Machine;
 pub use program::{Program, RunSettings};
 pub use rk4::{Rk4, System};

@@ -16,7 +16,7 @@ pub mod decay;
 pub mod lm;
 
 use crate::engine::{
-    Batch, EngineError, Machine, Program, RunSettings, simulate_at, simulate_batch,
+    Batch, EngineError, Machine, Program, RunSettings, simulate_at, simulate_batch_lanes,
 };
 use crate::record::Trimmed;
 use crate::source::nearest;
@@ -264,6 +264,8 @@ impl Problem<'_> {
         let pots: Vec<Vec<f64>> = us.iter().map(|u| self.pots_at(u)).collect();
         let only: Vec<Option<usize>> = us.iter().map(|u| self.only_record(u)).collect();
         let n_rec = self.records.len();
+        let batch = Batch::new(self.program, &pots);
+        let init = batch.initial_states();
         let mut out: Vec<Result<Vec<Option<Vec<Vec<f64>>>>, EngineError>> =
             us.iter().map(|_| Ok(vec![None; n_rec])).collect();
         for r in 0..n_rec {
@@ -280,17 +282,15 @@ impl Problem<'_> {
             if lanes.is_empty() {
                 continue;
             }
-            let sets: Vec<Vec<f64>> = lanes.iter().map(|&i| pots[i].clone()).collect();
-            let batch = Batch::new(self.program, &sets);
             let x0: Vec<Vec<f64>> = lanes
                 .iter()
-                .zip(batch.initial_states())
-                .map(|(&i, x)| self.start_state(x, r, &us[i]))
+                .map(|&i| self.start_state(init[i].clone(), r, &us[i]))
                 .collect();
             let (times, run) = self.run_for(r);
-            for (&i, tr) in lanes
-                .iter()
-                .zip(simulate_batch(&batch, &x0, &run, Some(times)))
+            for (&i, tr) in
+                lanes
+                    .iter()
+                    .zip(simulate_batch_lanes(&batch, &lanes, &x0, &run, Some(times)))
             {
                 if let Ok(v) = &mut out[i] {
                     match tr {
@@ -304,9 +304,7 @@ impl Problem<'_> {
             .map(|o| {
                 o.and_then(|v| {
                     v.into_iter()
-                        .map(|x| {
-                            x.ok_or_else(|| EngineError::Settings("record not run".into()))
-                        })
+                        .map(|x| x.ok_or_else(|| EngineError::Settings("record not run".into())))
                         .collect()
                 })
             })
