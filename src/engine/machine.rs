@@ -931,11 +931,15 @@ impl Multi {
         debug_assert_eq!(pr.len(), n4);
         if let &[o0, o1] = &self.outs[..] {
             let w = &self.w;
+            debug_assert_eq!(w.len(), 2 * self.slots.len());
             let (mut a0, mut a1) = (0.0, 0.0);
             let mut t = 0;
             let mut add = |g: f64| {
-                a0 += w[2 * t] * g;
-                a1 += w[2 * t + 1] * g;
+                // SAFETY: `w` holds two weights per term (checked in
+                // `Machine::verify_slots`), and t counts the terms.
+                let (w0, w1) = unsafe { (*w.get_unchecked(2 * t), *w.get_unchecked(2 * t + 1)) };
+                a0 += w0 * g;
+                a1 += w1 * g;
                 t += 1;
             };
             for &(x, _) in lin {

@@ -16,7 +16,7 @@ pub trait System {
 }
 
 impl System for super::Machine<'_> {
-    #[inline]
+    #[inline(always)]
     fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), EngineError> {
         super::Machine::derivatives(self, t, x, dx)
     }
@@ -83,8 +83,14 @@ impl Rk4 {
         }
         sys.derivatives(t_next, &self.tmp, &mut self.k4)?;
         let sixth = h / 6.0;
-        for (i, xi) in x.iter_mut().enumerate() {
-            *xi += sixth * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        for ((((xi, a), b), c), d) in x
+            .iter_mut()
+            .zip(&self.k1)
+            .zip(&self.k2)
+            .zip(&self.k3)
+            .zip(&self.k4)
+        {
+            *xi += sixth * (a + 2.0 * (b + c) + d);
         }
         Ok(())
     }
