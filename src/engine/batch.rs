@@ -23,6 +23,10 @@
 //! give different operations are run lane by lane with [`Machine`]: same
 //! results, no batching.
 
+// Rows are indexed by slot and term number, as the single-run evaluator
+// does; iterators would hide the lane-minor layout.
+#![allow(clippy::needless_range_loop)]
+
 use super::machine::{BOp, Machine};
 use super::trace::Trace;
 use super::{EngineError, Program, RunSettings};
@@ -587,11 +591,11 @@ pub fn simulate_batch_lanes(
         }
         None => {
             for (k, lane) in sel.iter().enumerate() {
-                if out[k].is_none() {
-                    if let Ok(m) = lane {
-                        let mut m = m.clone();
-                        out[k] = Some(super::simulate_at(&mut m, &x0[k], run, times));
-                    }
+                if out[k].is_none()
+                    && let Ok(m) = lane
+                {
+                    let mut m = m.clone();
+                    out[k] = Some(super::simulate_at(&mut m, &x0[k], run, times));
                 }
             }
         }
@@ -695,11 +699,10 @@ fn run_kernel(
     let record =
         |kn: &Kernel, ts: f64, traces: &mut [Trace], failed: &mut [Option<EngineError>]| {
             for lane in 0..l {
-                if failed[lane].is_none() {
-                    if let Err(e) = traces[lane].push_values(ts, |s| kn.sig[s as usize * l + lane])
-                    {
-                        failed[lane] = Some(e);
-                    }
+                if failed[lane].is_none()
+                    && let Err(e) = traces[lane].push_values(ts, |s| kn.sig[s as usize * l + lane])
+                {
+                    failed[lane] = Some(e);
                 }
             }
         };

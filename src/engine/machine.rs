@@ -215,8 +215,9 @@ impl<'p> Machine<'p> {
         let mut terms = vec![false; self.terms.len()];
         for op in &self.pending {
             if let BOp::Lin { first, n, .. } = *op {
-                for i in first as usize..(first + n) as usize {
-                    terms[i] = self.terms[i].k != 0.0;
+                let range = first as usize..(first + n) as usize;
+                for (keep, t) in terms[range.clone()].iter_mut().zip(&self.terms[range]) {
+                    *keep = t.k != 0.0;
                 }
             }
         }

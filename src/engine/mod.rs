@@ -167,7 +167,7 @@ impl RunSettings {
                 times.len() as f64 * 8.0 / 1e9
             )));
         }
-        if times.first().is_some_and(|&t| !(t >= 0.0))
+        if times.first().is_some_and(|&t| t < 0.0)
             || times.iter().any(|t| !t.is_finite())
             || times.windows(2).any(|w| w[1] < w[0])
         {

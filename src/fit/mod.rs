@@ -266,8 +266,9 @@ impl Problem<'_> {
         let n_rec = self.records.len();
         let batch = Batch::new(self.program, &pots);
         let init = batch.initial_states();
-        let mut out: Vec<Result<Vec<Option<Vec<Vec<f64>>>>, EngineError>> =
-            us.iter().map(|_| Ok(vec![None; n_rec])).collect();
+        // Per set: each record's channels, once run (or reused).
+        type Partial = Result<Vec<Option<Vec<Vec<f64>>>>, EngineError>;
+        let mut out: Vec<Partial> = us.iter().map(|_| Ok(vec![None; n_rec])).collect();
         for r in 0..n_rec {
             let lanes: Vec<usize> = (0..us.len())
                 .filter(|&i| only[i].is_none_or(|q| q == r))
