@@ -552,7 +552,9 @@ pub const BASELINE_DIAGNOSE_S: f64 = 2.00;
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SuiteReport {
     pub diagram: String,
-    /// Single run: compiled diagram against hand-written Rust.
+    /// Single run: compiled diagram against hand-written Rust (its fields
+    /// at the top level of the JSON, as `seda bench --json` always wrote them).
+    #[serde(flatten)]
     pub single: BenchReport,
     /// A 10-pot Jacobian, batched against 10 separate runs.
     pub jacobian: JacobianBenchReport,
