@@ -546,7 +546,7 @@ pub fn diagnose_benchmark(
 /// `seda bench --fit` and the diagnosis of the concealed records.
 pub const BASELINE_FIT_S: f64 = 0.0607;
 /// See [`BASELINE_FIT_S`].
-pub const BASELINE_DIAGNOSE_S: f64 = 2.00;
+pub const BASELINE_DIAGNOSE_S: f64 = 1.19;
 
 /// Everything `seda bench` measures, side by side in one run.
 #[derive(Debug, Clone, serde::Serialize)]

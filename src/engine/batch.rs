@@ -407,30 +407,35 @@ impl Kernel {
                     if let &[o0, o1] = &m.outs[..] {
                         for bl in 0..nb {
                             let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
-                            for (t, &(xs, ys)) in m.slots.iter().enumerate() {
-                                let x = get(sig, xs, l, bl);
-                                let g = if t < n0 {
-                                    x
-                                } else if t < e1 {
-                                    map1(x, |v| v * v)
-                                } else if t < e2 {
-                                    map1(x, |v| v * v * v)
-                                } else if t < e3 {
-                                    map1(x, |v| v * v.abs())
-                                } else {
-                                    let y = get(sig, ys, l, bl);
-                                    let mut g = x;
-                                    for w in 0..W {
-                                        g[w] = x[w] * y[w];
-                                    }
-                                    g
-                                };
+                            // One loop per term group, as the single run.
+                            let mut term = |t: usize, g: [f64; W]| {
                                 let w0 = get(&m.w, (2 * t) as u32, l, bl);
                                 let w1 = get(&m.w, (2 * t + 1) as u32, l, bl);
                                 for w in 0..W {
                                     a0[w] += w0[w] * g[w];
                                     a1[w] += w1[w] * g[w];
                                 }
+                            };
+                            let sl = &m.slots;
+                            for t in 0..n0 {
+                                term(t, get(sig, sl[t].0, l, bl));
+                            }
+                            for t in n0..e1 {
+                                term(t, map1(get(sig, sl[t].0, l, bl), |v| v * v));
+                            }
+                            for t in e1..e2 {
+                                term(t, map1(get(sig, sl[t].0, l, bl), |v| v * v * v));
+                            }
+                            for t in e2..e3 {
+                                term(t, map1(get(sig, sl[t].0, l, bl), |v| v * v.abs()));
+                            }
+                            for t in e3..sl.len() {
+                                let (x, y) = (get(sig, sl[t].0, l, bl), get(sig, sl[t].1, l, bl));
+                                let mut g = x;
+                                for w in 0..W {
+                                    g[w] = x[w] * y[w];
+                                }
+                                term(t, g);
                             }
                             put(sig, o0, l, bl, a0);
                             put(sig, o1, l, bl, a1);
