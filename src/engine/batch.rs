@@ -755,7 +755,11 @@ fn run_kernel(
             *xi += sixth * (a + 2.0 * (b + c) + d);
         }
         // Divergence, lane by lane.
-        let bad = x.iter().any(|xi| !xi.is_finite() || xi.abs() > run.limit);
+        // One pass without early exit (it vectorises); NaN and ±inf count.
+        let limit = run.limit;
+        let bad = x
+            .iter()
+            .fold(false, |b, &v| b | (v.abs() > limit) | v.is_nan());
         if bad {
             for lane in 0..real {
                 if failed[lane].is_some() {
