@@ -303,3 +303,42 @@ recorder: [{signal: y}, {signal: x}]
         assert_eq!(r.as_ref().unwrap().values, one.values);
     }
 }
+
+#[test]
+fn a_subset_of_lanes_runs_as_the_whole_batch_would() {
+    let p = hallberg();
+    let sets = hallberg_sets(
+        &p,
+        &[
+            ("", 1.0),
+            ("a_z", 1.01),
+            ("n_z1", 0.9),
+            ("q_t2", 1.1),
+            ("a_t", 0.95),
+        ],
+    );
+    let batch = Batch::new(&p, &sets);
+    let x0 = batch.initial_states();
+    let run = RunSettings {
+        t_end: 2.0,
+        dt: 0.005,
+        sample: 0.02,
+        limit: 1e9,
+    };
+    let all = simulate_batch(&batch, &x0, &run, None);
+    let pick = [4, 1, 3];
+    let x0s: Vec<Vec<f64>> = pick.iter().map(|&i| x0[i].clone()).collect();
+    let some = simulate_batch_lanes(&batch, &pick, &x0s, &run, None);
+    assert_eq!(some.len(), 3);
+    for (k, &i) in pick.iter().enumerate() {
+        assert_eq!(
+            some[k].as_ref().unwrap().values,
+            all[i].as_ref().unwrap().values
+        );
+    }
+    // a lane that is not in the batch, and a wrong initial state, fail alone
+    let bad = simulate_batch_lanes(&batch, &[0, 9], &[x0[0].clone(), x0[0].clone()], &run, None);
+    assert!(bad[0].is_ok() && bad[1].is_err());
+    let bad = simulate_batch_lanes(&batch, &[0, 1], &[x0[0].clone(), vec![0.0]], &run, None);
+    assert!(bad[0].is_ok() && matches!(bad[1], Err(EngineError::Settings(_))));
+}
