@@ -1629,7 +1629,7 @@ fn bench(a: &BenchArgs) -> Result<(), Failure> {
         if a.json {
             out!("{}", serde_json::to_string_pretty(&r).expect("json"));
         } else {
-            out!("{} of {}", r, a.diagram.display());
+            out!("{}: {r}", a.diagram.display());
         }
         return Ok(());
     }
