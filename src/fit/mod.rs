@@ -16,7 +16,9 @@ pub mod decay;
 pub mod lm;
 pub mod summary;
 
-use crate::engine::{EngineError, Machine, Program, RunSettings, simulate_at};
+use crate::engine::{
+    Batch, EngineError, Machine, Program, RunSettings, simulate_at, simulate_batch_lanes,
+};
 use crate::record::Trimmed;
 use crate::source::nearest;
 use serde::Serialize;
@@ -260,7 +262,12 @@ struct Problem<'a> {
     dt: f64,
     evaluations: usize,
     progress: &'a mut dyn FnMut(usize, f64),
+    /// The last successful prediction: (parameters, samples used, prediction).
+    last: Option<(Vec<f64>, Vec<usize>, Prediction)>,
 }
+
+/// The model at every used sample of every record: `[record][channel][sample]`.
+type Prediction = Vec<Vec<Vec<f64>>>;
 
 impl Problem<'_> {
     fn pots_at(&self, u: &[f64]) -> Vec<f64> {
@@ -280,47 +287,132 @@ impl Problem<'_> {
         self.program.pot_values(&overrides)
     }
 
+    /// Record `r`'s start state for parameters `u`, from the machine's
+    /// initial state `x0`.
+    fn start_state(&self, mut x0: Vec<f64>, r: usize, u: &[f64]) -> Vec<f64> {
+        let n_pots = self.tuned.len();
+        for (k, &(si, v)) in self.setups[r].ics.iter().enumerate() {
+            x0[si] = v;
+            if let Some(j) = self
+                .ic_params
+                .iter()
+                .position(|&(rr, kk)| rr == r && kk == k)
+            {
+                x0[si] = u[n_pots + j] * self.scale[n_pots + j];
+            }
+        }
+        x0
+    }
+
+    /// Record `r`'s used sample times and run settings.
+    fn run_for(&self, r: usize) -> (&[f64], RunSettings) {
+        let n = self.used[r];
+        let times = &self.records[r].channels[0].t[..n];
+        let run = RunSettings {
+            t_end: times[n - 1].max(self.dt),
+            dt: self.dt,
+            sample: self.dt,
+            limit: self.program.run.limit,
+        };
+        (times, run)
+    }
+
     /// The model at every used sample of every record.
     fn predict(&self, u: &[f64]) -> Result<Vec<Vec<Vec<f64>>>, EngineError> {
         let pots = self.pots_at(u);
         let mut m = Machine::new(self.program, pots)?;
-        let n_pots = self.tuned.len();
         let mut out = Vec::with_capacity(self.records.len());
-        for (r, rec) in self.records.iter().enumerate() {
-            let setup = &self.setups[r];
-            let mut x0 = m.initial_state();
-            for (k, &(si, v)) in setup.ics.iter().enumerate() {
-                x0[si] = v;
-                if let Some(j) = self
-                    .ic_params
-                    .iter()
-                    .position(|&(rr, kk)| rr == r && kk == k)
-                {
-                    x0[si] = u[n_pots + j] * self.scale[n_pots + j];
-                }
-            }
-            let n = self.used[r];
-            let times = &rec.channels[0].t[..n];
-            let run = RunSettings {
-                t_end: times[n - 1].max(self.dt),
-                dt: self.dt,
-                sample: self.dt,
-                limit: self.program.run.limit,
-            };
+        for r in 0..self.records.len() {
+            let x0 = self.start_state(m.initial_state(), r, u);
+            let (times, run) = self.run_for(r);
             let trace = simulate_at(&mut m, &x0, &run, times)?;
             out.push(trace.values);
         }
         Ok(out)
     }
-}
 
-impl lm::Problem for Problem<'_> {
-    fn residuals(&mut self, u: &[f64], r: &mut Vec<f64>) -> bool {
-        self.evaluations += 1;
+    /// The one record a parameter set's prediction can differ in from the
+    /// last prediction's: `Some(r)` when `u` differs from its parameters
+    /// only in initial conditions of record r (a Jacobian column of a
+    /// fitted initial condition), `None` when every record must be run.
+    fn only_record(&self, u: &[f64]) -> Option<usize> {
+        let (u0, used, _) = self.last.as_ref()?;
+        if *used != self.used || u0.len() != u.len() {
+            return None;
+        }
+        let n_pots = self.tuned.len();
+        let mut record = None;
+        for (j, (a, b)) in u.iter().zip(u0).enumerate() {
+            if a != b {
+                let r = self.ic_params.get(j.checked_sub(n_pots)?)?.0;
+                if record.is_some_and(|q| q != r) {
+                    return None;
+                }
+                record = Some(r);
+            }
+        }
+        record
+    }
+
+    /// [`Self::predict`] at several parameter sets, run as one batch per
+    /// record (a set that differs from the last prediction only in another
+    /// record's initial conditions reuses the last prediction for this
+    /// record: the runs would be the same): `[set]`, or the set's error.
+    fn predict_many(&self, us: &[Vec<f64>]) -> Vec<Result<Prediction, EngineError>> {
+        let pots: Vec<Vec<f64>> = us.iter().map(|u| self.pots_at(u)).collect();
+        let only: Vec<Option<usize>> = us.iter().map(|u| self.only_record(u)).collect();
+        let n_rec = self.records.len();
+        let batch = Batch::new(self.program, &pots);
+        let init = batch.initial_states();
+        // Per set: each record's channels, once run (or reused).
+        type Partial = Result<Vec<Option<Vec<Vec<f64>>>>, EngineError>;
+        let mut out: Vec<Partial> = us.iter().map(|_| Ok(vec![None; n_rec])).collect();
+        for r in 0..n_rec {
+            let lanes: Vec<usize> = (0..us.len())
+                .filter(|&i| only[i].is_none_or(|q| q == r))
+                .collect();
+            if let Some((_, _, pred)) = &self.last {
+                for i in (0..us.len()).filter(|i| !lanes.contains(i)) {
+                    if let Ok(v) = &mut out[i] {
+                        v[r] = Some(pred[r].clone());
+                    }
+                }
+            }
+            if lanes.is_empty() {
+                continue;
+            }
+            let x0: Vec<Vec<f64>> = lanes
+                .iter()
+                .map(|&i| self.start_state(init[i].clone(), r, &us[i]))
+                .collect();
+            let (times, run) = self.run_for(r);
+            for (&i, tr) in
+                lanes
+                    .iter()
+                    .zip(simulate_batch_lanes(&batch, &lanes, &x0, &run, Some(times)))
+            {
+                if let Ok(v) = &mut out[i] {
+                    match tr {
+                        Ok(tr) => v[r] = Some(tr.values),
+                        Err(e) => out[i] = Err(e),
+                    }
+                }
+            }
+        }
+        out.into_iter()
+            .map(|o| {
+                o.and_then(|v| {
+                    v.into_iter()
+                        .map(|x| x.ok_or_else(|| EngineError::Settings("record not run".into())))
+                        .collect()
+                })
+            })
+            .collect()
+    }
+
+    /// Residuals of a prediction; `None` if it failed.
+    fn residuals_of(&self, pred: &[Vec<Vec<f64>>], r: &mut Vec<f64>) {
         r.clear();
-        let Ok(pred) = self.predict(u) else {
-            return false;
-        };
         for (ri, rec) in self.records.iter().enumerate() {
             let setup = &self.setups[ri];
             for (pi, &(tc, rc)) in setup.pairs.iter().enumerate() {
@@ -331,9 +423,40 @@ impl lm::Problem for Problem<'_> {
                 }
             }
         }
+    }
+}
+
+impl lm::Problem for Problem<'_> {
+    fn residuals(&mut self, u: &[f64], r: &mut Vec<f64>) -> bool {
+        self.evaluations += 1;
+        r.clear();
+        let Ok(pred) = self.predict(u) else {
+            return false;
+        };
+        self.residuals_of(&pred, r);
+        self.last = Some((u.to_vec(), self.used.clone(), pred));
         let cost = 0.5 * r.iter().map(|x| x * x).sum::<f64>();
         (self.progress)(self.evaluations, cost);
         true
+    }
+
+    fn residuals_many(&mut self, us: &[Vec<f64>], rs: &mut [Vec<f64>]) -> Vec<bool> {
+        let preds = self.predict_many(us);
+        preds
+            .into_iter()
+            .zip(rs.iter_mut())
+            .map(|(pred, r)| {
+                self.evaluations += 1;
+                r.clear();
+                let Ok(pred) = pred else {
+                    return false;
+                };
+                self.residuals_of(&pred, r);
+                let cost = 0.5 * r.iter().map(|x| x * x).sum::<f64>();
+                (self.progress)(self.evaluations, cost);
+                true
+            })
+            .collect()
     }
 }
 
@@ -601,6 +724,7 @@ pub fn fit(
         dt,
         evaluations: 0,
         progress,
+        last: None,
     };
     let mut u = u0.clone();
     let mut iterations = 0;

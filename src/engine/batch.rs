@@ -1,0 +1,839 @@
+//! The batched engine: several pot sets of one program run in lock-step.
+//!
+//! A fit is hundreds of runs of one structure with different pots (a
+//! Jacobian column per tuned pot). [`Batch`] binds every pot set (a *lane*)
+//! to the same lowered operations — terms that are zero in every lane are
+//! dropped, those zero in only some are kept — and evaluates them as a
+//! struct of arrays: every signal, state and coefficient is a row of one
+//! value per lane (`sig[slot * lanes + lane]`), so each operation is decoded
+//! once per evaluation for all lanes and its inner loop over the lanes
+//! vectorises. RK4 steps all lanes together at the same step times, with
+//! the same recording as [`simulate_at`](super::simulate_at).
+//!
+//! Each lane does exactly the arithmetic, in exactly the order, of a single
+//! run of a [`Machine`] bound to the same pots, so its trace is bit-identical
+//! to the single run's whenever the lanes agree on which terms are zero
+//! (and equal to round-off otherwise: a kept zero term can change the
+//! grouping of a long sum). A lane that diverges, or whose recorder meets a
+//! non-finite value, fails alone: its error is reported for it and the
+//! other lanes go on.
+//!
+//! Programs with a non-linear algebraic loop (Newton iteration at every
+//! evaluation, whose iteration count differs by lane) and lanes whose pots
+//! give different operations are run lane by lane with [`Machine`]: same
+//! results, no batching.
+
+// Rows are indexed by slot and term number, as the single-run evaluator
+// does; iterators would hide the lane-minor layout.
+#![allow(clippy::needless_range_loop)]
+
+use super::machine::{BOp, Machine};
+use super::trace::Trace;
+use super::{EngineError, Program, RunSettings};
+
+/// Several pot sets of one program, bound for lock-step runs.
+///
+/// ```
+/// use seda::engine::{Batch, simulate_batch};
+/// let c = seda::diagram::load(std::path::Path::new("diagrams/hallberg_complete.yaml")).unwrap();
+/// let p = &c.program;
+/// let a_z = p.pot_index("a_z").unwrap();
+/// let sets: Vec<Vec<f64>> = [1.0, 1.01, 0.99]
+///     .iter()
+///     .map(|f| p.pot_values(&[(a_z, p.pot_values(&[])[a_z] * f)]))
+///     .collect();
+/// let batch = Batch::new(p, &sets);
+/// let x0 = batch.initial_states();
+/// let traces = simulate_batch(&batch, &x0, &p.run, None);
+/// assert_eq!(traces.len(), 3);
+/// assert!(traces.iter().all(|t| t.is_ok()));
+/// ```
+pub struct Batch<'p> {
+    program: &'p Program,
+    /// One machine per lane (or the error binding its pots gave).
+    lanes: Vec<Result<Machine<'p>, EngineError>>,
+    /// The lanes run together (the program has no Newton loop and every
+    /// lane lowered to the same operations).
+    batchable: bool,
+}
+
+/// The lowered operations of the batched lanes, as rows over the lanes.
+#[derive(Clone)]
+struct Kernel {
+    /// Lane indices (into `Batch::lanes`) in kernel order.
+    members: Vec<usize>,
+    /// Number of lanes in the kernel.
+    l: usize,
+    /// Operations, with for a multiplier the row of its coefficient in `mul_k`.
+    ops: Vec<(BOp, u32)>,
+    n_time_ops: usize,
+    /// Term slots (x, y) and coefficients `k[term * l + lane]`.
+    slots: Vec<(u32, u32)>,
+    k: Vec<f64>,
+    mul_k: Vec<f64>,
+    multis: Vec<KMulti>,
+    /// Signals after the last evaluation, `sig[slot * l + lane]`; constants
+    /// are written once at binding.
+    sig: Vec<f64>,
+}
+
+/// A solved linear loop over the lanes: weights `w[(t * outs + r) * l + lane]`.
+#[derive(Clone)]
+struct KMulti {
+    outs: Vec<u32>,
+    n: [u16; super::machine::GROUPS],
+    slots: Vec<(u32, u32)>,
+    w: Vec<f64>,
+}
+
+impl<'p> Batch<'p> {
+    /// Bind each pot set (values by pot index, as [`Machine::new`] takes
+    /// them) as one lane of a batch.
+    pub fn new(program: &'p Program, pot_sets: &[Vec<f64>]) -> Self {
+        let pre: Vec<Result<_, EngineError>> = pot_sets
+            .iter()
+            .map(|pots| Machine::bind_pre(program, pots.clone(), true))
+            .collect();
+        // Keep every term any lane needs, so that all lanes lower alike.
+        let mut mask = None;
+        for (m, _) in pre.iter().flatten() {
+            let z = m.zero_pattern();
+            match &mut mask {
+                None => mask = Some(z),
+                Some(u) => u.union(&z),
+            }
+        }
+        let lanes: Vec<Result<Machine<'p>, EngineError>> = pre
+            .into_iter()
+            .map(|r| r.and_then(|(m, ops)| m.finish(ops, true, mask.as_ref())))
+            .collect();
+        let refs: Vec<&Result<Machine<'p>, EngineError>> = lanes.iter().collect();
+        let batchable = Kernel::build(&refs).is_some();
+        Batch {
+            program,
+            lanes,
+            batchable,
+        }
+    }
+
+    /// Number of lanes (pot sets).
+    pub fn len(&self) -> usize {
+        self.lanes.len()
+    }
+
+    /// True when the batch has no lanes.
+    pub fn is_empty(&self) -> bool {
+        self.lanes.is_empty()
+    }
+
+    /// True when the lanes run in lock-step (else lane by lane).
+    pub fn is_batched(&self) -> bool {
+        self.batchable
+    }
+
+    /// The program the lanes run.
+    pub fn program(&self) -> &'p Program {
+        self.program
+    }
+
+    /// Each lane's initial state (its integrators' initial conditions);
+    /// empty for a lane whose pots could not be bound.
+    pub fn initial_states(&self) -> Vec<Vec<f64>> {
+        self.lanes
+            .iter()
+            .map(|m| m.as_ref().map(|m| m.initial_state()).unwrap_or_default())
+            .collect()
+    }
+
+    /// Each lane's machine (or its binding error).
+    pub fn lane(&self, i: usize) -> Option<&Result<Machine<'p>, EngineError>> {
+        self.lanes.get(i)
+    }
+}
+
+impl Kernel {
+    /// The kernel of the lanes that bound (`members` index into `lanes`).
+    fn build(lanes: &[&Result<Machine<'_>, EngineError>]) -> Option<Kernel> {
+        let members: Vec<usize> = (0..lanes.len()).filter(|&i| lanes[i].is_ok()).collect();
+        let ms: Vec<&Machine> = members
+            .iter()
+            .filter_map(|&i| lanes[i].as_ref().ok())
+            .collect();
+        let first = ms.first()?;
+        if first.ops.iter().any(|op| matches!(op, BOp::Loop { .. })) {
+            return None;
+        }
+        let shape = |op: &BOp| match *op {
+            BOp::Mul { out, a, b, .. } => BOp::Mul { out, a, b, k: 0.0 },
+            other => other,
+        };
+        let same = ms.iter().all(|m| {
+            m.ops.len() == first.ops.len()
+                && m.ops
+                    .iter()
+                    .zip(&first.ops)
+                    .all(|(a, b)| shape(a) == shape(b))
+                && m.n_time_ops == first.n_time_ops
+                && m.terms.len() == first.terms.len()
+                && m.terms
+                    .iter()
+                    .zip(&first.terms)
+                    .all(|(a, b)| a.slot == b.slot && a.slot2 == b.slot2)
+                && m.multis.len() == first.multis.len()
+                && m.multis.iter().zip(&first.multis).all(|(a, b)| {
+                    a.outs == b.outs && a.n == b.n && a.slots == b.slots && a.w.len() == b.w.len()
+                })
+                && m.sig.len() == first.sig.len()
+        });
+        if !same {
+            return None;
+        }
+        // Pad to whole blocks of W lanes; a padding lane repeats lane 0.
+        let l = ms.len().div_ceil(W) * W;
+        let rows = |n: usize, value: &dyn Fn(&Machine, usize) -> f64| -> Vec<f64> {
+            let mut v = vec![0.0; n * l];
+            for lane in 0..l {
+                let m = ms.get(lane).unwrap_or(first);
+                for i in 0..n {
+                    v[i * l + lane] = value(m, i);
+                }
+            }
+            v
+        };
+        let mut ops = Vec::with_capacity(first.ops.len());
+        let mut mul_ops = Vec::new();
+        for (i, op) in first.ops.iter().enumerate() {
+            let row = if let BOp::Mul { .. } = op {
+                mul_ops.push(i);
+                mul_ops.len() as u32 - 1
+            } else {
+                0
+            };
+            ops.push((*op, row));
+        }
+        let mul_k = rows(mul_ops.len(), &|m, r| match m.ops[mul_ops[r]] {
+            BOp::Mul { k, .. } => k,
+            _ => 0.0,
+        });
+        let multis = first
+            .multis
+            .iter()
+            .enumerate()
+            .map(|(mi, mu)| KMulti {
+                outs: mu.outs.clone(),
+                n: mu.n,
+                slots: mu.slots.clone(),
+                w: rows(mu.w.len(), &|m, i| m.multis[mi].w[i]),
+            })
+            .collect();
+        Some(Kernel {
+            members,
+            l,
+            ops,
+            n_time_ops: first.n_time_ops,
+            slots: first.terms.iter().map(|t| (t.slot, t.slot2)).collect(),
+            k: rows(first.terms.len(), &|m, i| m.terms[i].k),
+            mul_k,
+            multis,
+            sig: rows(first.sig.len(), &|m, i| m.sig[i]),
+        })
+    }
+}
+
+/// Lanes evaluated together in fixed-size blocks (the batch is padded to
+/// a multiple): each row operation is then a loop of constant length over
+/// `[f64; W]` in registers, which the compiler unrolls and vectorises.
+pub(super) const W: usize = 4;
+
+/// Block `b` (W lanes) of row `i` of a lane-minor array of `l` lanes.
+///
+/// Unchecked: every row an operation names was verified against its
+/// array when the lanes were bound (`Machine::verify_slots` checks every
+/// slot and term of every lane; the kernel's arrays hold `l` lanes of each
+/// of those rows, `l` a multiple of W, and never change length), as the
+/// single-run evaluator's `Slots` relies on. Bounds checks here cost about
+/// a third of the batch's time.
+#[inline(always)]
+fn get(v: &[f64], i: u32, l: usize, b: usize) -> [f64; W] {
+    let s = i as usize * l + b * W;
+    debug_assert!(s + W <= v.len());
+    // SAFETY: in bounds, see above; `[f64; W]` has the alignment of f64.
+    unsafe { std::ptr::read(v.as_ptr().add(s) as *const [f64; W]) }
+}
+
+#[inline(always)]
+fn put(v: &mut [f64], i: u32, l: usize, b: usize, x: [f64; W]) {
+    let s = i as usize * l + b * W;
+    debug_assert!(s + W <= v.len());
+    // SAFETY: as for `get`.
+    unsafe { std::ptr::write(v.as_mut_ptr().add(s) as *mut [f64; W], x) }
+}
+
+/// Copy `n` rows of `l` lanes in whole blocks (fixed-size moves, not a
+/// call to `memcpy` per row).
+#[inline(always)]
+fn copy_row(dst: &mut [f64], d: u32, src: &[f64], s: u32, l: usize) {
+    for b in 0..l / W {
+        put(dst, d, l, b, get(src, s, l, b));
+    }
+}
+
+#[inline(always)]
+fn map1(x: [f64; W], f: impl Fn(f64) -> f64) -> [f64; W] {
+    let mut o = x;
+    for w in 0..W {
+        o[w] = f(x[w]);
+    }
+    o
+}
+
+/// The value `Iterator::sum` of `f64` starts from (kept so that a lane's
+/// short sums round exactly as a single run's).
+fn sum_start() -> f64 {
+    std::iter::empty::<f64>().sum()
+}
+
+impl Kernel {
+    /// Evaluate every lane at time `t` and states `x` (`x[state * l + lane]`);
+    /// the state derivatives go to `dx`, the signals stay in `self.sig`.
+    #[inline(always)]
+    fn derivatives(&mut self, p: &Program, t: f64, last_t: &mut f64, x: &[f64], dx: &mut [f64]) {
+        let l = self.l;
+        let nb = l / W;
+        let sig = &mut self.sig;
+        for (i, st) in p.states.iter().enumerate() {
+            copy_row(sig, st.slot, x, i as u32, l);
+        }
+        let start = if t == *last_t { self.n_time_ops } else { 0 };
+        *last_t = t;
+        let z = sum_start();
+        let (slots, kk) = (&self.slots, &self.k);
+        for &(op, ki) in &self.ops[start..] {
+            match op {
+                BOp::Lin { out, first, n } => {
+                    let (f, n) = (first as usize, n as usize);
+                    for b in 0..nb {
+                        let mut acc;
+                        if n < 4 {
+                            acc = [z; W];
+                            for j in f..f + n {
+                                let (x, k) = (get(sig, slots[j].0, l, b), get(kk, j as u32, l, b));
+                                for w in 0..W {
+                                    acc[w] += k[w] * x[w];
+                                }
+                            }
+                        } else {
+                            let mut a4 = [[0.0; W]; 4];
+                            let chunks = n / 4;
+                            for c in 0..chunks {
+                                for (q, aq) in a4.iter_mut().enumerate() {
+                                    let j = f + 4 * c + q;
+                                    let (x, k) =
+                                        (get(sig, slots[j].0, l, b), get(kk, j as u32, l, b));
+                                    for w in 0..W {
+                                        aq[w] += k[w] * x[w];
+                                    }
+                                }
+                            }
+                            acc = [0.0; W];
+                            for w in 0..W {
+                                acc[w] = (a4[0][w] + a4[1][w]) + (a4[2][w] + a4[3][w]);
+                            }
+                            for j in f + 4 * chunks..f + n {
+                                let (x, k) = (get(sig, slots[j].0, l, b), get(kk, j as u32, l, b));
+                                for w in 0..W {
+                                    acc[w] += k[w] * x[w];
+                                }
+                            }
+                        }
+                        put(sig, out, l, b, acc);
+                    }
+                }
+                BOp::Poly { out, first, n } => {
+                    let [n0, n1, n2, n3, n4] = n.map(usize::from);
+                    let f = first as usize;
+                    for bl in 0..nb {
+                        let (mut a, mut b, mut d) = ([0.0; W], [0.0; W], [0.0; W]);
+                        let mut j = f;
+                        for _ in 0..n0 {
+                            let (x, k) = (get(sig, slots[j].0, l, bl), get(kk, j as u32, l, bl));
+                            for w in 0..W {
+                                a[w] += k[w] * x[w];
+                            }
+                            j += 1;
+                        }
+                        for _ in 0..n1 {
+                            let (x, k) = (get(sig, slots[j].0, l, bl), get(kk, j as u32, l, bl));
+                            for w in 0..W {
+                                b[w] += k[w] * x[w] * x[w];
+                            }
+                            j += 1;
+                        }
+                        for _ in 0..n2 {
+                            let (x, k) = (get(sig, slots[j].0, l, bl), get(kk, j as u32, l, bl));
+                            for w in 0..W {
+                                d[w] += k[w] * x[w] * x[w] * x[w];
+                            }
+                            j += 1;
+                        }
+                        for _ in 0..n3 {
+                            let (x, k) = (get(sig, slots[j].0, l, bl), get(kk, j as u32, l, bl));
+                            for w in 0..W {
+                                d[w] += k[w] * x[w] * x[w].abs();
+                            }
+                            j += 1;
+                        }
+                        for _ in 0..n4 {
+                            let (x, y, k) = (
+                                get(sig, slots[j].0, l, bl),
+                                get(sig, slots[j].1, l, bl),
+                                get(kk, j as u32, l, bl),
+                            );
+                            for w in 0..W {
+                                b[w] += k[w] * x[w] * y[w];
+                            }
+                            j += 1;
+                        }
+                        for w in 0..W {
+                            a[w] = (a[w] + b[w]) + d[w];
+                        }
+                        put(sig, out, l, bl, a);
+                    }
+                }
+                BOp::Multi { index } => {
+                    let m = &self.multis[index as usize];
+                    let [n0, n1, n2, n3, _] = m.n.map(usize::from);
+                    let (e1, e2, e3) = (n0 + n1, n0 + n1 + n2, n0 + n1 + n2 + n3);
+                    if let &[o0, o1] = &m.outs[..] {
+                        for bl in 0..nb {
+                            let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
+                            // One loop per term group, as the single run.
+                            let mut term = |t: usize, g: [f64; W]| {
+                                let w0 = get(&m.w, (2 * t) as u32, l, bl);
+                                let w1 = get(&m.w, (2 * t + 1) as u32, l, bl);
+                                for w in 0..W {
+                                    a0[w] += w0[w] * g[w];
+                                    a1[w] += w1[w] * g[w];
+                                }
+                            };
+                            let sl = &m.slots;
+                            for t in 0..n0 {
+                                term(t, get(sig, sl[t].0, l, bl));
+                            }
+                            for t in n0..e1 {
+                                term(t, map1(get(sig, sl[t].0, l, bl), |v| v * v));
+                            }
+                            for t in e1..e2 {
+                                term(t, map1(get(sig, sl[t].0, l, bl), |v| v * v * v));
+                            }
+                            for t in e2..e3 {
+                                term(t, map1(get(sig, sl[t].0, l, bl), |v| v * v.abs()));
+                            }
+                            for t in e3..sl.len() {
+                                let (x, y) = (get(sig, sl[t].0, l, bl), get(sig, sl[t].1, l, bl));
+                                let mut g = x;
+                                for w in 0..W {
+                                    g[w] = x[w] * y[w];
+                                }
+                                term(t, g);
+                            }
+                            put(sig, o0, l, bl, a0);
+                            put(sig, o1, l, bl, a1);
+                        }
+                        continue;
+                    }
+                    let r_n = m.outs.len();
+                    for bl in 0..nb {
+                        let mut acc = vec![[0.0; W]; r_n];
+                        for (t, &(xs, ys)) in m.slots.iter().enumerate() {
+                            let x = get(sig, xs, l, bl);
+                            let g = if t < n0 {
+                                x
+                            } else if t < e1 {
+                                map1(x, |v| v * v)
+                            } else if t < e2 {
+                                map1(x, |v| v * v * v)
+                            } else if t < e3 {
+                                map1(x, |v| v * v.abs())
+                            } else {
+                                let y = get(sig, ys, l, bl);
+                                let mut g = x;
+                                for w in 0..W {
+                                    g[w] = x[w] * y[w];
+                                }
+                                g
+                            };
+                            for (r, a) in acc.iter_mut().enumerate() {
+                                let wr = get(&m.w, (t * r_n + r) as u32, l, bl);
+                                for w in 0..W {
+                                    a[w] += wr[w] * g[w];
+                                }
+                            }
+                        }
+                        for (r, &o) in m.outs.iter().enumerate() {
+                            put(sig, o, l, bl, acc[r]);
+                        }
+                    }
+                }
+                BOp::Time { out } => {
+                    let o = out as usize * l;
+                    sig[o..o + l].fill(t);
+                }
+                BOp::Loop { .. } => unreachable!("programs with Newton loops are not batched"),
+                BOp::Mul { out, a, b, .. } => {
+                    for bl in 0..nb {
+                        let (x, y, k) = (
+                            get(sig, a, l, bl),
+                            get(sig, b, l, bl),
+                            get(&self.mul_k, ki, l, bl),
+                        );
+                        let mut g = [0.0; W];
+                        for w in 0..W {
+                            g[w] = k[w] * x[w] * y[w];
+                        }
+                        put(sig, out, l, bl, g);
+                    }
+                }
+                BOp::Square { out, input }
+                | BOp::Cube { out, input }
+                | BOp::XAbs { out, input }
+                | BOp::Sin { out, input }
+                | BOp::Cos { out, input }
+                | BOp::Func { out, input, .. } => {
+                    for bl in 0..nb {
+                        let x = get(sig, input, l, bl);
+                        let g = match op {
+                            BOp::Square { .. } => map1(x, |v| v * v),
+                            BOp::Cube { .. } => map1(x, |v| v * v * v),
+                            BOp::XAbs { .. } => map1(x, |v| v * v.abs()),
+                            BOp::Sin { .. } => map1(x, f64::sin),
+                            BOp::Cos { .. } => map1(x, f64::cos),
+                            BOp::Func { f, negate, .. } => {
+                                map1(x, |v| f.apply(if negate { -v } else { v }))
+                            }
+                            _ => x,
+                        };
+                        put(sig, out, l, bl, g);
+                    }
+                }
+            }
+        }
+        for (i, st) in p.states.iter().enumerate() {
+            copy_row(dx, i as u32, sig, st.deriv_slot, l);
+        }
+    }
+}
+
+/// Run every lane of `batch` from its initial state `x0[lane]` (e.g.
+/// [`Batch::initial_states`]) with the settings `run`, recording at `times`
+/// (increasing, from 0 to at most `run.t_end`) or, with `None`, every
+/// `run.sample` as [`simulate`](super::simulate) does. Returns one result per
+/// lane, in lane order: its trace, or the error that stopped it (a binding
+/// error, a divergence, a non-finite recorded value) — a lane's failure does
+/// not stop the others.
+pub fn simulate_batch(
+    batch: &Batch<'_>,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: Option<&[f64]>,
+) -> Vec<Result<Trace, EngineError>> {
+    let all: Vec<usize> = (0..batch.len()).collect();
+    simulate_batch_lanes(batch, &all, x0, run, times)
+}
+
+/// As [`simulate_batch`] for the lanes `lanes` of `batch` only (indices,
+/// each with its initial state `x0[k]` for `lanes[k]`): one binding of the
+/// pot sets serves runs of different subsets (e.g. one per record, each
+/// with only the lanes whose runs differ). Returns one result per listed
+/// lane.
+pub fn simulate_batch_lanes(
+    batch: &Batch<'_>,
+    lanes: &[usize],
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: Option<&[f64]>,
+) -> Vec<Result<Trace, EngineError>> {
+    let owned;
+    let times = match times {
+        Some(t) => t,
+        None => {
+            if let Err(e) = run.validate() {
+                return vec![Err(e); lanes.len()];
+            }
+            owned = run.sample_times();
+            &owned
+        }
+    };
+    if let Err(e) = run.check_times(times) {
+        return vec![Err(e); lanes.len()];
+    }
+    let p = batch.program;
+    let n = p.states.len();
+    let missing = Err(EngineError::Settings("no such lane in the batch".into()));
+    let sel: Vec<&Result<Machine, EngineError>> = lanes
+        .iter()
+        .map(|&i| batch.lanes.get(i).unwrap_or(&missing))
+        .collect();
+    let mut out: Vec<Option<Result<Trace, EngineError>>> = (0..lanes.len()).map(|_| None).collect();
+    for (k, lane) in sel.iter().enumerate() {
+        if let Err(e) = lane {
+            out[k] = Some(Err(e.clone()));
+        } else if x0.get(k).is_none_or(|x| x.len() != n) {
+            out[k] = Some(Err(EngineError::Settings(format!(
+                "lane {}: the initial state must have {n} values",
+                lanes[k]
+            ))));
+        }
+    }
+    match Kernel::build(&sel).filter(|_| batch.batchable) {
+        Some(mut kernel) => {
+            let results = run_kernel_best(p, &sel, &mut kernel, x0, run, times, &out);
+            for (k, r) in kernel.members.iter().zip(results) {
+                if out[*k].is_none() {
+                    out[*k] = Some(r);
+                }
+            }
+        }
+        None => {
+            for (k, lane) in sel.iter().enumerate() {
+                if out[k].is_none()
+                    && let Ok(m) = lane
+                {
+                    let mut m = m.clone();
+                    out[k] = Some(super::simulate_at(&mut m, &x0[k], run, times));
+                }
+            }
+        }
+    }
+    out.into_iter()
+        .map(|r| r.unwrap_or_else(|| Err(EngineError::Settings("lane not run".into()))))
+        .collect()
+}
+
+/// [`run_kernel`] compiled for the widest vectors the processor has.
+///
+/// With AVX the lanes' rows are processed four at a time instead of two;
+/// the arithmetic is the same IEEE operations in the same order (Rust
+/// never fuses a multiply and an add), so results do not change.
+fn run_kernel_best(
+    p: &Program,
+    machines: &[&Result<Machine<'_>, EngineError>],
+    kn: &mut Kernel,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: &[f64],
+    pre: &[Option<Result<Trace, EngineError>>],
+) -> Vec<Result<Trace, EngineError>> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the processor supports AVX (checked just above).
+            return unsafe { run_kernel_avx(p, machines, kn, x0, run, times, pre) };
+        }
+    }
+    run_kernel(p, machines, kn, x0, run, times, pre)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn run_kernel_avx(
+    p: &Program,
+    machines: &[&Result<Machine<'_>, EngineError>],
+    kn: &mut Kernel,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: &[f64],
+    pre: &[Option<Result<Trace, EngineError>>],
+) -> Vec<Result<Trace, EngineError>> {
+    run_kernel(p, machines, kn, x0, run, times, pre)
+}
+
+/// The lock-step run of the kernel's lanes: [`super::simulate_at`] over
+/// rows of lanes.
+#[inline(always)]
+fn run_kernel(
+    p: &Program,
+    machines: &[&Result<Machine<'_>, EngineError>],
+    kn: &mut Kernel,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: &[f64],
+    pre: &[Option<Result<Trace, EngineError>>],
+) -> Vec<Result<Trace, EngineError>> {
+    let n = p.states.len();
+    let l = kn.l;
+    let members = kn.members.clone();
+    let real = members.len();
+    // Lanes that already failed (a wrong initial state) start dead, and so
+    // do the padding lanes (which repeat lane 0 and are never reported).
+    let mut failed: Vec<Option<EngineError>> = (0..l)
+        .map(|lane| match members.get(lane).map(|&i| &pre[i]) {
+            Some(Some(Err(e))) => Some(e.clone()),
+            Some(_) => None,
+            None => Some(EngineError::Settings("padding lane".into())),
+        })
+        .collect();
+    let mut x = vec![0.0; n * l];
+    for lane in 0..l {
+        let i = members[if lane < real { lane } else { 0 }];
+        if let Some(xi) = x0.get(i).filter(|x| x.len() == n) {
+            for s in 0..n {
+                x[s * l + lane] = xi[s];
+            }
+        }
+    }
+    let n_samples = times.len();
+    let steps = run.steps();
+    let mut traces: Vec<Trace> = (0..real).map(|_| Trace::new(p, n_samples)).collect();
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+        vec![0.0; n * l],
+        vec![0.0; n * l],
+        vec![0.0; n * l],
+        vec![0.0; n * l],
+        vec![0.0; n * l],
+    );
+    let mut x_prev = x.clone();
+    let mut f_prev = vec![0.0; n * l];
+    let mut x_interp = vec![0.0; n * l];
+    let mut scratch = vec![0.0; n * l];
+    let mut last_t = f64::NAN;
+    let mut next_sample = 0usize;
+    let sample_time = |k: usize| times[k].min(run.t_end);
+
+    // Record the kernel's current signals for every live lane.
+    let record =
+        |kn: &Kernel, ts: f64, traces: &mut [Trace], failed: &mut [Option<EngineError>]| {
+            for lane in 0..l {
+                if failed[lane].is_none()
+                    && let Err(e) = traces[lane].push_values(ts, |s| kn.sig[s as usize * l + lane])
+                {
+                    failed[lane] = Some(e);
+                }
+            }
+        };
+
+    kn.derivatives(p, 0.0, &mut last_t, &x, &mut k1);
+    while next_sample < n_samples && sample_time(next_sample) <= 1e-9 * run.dt {
+        record(kn, sample_time(next_sample), &mut traces, &mut failed);
+        next_sample += 1;
+    }
+    let mut t = 0.0;
+    let mut taken = 0;
+    for step in 0..steps {
+        if next_sample >= n_samples || failed[..real].iter().all(|f| f.is_some()) {
+            break;
+        }
+        taken += 1;
+        let t_next = if step + 1 == steps {
+            run.t_end
+        } else {
+            (step + 1) as f64 * run.dt
+        };
+        let h = t_next - t;
+        // The step's start is kept only if a sample falls inside the step.
+        let interpolate = sample_time(next_sample) < t_next - 1e-9 * run.dt;
+        if interpolate {
+            x_prev.copy_from_slice(&x);
+            f_prev.copy_from_slice(&k1);
+        }
+        // RK4, as `Rk4::step_from_k1`, on every lane at once.
+        let half = 0.5 * h;
+        for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k1) {
+            *tm = xi + half * k;
+        }
+        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k2);
+        for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k2) {
+            *tm = xi + half * k;
+        }
+        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k3);
+        for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k3) {
+            *tm = xi + h * k;
+        }
+        kn.derivatives(p, t_next, &mut last_t, &tmp, &mut k4);
+        let sixth = h / 6.0;
+        for ((((xi, a), b), c), d) in x.iter_mut().zip(&k1).zip(&k2).zip(&k3).zip(&k4) {
+            *xi += sixth * (a + 2.0 * (b + c) + d);
+        }
+        // Divergence, lane by lane.
+        // One pass without early exit (it vectorises); NaN and ±inf count.
+        let limit = run.limit;
+        let bad = x
+            .iter()
+            .fold(false, |b, &v| b | (v.abs() > limit) | v.is_nan());
+        if bad {
+            for lane in 0..real {
+                if failed[lane].is_some() {
+                    continue;
+                }
+                if let Some(i) = (0..n).find(|&i| {
+                    let xi = x[i * l + lane];
+                    !xi.is_finite() || xi.abs() > run.limit
+                }) {
+                    let mut m = match machines[members[lane]] {
+                        Ok(m) => m.clone(),
+                        Err(_) => continue,
+                    };
+                    for (s, v) in m.sig.iter_mut().enumerate() {
+                        *v = kn.sig[s * l + lane];
+                    }
+                    failed[lane] = Some(EngineError::Diverged {
+                        time: t_next,
+                        block: p.blocks[p.states[i].slot as usize].id.clone(),
+                        value: x[i * l + lane],
+                        origin: m.first_non_finite(),
+                    });
+                }
+            }
+            // Dead lanes carry zeros from here on (their values are unused).
+            for lane in 0..l {
+                if failed[lane].is_some() {
+                    for i in 0..n {
+                        x[i * l + lane] = 0.0;
+                    }
+                }
+            }
+        }
+        kn.derivatives(p, t_next, &mut last_t, &x, &mut k1);
+        let mut clobbered = false;
+        while next_sample < n_samples {
+            let ts = sample_time(next_sample);
+            if ts > t_next + 1e-9 * run.dt {
+                break;
+            }
+            if (ts - t_next).abs() <= 1e-9 * run.dt {
+                if clobbered {
+                    kn.derivatives(p, t_next, &mut last_t, &x, &mut scratch);
+                }
+                record(kn, ts, &mut traces, &mut failed);
+            } else {
+                let th = (ts - t) / h;
+                let (t2, t3) = (th * th, th * th * th);
+                let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+                let h10 = t3 - 2.0 * t2 + th;
+                let h01 = -2.0 * t3 + 3.0 * t2;
+                let h11 = t3 - t2;
+                for i in 0..n * l {
+                    x_interp[i] =
+                        h00 * x_prev[i] + h10 * h * f_prev[i] + h01 * x[i] + h11 * h * k1[i];
+                }
+                kn.derivatives(p, ts, &mut last_t, &x_interp, &mut scratch);
+                record(kn, ts, &mut traces, &mut failed);
+                clobbered = true;
+            }
+            next_sample += 1;
+        }
+        t = t_next;
+    }
+    traces
+        .into_iter()
+        .enumerate()
+        .map(|(lane, mut tr)| match failed[lane].take() {
+            Some(e) => Err(e),
+            None => {
+                tr.steps = taken;
+                tr.final_state = (0..n).map(|i| x[i * l + lane]).collect();
+                Ok(tr)
+            }
+        })
+        .collect()
+}
