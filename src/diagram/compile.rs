@@ -12,7 +12,8 @@
 //! The equations themselves are the diagram's.
 
 use crate::engine::program::{
-    BlockInfo, Channel, LoopDef, Op, PotDef, Program, RunSettings, State, Term,
+    BlockInfo, COEF_MINUS_ONE, COEF_PLUS_ONE, LoopDef, Op, PotDef, Program, RecordedChannel,
+    RunSettings, State, Term,
 };
 use crate::model::expr::Expr;
 use crate::model::yaml::{self, Parsed};
@@ -354,7 +355,9 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
     let mut used = vec![false; n_blocks];
 
     // ---- coefficients and signal references -----------------------------
+    // Coefficients COEF_PLUS_ONE and COEF_MINUS_ONE, in that order.
     let mut coefs: Vec<Expr> = vec![Expr::Num(1.0), Expr::Num(-1.0)];
+    debug_assert_eq!((COEF_PLUS_ONE, COEF_MINUS_ONE), (0, 1));
     let resolve_signal =
         |ctx: &mut Ctx, s: &Signal, owner: &str, used: &mut Vec<bool>| -> Option<BlockIn> {
             let name = s.block.as_str();
@@ -455,7 +458,13 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
         }
         let ins: Vec<BlockIn> = resolved.into_iter().flatten().collect();
         let slot = i as u32;
-        let sign_k = |s: f64| if s < 0.0 { 1u32 } else { 0u32 };
+        let sign_k = |s: f64| {
+            if s < 0.0 {
+                COEF_MINUS_ONE
+            } else {
+                COEF_PLUS_ONE
+            }
+        };
         match &b.kind {
             Kind::Integrator { initial, .. } => {
                 let list: Vec<(u32, Expr)> =
@@ -532,7 +541,7 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
     }
 
     // ---- recorder --------------------------------------------------------
-    let mut channels: Vec<Channel> = Vec::new();
+    let mut channels: Vec<RecordedChannel> = Vec::new();
     if file.recorder.is_empty() {
         ctx.diags.push(
             Diagnostic::error(ctx.pos(&recorder_at), "the recorder has no channels")
@@ -595,7 +604,7 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
                 Some("write the unit on one line, without commas (e.g. `m`, `rad`, `kp m`)".into()),
             );
         }
-        channels.push(Channel {
+        channels.push(RecordedChannel {
             name,
             unit,
             slot: i as u32,
@@ -681,8 +690,8 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
         let first = terms.len() as u32;
         for (slot, e) in list {
             let k = match e {
-                Expr::Num(v) if *v == 1.0 => 0,
-                Expr::Num(v) if *v == -1.0 => 1,
+                Expr::Num(v) if *v == 1.0 => COEF_PLUS_ONE,
+                Expr::Num(v) if *v == -1.0 => COEF_MINUS_ONE,
                 _ => {
                     coefs.push(e.clone());
                     coefs.len() as u32 - 1

@@ -15,6 +15,16 @@ use crate::source::Pos;
 
 pub use crate::model::Function;
 
+/// Index in [`Program::coefs`] of the coefficient +1 (an input taken
+/// with its sign): the compiler puts it first. The engine reads every
+/// coefficient's value through its index; the fit uses this one to find
+/// the integrator a recorded summer passes on unscaled.
+pub const COEF_PLUS_ONE: u32 = 0;
+/// Index in [`Program::coefs`] of the coefficient −1 (an input taken
+/// with a sign reverser, `-x` in the diagram): second after
+/// [`COEF_PLUS_ONE`].
+pub const COEF_MINUS_ONE: u32 = 1;
+
 /// A term `k[k] · sig[slot]` of a linear combination.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Term {
@@ -110,7 +120,7 @@ pub struct BlockInfo {
 
 /// A recorder channel.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Channel {
+pub struct RecordedChannel {
     pub name: String,
     pub unit: String,
     pub slot: u32,
@@ -138,12 +148,13 @@ pub struct Program {
     pub ops: Vec<Op>,
     pub terms: Vec<Term>,
     pub loops: Vec<LoopDef>,
-    /// Coefficients used by ops; 0 is +1 and 1 is −1.
+    /// Coefficients used by ops, as expressions of the pots;
+    /// [`COEF_PLUS_ONE`] is +1 and [`COEF_MINUS_ONE`] is −1.
     pub coefs: Vec<Expr>,
     pub pots: Vec<PotDef>,
     /// Pot indices in an order where every pot follows those it depends on.
     pub pot_order: Vec<usize>,
-    pub channels: Vec<Channel>,
+    pub channels: Vec<RecordedChannel>,
     pub run: RunSettings,
 }
 

@@ -16,6 +16,7 @@ pub mod decay;
 pub mod lm;
 pub mod summary;
 
+use crate::engine::program::COEF_PLUS_ONE;
 use crate::engine::{
     Batch, EngineError, Machine, Program, RunSettings, simulate_at, simulate_batch_lanes,
 };
@@ -606,7 +607,9 @@ pub fn fit(
                     crate::engine::program::Op::Lin { out, first, n } if out == slot => program
                         .terms[first as usize..(first + n) as usize]
                         .iter()
-                        .find(|t| t.k == 0 && program.states.iter().any(|s| s.slot == t.slot))
+                        .find(|t| {
+                            t.k == COEF_PLUS_ONE && program.states.iter().any(|s| s.slot == t.slot)
+                        })
                         .and_then(|t| program.states.iter().position(|s| s.slot == t.slot)),
                     _ => None,
                 })
