@@ -60,7 +60,8 @@
 //! let report = fit(&program, start, &[record], &options, &mut |_, _| {})?;
 //!
 //! assert!(report.converged);
-//! let (value, stderr) = (report.values[0], report.stderr[0]);
+//! let n = report.pot("n").expect("n was tuned");
+//! let (value, stderr) = (n.value, n.stderr.expect("determined by the record"));
 //! assert!((value + 0.5).abs() < 3.0 * stderr, "n = {value} ± {stderr}");
 //! assert!(stderr < 1e-3);
 //! # Ok::<(), Box<dyn std::error::Error>>(())

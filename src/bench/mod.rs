@@ -370,14 +370,14 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
         .map_err(|e| e.to_string())?;
     let mut rel = Vec::new();
     let mut in_se = Vec::new();
-    for ((n, v), se) in r.names.iter().zip(&r.values).zip(&r.stderr) {
-        let t = truth[idx(n)?];
+    for p in &r.pots {
+        let (v, t) = (p.value, truth[idx(&p.name)?]);
         rel.push((v - t).abs() / t.abs());
-        in_se.push((v - t).abs() / se);
+        in_se.push(p.stderr.map_or(f64::NAN, |se| (v - t).abs() / se));
     }
     let worst = rel.iter().cloned().fold(0.0, f64::max);
     Ok(FitBenchReport {
-        pots: r.names,
+        pots: r.names().map(String::from).collect(),
         wall_time_s: r.wall_time_s,
         evaluations: r.evaluations,
         iterations: r.iterations,

@@ -27,7 +27,7 @@ pub mod signature;
 pub mod summary;
 
 use crate::error::{Classify, ErrorKind};
-use crate::fit::{FitError, FitOptions, FitReport, fit, solution_at_records};
+use crate::fit::{FitError, FitOptions, FitReport, FittedPot, fit, solution_at_records};
 use crate::model::Diagram;
 use crate::record::Trimmed;
 use library::{Candidate, Dof};
@@ -78,14 +78,43 @@ pub struct Validation {
     pub passed: bool,
 }
 
+/// A candidate's new pots as fitted. Serialised as two columns in the
+/// order of the list, as `seda diagnose --json` has always printed them:
+/// `values` (the fitted values) and `stderr` (their standard errors, `null`
+/// where undetermined).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FittedPots(pub Vec<FittedPot>);
+
+impl std::ops::Deref for FittedPots {
+    type Target = [FittedPot];
+    fn deref(&self) -> &[FittedPot] {
+        &self.0
+    }
+}
+
+impl Serialize for FittedPots {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let values: Vec<f64> = self.0.iter().map(|p| p.value).collect();
+        let stderr: Vec<Option<f64>> = self.0.iter().map(|p| p.stderr).collect();
+        let mut m = s.serialize_map(Some(2))?;
+        m.serialize_entry("values", &values)?;
+        m.serialize_entry("stderr", &stderr)?;
+        m.end()
+    }
+}
+
 /// One candidate tried.
 #[derive(Debug, Clone, Serialize)]
 pub struct Finding {
     pub physics: String,
     pub equation: String,
+    /// The pots the candidate adds, by name.
     pub pots: Vec<String>,
-    pub values: Vec<f64>,
-    pub stderr: Vec<f64>,
+    /// Those pots as fitted, in `pots` order (empty when the candidate
+    /// could not be fitted); in the JSON the columns `values` and `stderr`.
+    #[serde(flatten)]
+    pub fitted: FittedPots,
     pub rms_before: Vec<ChannelRms>,
     pub rms_after: Vec<ChannelRms>,
     pub delta_bic: f64,
@@ -240,7 +269,7 @@ fn fit_model(
     let start = program.pot_values(&[]);
     let report = fit(&program, start, records, &options, &mut |_, _| {})?;
     let (chi2, rms) = chi2_of(&program, &report, records, dt, 0.0)?;
-    let params = report.names.len() + report.initial.len();
+    let params = report.pots.len() + report.initial.len();
     Ok(Fitted {
         report,
         chi2,
@@ -438,8 +467,7 @@ pub fn diagnose(
                 physics: cand.physics.to_string(),
                 equation: cand.equation.clone(),
                 pots: cand.pots(),
-                values: vec![],
-                stderr: vec![],
+                fitted: FittedPots::default(),
                 rms_before: current.rms.clone(),
                 rms_after: vec![],
                 delta_bic: f64::NAN,
@@ -454,23 +482,19 @@ pub fn diagnose(
                     f.verdict = format!("could not be fitted: {e}");
                 }
                 Ok((fitted, val)) => {
-                    for p in &f.pots {
-                        if let Some(i) = fitted.report.names.iter().position(|x| x == p) {
-                            f.values.push(fitted.report.values[i]);
-                            f.stderr.push(fitted.report.stderr[i]);
-                        }
-                    }
+                    f.fitted = FittedPots(
+                        f.pots
+                            .iter()
+                            .filter_map(|p| fitted.report.pot(p).cloned())
+                            .collect(),
+                    );
                     f.rms_after = fitted.rms.clone();
                     f.delta_bic =
                         bic(fitted.chi2, fitted.params, n) - bic(current.chi2, current.params, n);
-                    let on_bound = cand.dissipative.iter().any(|p| {
-                        fitted
-                            .report
-                            .names
-                            .iter()
-                            .position(|x| x == p)
-                            .is_some_and(|i| fitted.report.values[i] == 0.0)
-                    });
+                    let on_bound = cand
+                        .dissipative
+                        .iter()
+                        .any(|p| fitted.report.pot(p).is_some_and(|p| p.value == 0.0));
                     f.validation = match (current_val, val) {
                         (Some(w), Some(v)) => Some(Validation {
                             chi2_without: w,
@@ -651,10 +675,9 @@ pub fn diagnose(
         notes,
         final_values: current
             .report
-            .names
+            .pots
             .iter()
-            .cloned()
-            .zip(current.report.values.iter().cloned())
+            .map(|p| (p.name.clone(), p.value))
             .collect(),
         final_report: Some(current.report),
         baseline_report,
@@ -665,10 +688,9 @@ pub fn diagnose(
 fn fitted_lookup(f: &Fitted) -> impl Fn(&str) -> Option<f64> + use<> {
     let vals: Vec<(String, f64)> = f
         .report
-        .names
+        .pots
         .iter()
-        .cloned()
-        .zip(f.report.values.iter().copied())
+        .map(|p| (p.name.clone(), p.value))
         .collect();
     move |n: &str| vals.iter().find(|(k, _)| k == n).map(|(_, v)| *v)
 }

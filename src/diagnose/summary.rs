@@ -127,9 +127,16 @@ impl fmt::Display for DiagnoseSummary {
                 f.equation
             )?;
             writeln!(out, "  {}", f.explanation)?;
-            for (i, p) in f.pots.iter().enumerate() {
-                if let (Some(v), Some(e)) = (f.values.get(i), f.stderr.get(i)) {
-                    writeln!(out, "  {p} = {v:.5e} ± {e:.2e}")?;
+            for p in f.fitted.iter() {
+                match p.stderr {
+                    Some(e) => writeln!(out, "  {} = {:.5e} ± {e:.2e}", p.name, p.value)?,
+                    None => writeln!(
+                        out,
+                        "  {} = {:.5e} ± {}",
+                        p.name,
+                        p.value,
+                        crate::fit::summary::UNDETERMINED
+                    )?,
                 }
             }
             for (b, af) in f.rms_before.iter().zip(&f.rms_after) {

@@ -184,51 +184,95 @@ impl Default for FitOptions {
     }
 }
 
-/// The initial condition of one state in one record.
+/// The initial condition of one state (integrator output) in one record.
 #[derive(Debug, Clone, Serialize)]
 pub struct Initial {
+    /// The record, by position in the records given to [`fit`] (from 0).
     pub record: usize,
-    /// The integrator's id.
+    /// The integrator's block id.
     pub state: String,
+    /// The state at the record's first sample, in the integrator's unit:
+    /// fitted (`tune_initial`) or taken from the record's first samples.
     pub value: f64,
-    /// Standard error when fitted (`tune_initial`).
+    /// Standard error of a fitted start (same unit as `value`); `None`
+    /// when the start was taken from the record, or when the normal
+    /// matrix is singular and the error is undetermined.
     pub stderr: Option<f64>,
+    /// Whether the start was fitted (`tune_initial`) rather than read off
+    /// the record.
+    #[serde(skip)]
+    pub fitted: bool,
 }
 
 /// The fit of one channel of one record.
 #[derive(Debug, Clone, Serialize)]
 pub struct ChannelFit {
+    /// The record, by position in the records given to [`fit`] (from 0).
     pub record: usize,
+    /// The recorder channel.
     pub channel: String,
+    /// Samples of the channel compared.
     pub samples: usize,
     /// RMS of model − record, in the channel's unit.
     pub rms: f64,
-    /// Noise standard deviation estimated from the record.
+    /// Noise standard deviation estimated from the record, in the
+    /// channel's unit (the channel's weight in the fit is 1/noise).
     pub noise: f64,
+}
+
+/// One tuned pot after the fit: for Hallberg's diagrams a coefficient of
+/// his eq. 8–11 (added masses `a_*`, damping `n_*`, coupling `q_*`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FittedPot {
+    /// The pot's name in the diagram.
+    pub name: String,
+    /// The fitted value, in the pot's unit.
+    pub value: f64,
+    /// The value the fit started from.
+    pub start: f64,
+    /// Standard error of `value` (same unit): from the Jacobian J of the
+    /// weighted residuals at the optimum, √(diag (JᵀJ)⁻¹ · χ²_red), so
+    /// that it stays honest when the noise estimate or the model is off.
+    /// `None` when the normal matrix JᵀJ is singular (the records do not
+    /// determine the tuned pots together): the error is undetermined.
+    pub stderr: Option<f64>,
+}
+
+impl FittedPot {
+    /// The standard error relative to |value| (a fraction), when determined.
+    pub fn relative_stderr(&self) -> Option<f64> {
+        self.stderr.map(|e| e / self.value.abs().max(1e-300))
+    }
 }
 
 /// Everything a fit found.
 #[derive(Debug, Clone, Serialize)]
 pub struct FitReport {
-    /// Tuned pots and fitted values, in `--tune` order.
-    pub names: Vec<String>,
-    pub values: Vec<f64>,
-    pub start: Vec<f64>,
-    /// Standard errors from the Jacobian at the optimum, scaled by the
-    /// reduced χ² (honest when the noise estimate or the model is off).
-    pub stderr: Vec<f64>,
-    pub correlation: Vec<Vec<f64>>,
+    /// The tuned pots, in `--tune` ([`FitOptions::tune`]) order.
+    pub pots: Vec<FittedPot>,
+    /// Correlation of the tuned pots' estimates: `correlation[i][j]`
+    /// between `pots[i]` and `pots[j]` (both in [`FitReport::pots`]
+    /// order; the diagonal is 1). `None` when the normal matrix is
+    /// singular.
+    pub correlation: Option<Vec<Vec<f64>>>,
+    /// Every record's start states, record by record.
     pub initial: Vec<Initial>,
+    /// Every fitted channel of every record, record by record.
     pub channels: Vec<ChannelFit>,
     /// Σ(r/σ)² / (samples − parameters): 1 when the model explains the
     /// record down to its noise.
     pub chi2_reduced: f64,
+    /// Residuals in the last stage (samples × channels over all records).
     pub samples: usize,
+    /// Levenberg–Marquardt iterations, over all continuation stages.
     pub iterations: usize,
     /// Runs of the diagram (each over every record).
     pub evaluations: usize,
+    /// Whether the last stage's minimiser converged.
     pub converged: bool,
+    /// Why the minimiser stopped, in words.
     pub reason: String,
+    /// Wall time of the fit (s).
     pub wall_time_s: f64,
     /// Pots the records cannot determine, and other cautions.
     pub warnings: Vec<String>,
@@ -237,15 +281,53 @@ pub struct FitReport {
     pub pot_values: Vec<f64>,
 }
 
-/// Per-record start states (and which of them are fitted).
+impl FitReport {
+    /// The tuned pot called `name`, if it was tuned.
+    pub fn pot(&self, name: &str) -> Option<&FittedPot> {
+        self.pots.iter().find(|p| p.name == name)
+    }
+
+    /// The tuned pots' names, in [`FitReport::pots`] order.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.pots.iter().map(|p| p.name.as_str())
+    }
+}
+
+/// A state whose start is taken from (or fitted to) a record.
+#[derive(Debug, Clone, Copy)]
+struct StartState {
+    /// Index in [`Program::states`].
+    state: usize,
+    /// Its value at the record's first sample.
+    value: f64,
+}
+
+/// A record channel and the trace channel it is compared with.
+#[derive(Debug, Clone, Copy)]
+struct Paired {
+    /// Index in the trace (= [`Program::channels`]).
+    trace: usize,
+    /// Index in the record's channels.
+    record: usize,
+    /// 1/σ, σ the channel's noise.
+    weight: f64,
+}
+
+/// Per-record start states and the channels compared.
 #[derive(Debug, Clone)]
 struct RecordSetup {
-    /// (state index, value) for the states taken from the record.
-    ics: Vec<(usize, f64)>,
-    /// (trace channel index, record channel index)
-    pairs: Vec<(usize, usize)>,
-    /// 1/σ per record channel.
-    weight: Vec<f64>,
+    /// The states taken from the record (position, then velocity).
+    ics: Vec<StartState>,
+    /// The record's channels, in the record's order.
+    pairs: Vec<Paired>,
+}
+
+/// A fitted initial condition: the start `ic` of record `record`'s
+/// [`RecordSetup::ics`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct IcParam {
+    record: usize,
+    ic: usize,
 }
 
 struct Problem<'a> {
@@ -256,8 +338,8 @@ struct Problem<'a> {
     scale: Vec<f64>,
     records: &'a [Trimmed],
     setups: Vec<RecordSetup>,
-    /// For `tune_initial`: (record, ic position in its setup) per parameter after the pots.
-    ic_params: Vec<(usize, usize)>,
+    /// For `tune_initial`: the initial condition of each parameter after the pots.
+    ic_params: Vec<IcParam>,
     /// Samples used per record (continuation).
     used: Vec<usize>,
     dt: f64,
@@ -292,14 +374,14 @@ impl Problem<'_> {
     /// initial state `x0`.
     fn start_state(&self, mut x0: Vec<f64>, r: usize, u: &[f64]) -> Vec<f64> {
         let n_pots = self.tuned.len();
-        for (k, &(si, v)) in self.setups[r].ics.iter().enumerate() {
-            x0[si] = v;
+        for (k, ic) in self.setups[r].ics.iter().enumerate() {
+            x0[ic.state] = ic.value;
             if let Some(j) = self
                 .ic_params
                 .iter()
-                .position(|&(rr, kk)| rr == r && kk == k)
+                .position(|&p| p == IcParam { record: r, ic: k })
             {
-                x0[si] = u[n_pots + j] * self.scale[n_pots + j];
+                x0[ic.state] = u[n_pots + j] * self.scale[n_pots + j];
             }
         }
         x0
@@ -345,7 +427,7 @@ impl Problem<'_> {
         let mut record = None;
         for (j, (a, b)) in u.iter().zip(u0).enumerate() {
             if a != b {
-                let r = self.ic_params.get(j.checked_sub(n_pots)?)?.0;
+                let r = self.ic_params.get(j.checked_sub(n_pots)?)?.record;
                 if record.is_some_and(|q| q != r) {
                     return None;
                 }
@@ -411,16 +493,15 @@ impl Problem<'_> {
             .collect()
     }
 
-    /// Residuals of a prediction; `None` if it failed.
+    /// Weighted residuals (model − record)/σ of a prediction, record by
+    /// record, channel by channel.
     fn residuals_of(&self, pred: &[Vec<Vec<f64>>], r: &mut Vec<f64>) {
         r.clear();
         for (ri, rec) in self.records.iter().enumerate() {
-            let setup = &self.setups[ri];
-            for (pi, &(tc, rc)) in setup.pairs.iter().enumerate() {
-                let data = &rec.channels[rc].v;
-                let w = setup.weight[pi];
-                for (m, d) in pred[ri][tc].iter().zip(data) {
-                    r.push((m - d) * w);
+            for pair in &self.setups[ri].pairs {
+                let data = &rec.channels[pair.record].v;
+                for (m, d) in pred[ri][pair.trace].iter().zip(data) {
+                    r.push((m - d) * pair.weight);
                 }
             }
         }
@@ -590,7 +671,6 @@ pub fn fit(
         let mut setup = RecordSetup {
             ics: Vec::new(),
             pairs: Vec::new(),
-            weight: Vec::new(),
         };
         for (rc, ch) in rec.channels.iter().enumerate() {
             let Some(tc) = program.channels.iter().position(|c| c.name == ch.name) else {
@@ -627,18 +707,27 @@ pub fn fit(
             };
             let k = estimate_window(&ch.t, &ch.v);
             let (x0, v0) = crate::record::signal::start_value_and_slope(&ch.t, &ch.v, k);
-            setup.ics.push((pos, x0));
+            setup.ics.push(StartState {
+                state: pos,
+                value: x0,
+            });
             let vel = program
                 .states
                 .iter()
                 .position(|s| s.slot == program.states[pos].deriv_slot);
             if let Some(vi) = vel {
-                setup.ics.push((vi, v0));
+                setup.ics.push(StartState {
+                    state: vi,
+                    value: v0,
+                });
             }
             let amp = ch.v.iter().map(|x| x.abs()).fold(0.0, f64::max);
             let sigma = ch.noise.max(1e-9 * amp).max(1e-300);
-            setup.pairs.push((tc, rc));
-            setup.weight.push(1.0 / sigma);
+            setup.pairs.push(Paired {
+                trace: tc,
+                record: rc,
+                weight: 1.0 / sigma,
+            });
         }
         setups.push(setup);
     }
@@ -694,8 +783,8 @@ pub fn fit(
                 .map(|x| x.abs())
                 .fold(0.0, f64::max)
                 .max(1e-9);
-            for (k, &(_, v)) in setup.ics.iter().enumerate() {
-                ic_params.push((r, k));
+            for (k, &StartState { value: v, .. }) in setup.ics.iter().enumerate() {
+                ic_params.push(IcParam { record: r, ic: k });
                 let s = v.abs().max(0.1 * amp);
                 scale.push(s);
                 u0.push(v / s);
@@ -767,19 +856,21 @@ pub fn fit(
     let names_all: Vec<String> = tuned
         .iter()
         .map(|&i| program.pots[i].name.clone())
-        .chain(ic_params.iter().map(|&(r, k)| {
-            let si = problem.setups[r].ics[k].0;
+        .chain(ic_params.iter().map(|p| {
+            let si = problem.setups[p.record].ics[p.ic].state;
             format!(
                 "{}[record {}]",
                 program.blocks[program.states[si].slot as usize].id,
-                r + 1
+                p.record + 1
             )
         }))
         .collect();
-    let (stderr_u, corr) = match cov {
+    // Standard errors of the scaled parameters and their correlation
+    // (`None` when JᵀJ is singular, or an entry is not finite).
+    let (stderr_u, corr): (Vec<Option<f64>>, Option<Vec<Vec<f64>>>) = match cov {
         Some(c) => {
-            let se: Vec<f64> = (0..n_params)
-                .map(|i| (c[(i, i)].max(0.0) * chi2_reduced).sqrt())
+            let se = (0..n_params)
+                .map(|i| Some((c[(i, i)].max(0.0) * chi2_reduced).sqrt()).filter(|e| e.is_finite()))
                 .collect();
             let corr: Vec<Vec<f64>> = (0..n_params)
                 .map(|i| {
@@ -788,24 +879,28 @@ pub fn fit(
                         .collect()
                 })
                 .collect();
-            (se, corr)
+            let finite = corr.iter().flatten().all(|x| x.is_finite());
+            (se, Some(corr).filter(|_| finite))
         }
-        None => {
-            warnings.push("the records do not determine the tuned pots together (singular normal matrix); standard errors are not available".into());
-            (
-                vec![f64::NAN; n_params],
-                vec![vec![f64::NAN; n_params]; n_params],
-            )
-        }
+        None => (vec![None; n_params], None),
     };
+    if corr.is_none() {
+        warnings.push("the records do not determine the tuned pots together (singular normal matrix); standard errors are not available".into());
+    }
     let values_all: Vec<f64> = u.iter().zip(&scale).map(|(a, b)| a * b).collect();
-    let stderr_all: Vec<f64> = stderr_u.iter().zip(&scale).map(|(a, b)| a * b).collect();
+    let stderr_all: Vec<Option<f64>> = stderr_u
+        .iter()
+        .zip(&scale)
+        .map(|(a, b)| a.map(|a| a * b))
+        .collect();
     for j in 0..n_params {
-        let rel = stderr_all[j] / values_all[j].abs().max(1e-300);
-        if j < tuned.len() && stderr_all[j].is_finite() && rel > 0.5 {
+        if let Some(se) = stderr_all[j]
+            && j < tuned.len()
+            && se / values_all[j].abs().max(1e-300) > 0.5
+        {
             warnings.push(format!(
                 "`{}` is not determined by these records (standard error {:.3e} against a value of {:.4e})",
-                names_all[j], stderr_all[j], values_all[j]
+                names_all[j], se, values_all[j]
             ));
         }
         if (u[j] - lower[j]).abs() < 1e-9 * (1.0 + lower[j].abs())
@@ -817,10 +912,12 @@ pub fn fit(
             ));
         }
         for k in j + 1..n_params {
-            if corr[j][k].abs() > 0.99 {
+            if let Some(c) = corr.as_ref().map(|c| c[j][k])
+                && c.abs() > 0.99
+            {
                 warnings.push(format!(
                     "`{}` and `{}` cannot be told apart by these records (correlation {:.4})",
-                    names_all[j], names_all[k], corr[j][k]
+                    names_all[j], names_all[k], c
                 ));
             }
         }
@@ -839,9 +936,9 @@ pub fn fit(
     let pred = problem.predict(&u)?;
     let mut channels = Vec::new();
     for (ri, rec) in records.iter().enumerate() {
-        for &(tc, rc) in &problem.setups[ri].pairs {
-            let d = &rec.channels[rc];
-            let ss: f64 = pred[ri][tc]
+        for pair in &problem.setups[ri].pairs {
+            let d = &rec.channels[pair.record];
+            let ss: f64 = pred[ri][pair.trace]
                 .iter()
                 .zip(&d.v)
                 .map(|(a, b)| (a - b).powi(2))
@@ -857,24 +954,35 @@ pub fn fit(
     }
     let mut initial = Vec::new();
     for (r, setup) in problem.setups.iter().enumerate() {
-        for (k, &(si, v)) in setup.ics.iter().enumerate() {
-            let fitted = ic_params.iter().position(|&(rr, kk)| rr == r && kk == k);
+        for (k, ic) in setup.ics.iter().enumerate() {
+            let fitted = ic_params
+                .iter()
+                .position(|&p| p == IcParam { record: r, ic: k });
             initial.push(Initial {
                 record: r,
-                state: program.blocks[program.states[si].slot as usize].id.clone(),
-                value: fitted.map(|j| values_all[tuned.len() + j]).unwrap_or(v),
-                stderr: fitted.map(|j| stderr_all[tuned.len() + j]),
+                state: program.blocks[program.states[ic.state].slot as usize]
+                    .id
+                    .clone(),
+                value: fitted
+                    .map(|j| values_all[tuned.len() + j])
+                    .unwrap_or(ic.value),
+                stderr: fitted.and_then(|j| stderr_all[tuned.len() + j]),
+                fitted: fitted.is_some(),
             });
         }
     }
     let pot_values = problem.pots_at(&u);
     let nt = tuned.len();
     Ok(FitReport {
-        names: names_all[..nt].to_vec(),
-        values: values_all[..nt].to_vec(),
-        start: tuned.iter().map(|&i| start[i]).collect(),
-        stderr: stderr_all[..nt].to_vec(),
-        correlation: corr.iter().take(nt).map(|row| row[..nt].to_vec()).collect(),
+        pots: (0..nt)
+            .map(|j| FittedPot {
+                name: names_all[j].clone(),
+                value: values_all[j],
+                start: start[tuned[j]],
+                stderr: stderr_all[j],
+            })
+            .collect(),
+        correlation: corr.map(|c| c.iter().take(nt).map(|row| row[..nt].to_vec()).collect()),
         initial,
         channels,
         chi2_reduced,

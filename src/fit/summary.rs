@@ -14,6 +14,10 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::PathBuf;
 
+/// What the reports say of a standard error or correlation the records
+/// cannot give (singular normal matrix).
+pub const UNDETERMINED: &str = "undetermined (singular)";
+
 /// The fit of one channel of one record, the record named by its path.
 #[derive(Debug, Clone, Serialize)]
 pub struct ChannelSummary {
@@ -36,8 +40,9 @@ pub struct FitSummary {
     pub chi2_reduced: f64,
     /// Whether the minimiser converged.
     pub converged: bool,
-    /// Correlation matrix of the tuned pots, in `names` order.
-    pub correlation: Vec<Vec<f64>>,
+    /// Correlation matrix of the tuned pots, rows and columns in `names`
+    /// order; `null` when the normal matrix is singular.
+    pub correlation: Option<Vec<Vec<f64>>>,
     /// Runs of the diagram.
     pub evaluations: usize,
     /// The records' initial conditions.
@@ -56,8 +61,9 @@ pub struct FitSummary {
     pub rms: Vec<ChannelSummary>,
     /// Start value of each tuned pot, in `names` order.
     pub start: Vec<f64>,
-    /// Standard error of each tuned pot.
-    pub stderr: BTreeMap<String, f64>,
+    /// Standard error of each tuned pot (same unit as the pot); `null`
+    /// where undetermined (singular normal matrix).
+    pub stderr: BTreeMap<String, Option<f64>>,
     /// Cautions.
     pub warnings: Vec<String>,
     /// Wall time of the fit (s).
@@ -89,13 +95,12 @@ impl FitSummary {
             evaluations: report.evaluations,
             initial: report.initial.clone(),
             iterations: report.iterations,
-            names: report.names.clone(),
+            names: report.names().map(String::from).collect(),
             noise: report.channels.iter().map(|c| c.noise).collect(),
             pots: report
-                .names
+                .pots
                 .iter()
-                .cloned()
-                .zip(report.values.iter().copied())
+                .map(|p| (p.name.clone(), p.value))
                 .collect(),
             reason: report.reason.clone(),
             rms: report
@@ -109,12 +114,11 @@ impl FitSummary {
                     samples: c.samples,
                 })
                 .collect(),
-            start: report.start.clone(),
+            start: report.pots.iter().map(|p| p.start).collect(),
             stderr: report
-                .names
+                .pots
                 .iter()
-                .cloned()
-                .zip(report.stderr.iter().copied())
+                .map(|p| (p.name.clone(), p.stderr))
                 .collect(),
             warnings: report.warnings.clone(),
             wall_time_s: report.wall_time_s,
@@ -145,12 +149,18 @@ impl FitSummary {
                 r.chi2_reduced, r.samples, r.iterations, r.converged
             ),
         ];
-        let mut pots: Vec<PotFileEntry> = (0..r.names.len())
-            .map(|i| {
+        let mut pots: Vec<PotFileEntry> = r
+            .pots
+            .iter()
+            .map(|p| {
+                let error = match p.stderr {
+                    Some(e) => format!("± {e:.3e}"),
+                    None => format!("± {UNDETERMINED}"),
+                };
                 PotFileEntry::described(
-                    &r.names[i],
-                    r.values[i],
-                    format!("fitted ± {:.3e} (start {})", r.stderr[i], r.start[i]),
+                    &p.name,
+                    p.value,
+                    format!("fitted {error} (start {})", p.start),
                 )
             })
             .collect();
@@ -159,7 +169,7 @@ impl FitSummary {
         for (i, pd) in program.pots.iter().enumerate() {
             if let (Some(v), Some(d)) = (r.pot_values.get(i), defaults.get(i))
                 && !pd.derived
-                && !r.names.contains(&pd.name)
+                && r.pot(&pd.name).is_none()
                 && v != d
             {
                 pots.push(PotFileEntry::described(
@@ -178,9 +188,11 @@ impl FitSummary {
                     ic.record + 1,
                     ic.state,
                     ic.value,
-                    ic.stderr
-                        .map(|e| format!(" ± {e:.2e} (fitted)"))
-                        .unwrap_or_default()
+                    match (ic.fitted, ic.stderr) {
+                        (true, Some(e)) => format!(" ± {e:.2e} (fitted)"),
+                        (true, None) => format!(" ± {UNDETERMINED} (fitted)"),
+                        (false, _) => String::new(),
+                    }
                 )
             })
             .collect();
@@ -196,7 +208,7 @@ impl fmt::Display for FitSummary {
             f,
             "{}: fitted {} pots to {} record(s), {} samples: {} iterations, {} runs of the diagram, {:.3} s, {}",
             self.diagram_name,
-            r.names.len(),
+            r.pots.len(),
             self.records.len(),
             r.samples,
             r.iterations,
@@ -213,22 +225,34 @@ impl fmt::Display for FitSummary {
             "  {:<10} {:>14} {:>14} {:>12} {:>8}",
             "pot", "start", "fitted", "std. error", "rel."
         )?;
-        for i in 0..r.names.len() {
-            writeln!(
-                f,
-                "  {:<10} {:>14.6e} {:>14.6e} {:>12.3e} {:>7.2}%",
-                r.names[i],
-                r.start[i],
-                r.values[i],
-                r.stderr[i],
-                100.0 * r.stderr[i] / r.values[i].abs().max(1e-300)
-            )?;
+        for p in &r.pots {
+            match (p.stderr, p.relative_stderr()) {
+                (Some(e), Some(rel)) => writeln!(
+                    f,
+                    "  {:<10} {:>14.6e} {:>14.6e} {:>12.3e} {:>7.2}%",
+                    p.name,
+                    p.start,
+                    p.value,
+                    e,
+                    100.0 * rel
+                )?,
+                _ => writeln!(
+                    f,
+                    "  {:<10} {:>14.6e} {:>14.6e} {UNDETERMINED}",
+                    p.name, p.start, p.value
+                )?,
+            }
         }
-        if r.names.len() > 1 {
-            writeln!(f, "  correlation:")?;
-            for (i, row) in r.correlation.iter().enumerate() {
-                let cells: Vec<String> = row.iter().map(|c| format!("{c:+.3}")).collect();
-                writeln!(f, "    {:<10} {}", r.names[i], cells.join(" "))?;
+        if r.pots.len() > 1 {
+            match &r.correlation {
+                Some(corr) => {
+                    writeln!(f, "  correlation:")?;
+                    for (p, row) in r.pots.iter().zip(corr) {
+                        let cells: Vec<String> = row.iter().map(|c| format!("{c:+.3}")).collect();
+                        writeln!(f, "    {:<10} {}", p.name, cells.join(" "))?;
+                    }
+                }
+                None => writeln!(f, "  correlation: {UNDETERMINED}")?,
             }
         }
         for c in &self.rms {

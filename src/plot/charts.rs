@@ -169,7 +169,7 @@ pub fn fit_svg(
         subtitle: format!(
             "{} · tuned {} · χ²_red {:.3} · records {} (time from each record's start)",
             diagram.display(),
-            report.names.join(", "),
+            report.names().collect::<Vec<_>>().join(", "),
             report.chi2_reduced,
             listing.join("; ")
         ),

@@ -113,10 +113,11 @@ fn concealed_within(diagram: &str, physics: &str, equation: &str, values: &[f64]
             (physics, equation),
             "seed {seed}"
         );
-        for ((v, e), truth) in first.values.iter().zip(&first.stderr).zip(values) {
+        for (p, truth) in first.fitted.iter().zip(values) {
+            let (v, e) = (p.value, p.stderr);
             assert!(
-                (v - truth).abs() < sigmas * e,
-                "{physics} seed {seed}: {v} ± {e} against {truth}"
+                e.is_some_and(|e| (v - truth).abs() < sigmas * e),
+                "{physics} seed {seed}: {v} ± {e:?} against {truth}"
             );
         }
         assert!(first.delta_bic < -10.0 && first.validation.as_ref().is_some_and(|v| v.passed));

@@ -81,12 +81,12 @@ fn two_record_fit_recovers_the_simplified_coefficients_from_a_poor_start() {
     .unwrap();
     assert!(r.converged, "{}", r.reason);
     for (name, truth) in TRUE_SIMPLIFIED {
-        let i = r.names.iter().position(|n| n == name).unwrap();
-        let rel = (r.values[i] - truth).abs() / truth.abs();
+        let v = r.pot(name).unwrap().value;
+        let rel = (v - truth).abs() / truth.abs();
         assert!(
             rel < 0.01,
             "{name}: {} against {truth} ({:.2} %)",
-            r.values[i],
+            v,
             100.0 * rel
         );
     }
@@ -126,12 +126,8 @@ fn two_record_fit_recovers_the_simplified_coefficients_from_a_poor_start() {
         );
     }
     for (name, truth) in TRUE_SIMPLIFIED {
-        let i = r.names.iter().position(|n| n == name).unwrap();
-        assert!(
-            (r.values[i] - truth).abs() / truth.abs() < 0.002,
-            "{name}: {}",
-            r.values[i]
-        );
+        let v = r.pot(name).unwrap().value;
+        assert!((v - truth).abs() / truth.abs() < 0.002, "{name}: {v}");
     }
 }
 
@@ -163,8 +159,9 @@ fn standard_errors_are_honest_over_seeds() {
         )
         .unwrap();
         for (name, truth) in TRUE_SIMPLIFIED {
-            let i = r.names.iter().position(|n| n == name).unwrap();
-            let z = (r.values[i] - truth).abs() / r.stderr[i];
+            let p = r.pot(name).unwrap();
+            let se = p.stderr.expect("a determined standard error");
+            let z = (p.value - truth).abs() / se;
             worst = worst.max(z);
             inside += usize::from(z <= 1.0);
             total += 1;
@@ -206,7 +203,7 @@ fn complete_records_fitted_with_the_simplified_equation() {
         &mut |_, _| {},
     )
     .unwrap();
-    let v = |n: &str| r.values[r.names.iter().position(|x| x == n).unwrap()];
+    let v = |n: &str| r.pot(n).unwrap().value;
     assert!((v("a_z") - 57.0).abs() / 57.0 < 0.02, "a_z {}", v("a_z"));
     assert!((v("a_t") - 46.0).abs() / 46.0 < 0.05, "a_t {}", v("a_t"));
     let eq =
@@ -321,7 +318,7 @@ fn kvlcc2_release_is_found_and_the_record_fits() {
         &mut |_, _| {},
     )
     .unwrap();
-    let v = |n: &str| r.values[r.names.iter().position(|x| x == n).unwrap()];
+    let v = |n: &str| r.pot(n).unwrap().value;
     // roll period about 2.54 s at model scale
     assert!((2.0 * std::f64::consts::PI / v("omega0") - 2.54).abs() < 0.02);
     assert!(v("beta") > 0.0 && v("alpha") >= 0.0);
