@@ -154,13 +154,13 @@ impl FitSummary {
             .iter()
             .map(|p| {
                 let error = match p.stderr {
-                    Some(e) => format!("± {e:.3e}"),
-                    None => format!("± {UNDETERMINED}"),
+                    Some(e) => format!(" ± {e:.3e}"),
+                    None => format!(", standard error {UNDETERMINED},"),
                 };
                 PotFileEntry::described(
                     &p.name,
                     p.value,
-                    format!("fitted {error} (start {})", p.start),
+                    format!("fitted{error} (start {})", p.start),
                 )
             })
             .collect();
@@ -190,7 +190,7 @@ impl FitSummary {
                     ic.value,
                     match (ic.fitted, ic.stderr) {
                         (true, Some(e)) => format!(" ± {e:.2e} (fitted)"),
-                        (true, None) => format!(" ± {UNDETERMINED} (fitted)"),
+                        (true, None) => format!(" (fitted, standard error {UNDETERMINED})"),
                         (false, _) => String::new(),
                     }
                 )

@@ -402,3 +402,32 @@ fn record_selection_errors_name_the_problem() {
     let e = rec.select(&["phi".to_string()], &[], &sel).unwrap_err();
     assert!(e.to_string().contains("unknown unit"), "{e}");
 }
+
+#[test]
+fn a_pot_the_records_cannot_see_leaves_the_errors_undetermined_not_nan() {
+    // eps_z is the phase of an exciting force of amplitude F_z = 0: its
+    // Jacobian column is zero and the normal matrix singular.
+    let p = diagram("hallberg_simplified.yaml");
+    let recs = [record("hallberg_simplified.yaml", &[], 6.0, 0.02, 1e-4, 3)];
+    let start = pots(&p, &[]);
+    let r = fit(
+        &p,
+        start,
+        &recs,
+        &options(&["a_z", "eps_z"], false),
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert!(r.pots.iter().all(|p| p.stderr.is_none()), "{:?}", r.pots);
+    assert!(r.correlation.is_none());
+    assert!(r.warnings.iter().any(|w| w.contains("singular")));
+    assert_eq!(r.pot("eps_z").map(|p| p.value), Some(0.0));
+    let summary = seda::fit::summary::FitSummary::new(&p, &r, &[recs[0].path.clone()]);
+    let text = summary.to_string();
+    assert!(text.contains("undetermined (singular)"), "{text}");
+    assert!(!text.contains("NaN"), "{text}");
+    let json = serde_json::to_string(&summary).unwrap();
+    assert!(json.contains(r#""stderr":{"a_z":null,"eps_z":null}"#), "{json}");
+    let pot_file = summary.pot_file(&p, "hallberg_simplified.yaml").unwrap();
+    assert!(!pot_file.contains("NaN"), "{pot_file}");
+}
