@@ -90,6 +90,7 @@
 //! assert!((period / 1.16 - 1.0).abs() < 0.04, "heave period {period} s");
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+#![warn(missing_docs)]
 
 pub mod bench;
 pub mod demo;

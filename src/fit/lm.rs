@@ -1,5 +1,9 @@
 //! Levenberg–Marquardt for bounded non-linear least squares, in scaled
-//! parameters, with a forward-difference Jacobian.
+//! parameters, with a forward-difference Jacobian. This module owns the
+//! minimiser only ([`minimise`], its [`Options`] and [`Outcome`]); what is
+//! minimised (the weighted residuals of a diagram's solution against the
+//! records) and the uncertainties derived from the Jacobian at the optimum
+//! are [`crate::fit`]'s.
 //!
 //! Written here rather than taken from the `levenberg-marquardt` crate
 //! because the fit needs box bounds (a damping pot that would feed energy
@@ -30,29 +34,41 @@ pub trait Problem {
     }
 }
 
+/// How [`minimise`] works and when it stops.
 #[derive(Debug, Clone)]
 pub struct Options {
+    /// Iterations (accepted or rejected steps) before it gives up.
     pub max_iterations: usize,
     /// Stop when the relative decrease of the cost is below this.
     pub ftol: f64,
     /// Stop when the step is below this relative to the parameters.
     pub xtol: f64,
+    /// Lower bound of each (scaled) parameter; `-inf` for none.
     pub lower: Vec<f64>,
+    /// Upper bound of each (scaled) parameter; `+inf` for none.
     pub upper: Vec<f64>,
 }
 
+/// Where [`minimise`] stopped.
 #[derive(Debug, Clone)]
 pub struct Outcome {
+    /// The (scaled) parameters at the optimum.
     pub u: Vec<f64>,
     /// ½ Σ r² at u.
     pub cost: f64,
+    /// The residuals r at u.
     pub residuals: Vec<f64>,
-    /// Jacobian at u (rows: residuals, columns: parameters).
+    /// Jacobian ∂r/∂u at u (rows: residuals, columns: parameters); the
+    /// caller's covariance is (JᵀJ)⁻¹ scaled by χ²_red.
     pub jacobian: DMatrix<f64>,
+    /// Iterations made.
     pub iterations: usize,
     /// Residual evaluations (each is a run of the model).
     pub evaluations: usize,
+    /// Whether a tolerance (`ftol`, `xtol`) was met, rather than the
+    /// iteration limit or a step that could not be taken.
     pub converged: bool,
+    /// Why it stopped, in words.
     pub reason: String,
 }
 

@@ -1,6 +1,13 @@
 //! Potentiometer fitting: tune named pots until the diagram's solution lies
 //! on one or more free-decay records, as Hallberg turned the SEDA's pots
-//! until the analog solution lay on tests 1 and 2.
+//! until the analog solution lay on tests 1 and 2. For his diagrams the
+//! pots tuned are the coefficients of the coupled heave–pitch equations
+//! (eq. 8–11): virtual masses `a_*`, damping `n_*`, coupling `q_*`.
+//!
+//! This module owns the fit ([`fit`], [`FitOptions`], [`FitError`]) and
+//! its result ([`FitReport`], [`FittedPot`], [`Initial`], [`ChannelFit`]);
+//! [`summary`] presents it, [`lm`] minimises, [`decay`] analyses one
+//! decay record without a diagram.
 //!
 //! Entry point: [`fit`]. Each record is its own run of the diagram with its
 //! own initial conditions: the integrator of each recorded channel starts
@@ -11,6 +18,12 @@
 //! record. Minimised by Levenberg–Marquardt ([`lm`]) in scaled parameters
 //! within bounds, with a continuation in record length for robustness to a
 //! poor start: first the first 30 % of every record, then 60 %, then all.
+//!
+//! Uncertainties: with J the Jacobian of the weighted residuals at the
+//! optimum (in scaled parameters) and χ²_red = Σ(r/σ)² / (n − p), the
+//! covariance is (JᵀJ)⁻¹ χ²_red, so that the standard errors stay honest
+//! when the noise estimate or the model is off; when JᵀJ is singular they
+//! are undetermined (`None`), never NaN.
 
 pub mod decay;
 pub mod lm;
@@ -26,30 +39,54 @@ use serde::Serialize;
 use std::time::Instant;
 use thiserror::Error;
 
+/// Why a fit could not be made. All are bad input ([`crate::error::ErrorKind::Input`])
+/// except what the engine or the minimiser classify otherwise.
 #[derive(Debug, Error)]
 pub enum FitError {
+    /// A pot to tune that the diagram does not have.
     #[error("`{name}` is not a pot of the diagram{}", suggestion.as_ref().map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default())]
     UnknownPot {
+        /// The name given.
         name: String,
+        /// The diagram's nearest pot name.
         suggestion: Option<String>,
     },
+    /// A pot to tune that is an expression of other pots (e.g. `1/a_z`).
     #[error("pot `{0}` is an expression of other pots; tune the pots it is made of")]
     DerivedPot(String),
+    /// No pot to tune.
     #[error("nothing to tune: give --tune with the pots to fit")]
     NothingToTune,
+    /// No more samples than parameters.
     #[error(
         "{samples} samples for {params} parameters: the records cannot determine them (trim less, or tune fewer pots)"
     )]
-    TooFewSamples { samples: usize, params: usize },
+    TooFewSamples {
+        /// Samples over all records and channels.
+        samples: usize,
+        /// Parameters: tuned pots and fitted initial conditions.
+        params: usize,
+    },
+    /// A recorded channel whose start cannot be set from the record.
     #[error(
         "{record}: channel `{channel}` is not the output of an integrator, so its initial condition cannot be taken from the record"
     )]
-    NotAState { record: String, channel: String },
+    NotAState {
+        /// The record file.
+        record: String,
+        /// The channel.
+        channel: String,
+    },
+    /// A start value outside the pot's bounds.
     #[error("the start value of `{name}` ({value}) is outside its bounds [{lo}, {hi}]")]
     StartOutOfBounds {
+        /// The pot.
         name: String,
+        /// Its start value.
         value: f64,
+        /// Lower bound.
         lo: f64,
+        /// Upper bound.
         hi: f64,
     },
     /// A pot named twice in the pots to tune.
@@ -138,8 +175,10 @@ pub enum FitError {
         /// Its value.
         value: f64,
     },
+    /// The diagram could not be run (its kind is the engine error's).
     #[error("{0}")]
     Engine(#[from] EngineError),
+    /// The minimiser could not start.
     #[error("the fit failed: {0}")]
     Minimiser(#[from] lm::LmError),
 }
@@ -166,6 +205,7 @@ pub struct FitOptions {
     pub bounds: Vec<(String, f64, f64)>,
     /// RK4 step (s); the diagram's by default.
     pub dt: Option<f64>,
+    /// Levenberg–Marquardt iterations per continuation stage.
     pub max_iterations: usize,
     /// Record-length continuation stages (fractions); `[1.0]` for none.
     pub stages: Vec<f64>,
