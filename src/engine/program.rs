@@ -1,4 +1,7 @@
-//! The compiled, flat form of a wiring diagram.
+//! The compiled, flat form of a wiring diagram: this module owns the
+//! [`Program`] and the data it is made of (operations, terms, states,
+//! loops, pots, recorder channels, run settings), not the compiler
+//! (`crate::diagram`) nor the evaluation ([`Machine`](super::Machine)).
 //!
 //! A [`Program`] is built once by `diagram::compile`: blocks are slots in one
 //! signal vector, operations are in evaluation order and refer to slots and
@@ -28,7 +31,9 @@ pub const COEF_MINUS_ONE: u32 = 1;
 /// A term `k[k] · sig[slot]` of a linear combination.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Term {
+    /// The signal's slot.
     pub slot: u32,
+    /// Index of its coefficient in [`Program::coefs`].
     pub k: u32,
 }
 
@@ -37,25 +42,59 @@ pub struct Term {
 pub enum Op {
     /// `sig[out] = Σ k·sig` over `terms[first .. first + n]` (summer, pot,
     /// integrator input).
-    Lin { out: u32, first: u32, n: u32 },
-    /// `sig[out] = k · sig[a] · sig[b]`.
-    Mul { out: u32, a: u32, b: u32, k: u32 },
+    Lin {
+        /// The slot written.
+        out: u32,
+        /// The first term in [`Program::terms`].
+        first: u32,
+        /// How many terms.
+        n: u32,
+    },
+    /// `sig[out] = k · sig[a] · sig[b]` (`k` is ±1: the product of the
+    /// inputs' signs).
+    Mul {
+        /// The slot written.
+        out: u32,
+        /// First factor's slot.
+        a: u32,
+        /// Second factor's slot.
+        b: u32,
+        /// Coefficient index ([`COEF_PLUS_ONE`] or [`COEF_MINUS_ONE`]).
+        k: u32,
+    },
     /// `sig[out] = f(±sig[input])` (a sign reverser in front when `negate`).
     Func {
+        /// The slot written.
         out: u32,
+        /// The input's slot.
         input: u32,
+        /// The function generator.
         f: Function,
+        /// Whether the input is taken with a sign reverser.
         negate: bool,
     },
     /// `sig[out] = k`.
-    Const { out: u32, k: u32 },
-    /// `sig[out] = t`.
-    Time { out: u32 },
+    Const {
+        /// The slot written.
+        out: u32,
+        /// Coefficient index in [`Program::coefs`].
+        k: u32,
+    },
+    /// `sig[out] = t` (s).
+    Time {
+        /// The slot written.
+        out: u32,
+    },
     /// Solve algebraic loop number `index`.
-    Loop { index: u32 },
+    Loop {
+        /// Index in [`Program::loops`].
+        index: u32,
+    },
 }
 
 impl Op {
+    /// The slot the operation writes (`None` for a loop, which writes
+    /// its members').
     pub fn out(&self) -> Option<u32> {
         match *self {
             Op::Lin { out, .. }
@@ -87,6 +126,7 @@ pub struct LoopDef {
 /// A state variable: an integrator's output.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {
+    /// The integrator's slot (its output, the state).
     pub slot: u32,
     /// Hidden slot holding the integrator's input (the state's derivative).
     pub deriv_slot: u32,
@@ -97,68 +137,94 @@ pub struct State {
 /// A named coefficient after compilation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PotDef {
+    /// The pot's name in the diagram.
     pub name: String,
     /// Resolved over pot indices; a plain number is `Expr::Num`.
     pub expr: Expr,
     /// True when written as an expression of other pots.
     pub derived: bool,
+    /// Its unit as the diagram declares it (e.g. `kp s²/m`).
     pub unit: Option<String>,
+    /// What it is, in words (e.g. "virtual mass in heave (eq. 11)").
     pub description: Option<String>,
-    /// Bounds for fitting.
+    /// Lower bound for fitting.
     pub min: Option<f64>,
+    /// Upper bound for fitting.
     pub max: Option<f64>,
+    /// Where the pot is written in the diagram.
     pub pos: Option<Pos>,
 }
 
 /// A block as the program knows it, for messages and reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlockInfo {
+    /// The block's id.
     pub id: String,
+    /// Its kind's name (`integrator`, `summer`, `pot`, …).
     pub kind: String,
+    /// Where the block is written in the diagram.
     pub pos: Option<Pos>,
 }
 
-/// A recorder channel.
+/// A recorder channel as compiled: which slot the pen records. (The
+/// diagram's own recorder entry is [`crate::model::Channel`].)
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordedChannel {
+    /// The channel's name (the trace and CSV column).
     pub name: String,
+    /// Its unit (e.g. `m`, `rad`).
     pub unit: String,
+    /// The slot recorded.
     pub slot: u32,
 }
 
 /// Run settings (all times in s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunSettings {
+    /// End of the run (s); the run starts at t = 0.
     pub t_end: f64,
+    /// RK4 step (s).
     pub dt: f64,
+    /// Interval between recorded samples (s).
     pub sample: f64,
+    /// Divergence limit: the run fails when a state's magnitude exceeds it.
     pub limit: f64,
 }
 
 /// A compiled wiring diagram.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Program {
+    /// The diagram's name as shown in reports (the file stem when it has none).
     pub name: String,
+    /// The unit system the diagram declares, free text (e.g. "kp, m, s, rad").
     pub units: Option<String>,
     /// One entry per block slot (slots `0..blocks.len()`).
     pub blocks: Vec<BlockInfo>,
     /// Signal vector length: blocks, then hidden derivative and scratch slots.
     pub n_slots: usize,
+    /// The integrators, in the order of the state vector.
     pub states: Vec<State>,
+    /// The operations, in evaluation order (once per derivative).
     pub ops: Vec<Op>,
+    /// The terms the [`Op::Lin`] operations sum.
     pub terms: Vec<Term>,
+    /// The algebraic loops [`Op::Loop`] solves.
     pub loops: Vec<LoopDef>,
     /// Coefficients used by ops, as expressions of the pots;
     /// [`COEF_PLUS_ONE`] is +1 and [`COEF_MINUS_ONE`] is −1.
     pub coefs: Vec<Expr>,
+    /// The pots, in the diagram's order (a pot's index is its position).
     pub pots: Vec<PotDef>,
     /// Pot indices in an order where every pot follows those it depends on.
     pub pot_order: Vec<usize>,
+    /// The recorder's channels, in the trace's column order.
     pub channels: Vec<RecordedChannel>,
+    /// The diagram's run settings.
     pub run: RunSettings,
 }
 
 impl Program {
+    /// The index of the pot called `name`.
     pub fn pot_index(&self, name: &str) -> Option<usize> {
         self.pots.iter().position(|p| p.name == name)
     }
