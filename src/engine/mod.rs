@@ -2,7 +2,14 @@
 //!
 //! Entry point: [`simulate`]. The stepper ([`Rk4`]) is generic over any
 //! [`System`], as `ode_solvers` keeps its solvers generic; [`Machine`]
-//! (a compiled diagram with pots bound) is one such system.
+//! (a compiled diagram with pots bound) is one such system; [`Batch`]
+//! runs several pot sets of one program in lock-step.
+//!
+//! This module owns running: the program's data ([`program`]), binding
+//! pots ([`Machine`]), the stepper, the recorded [`Trace`] and the run's
+//! errors ([`EngineError`]). It implements no paper equation itself: the
+//! equations are the diagram's (e.g. Hallberg's eq. 8–11), integrated by
+//! the classical fourth-order Runge–Kutta scheme at a fixed step.
 
 mod batch;
 mod machine;
@@ -22,30 +29,49 @@ use thiserror::Error;
 /// Errors while binding or running a program.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum EngineError {
+    /// A coefficient (pot expression) that is not a finite number.
     #[error("coefficient `{expr}` evaluates to {value}{detail}")]
     BadCoefficient {
+        /// The expression, with pot names.
         expr: String,
+        /// Its value.
         value: f64,
+        /// Which pots make it so, in words (may be empty).
         detail: String,
     },
+    /// A linear algebraic loop whose system cannot be solved.
     #[error(
         "the algebraic loop through blocks [{}] has no unique solution (its loop gain is 1, or the loop is singular)",
         blocks.join(", ")
     )]
-    SingularLoop { blocks: Vec<String> },
+    SingularLoop {
+        /// The loop's blocks.
+        blocks: Vec<String>,
+    },
+    /// A non-linear algebraic loop whose Newton iteration did not converge.
     #[error(
         "the algebraic loop through blocks [{}] did not converge at t = {time} s (Newton iteration, {} iterations)",
         blocks.join(", "), machine::NEWTON_MAX_ITER
     )]
-    LoopNotConverged { time: f64, blocks: Vec<String> },
+    LoopNotConverged {
+        /// When (s).
+        time: f64,
+        /// The loop's blocks.
+        blocks: Vec<String>,
+    },
+    /// A state that left the numbers or exceeded [`RunSettings::limit`].
     #[error(
         "the solution diverged at t = {time:.6} s: state `{block}` = {value:e}{}",
         origin.as_ref().map(|o| format!("; first non-finite signal in evaluation order: `{o}`")).unwrap_or_default()
     )]
     Diverged {
+        /// When (s).
         time: f64,
+        /// The integrator.
         block: String,
+        /// Its value.
         value: f64,
+        /// The first block in evaluation order whose output is not finite.
         origin: Option<String>,
     },
     /// A recorded channel is NaN or infinite although every state is
@@ -61,6 +87,7 @@ pub enum EngineError {
         /// The value recorded (NaN or ±inf).
         value: f64,
     },
+    /// Run settings that are not finite, positive or consistent.
     #[error("invalid run settings: {0}")]
     Settings(String),
 }

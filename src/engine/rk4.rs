@@ -1,4 +1,8 @@
-//! Classical fourth-order Runge–Kutta with a fixed step.
+//! Classical fourth-order Runge–Kutta with a fixed step: this module owns
+//! the stepper ([`Rk4`]) and the interface of what it steps ([`System`]).
+//! One step of length h from (t, x): k1 = f(t, x), k2 = f(t + h/2, x +
+//! h k1/2), k3 = f(t + h/2, x + h k2/2), k4 = f(t + h, x + h k3),
+//! x ← x + h (k1 + 2 k2 + 2 k3 + k4)/6; the error per unit time is O(h⁴).
 //!
 //! Written in-house rather than taken from `ode_solvers::Rk4`, which takes
 //! ceil((t_end − t0)/h) steps (one too many when h does not divide the span
@@ -12,6 +16,8 @@ use super::EngineError;
 
 /// A first-order ODE system x' = f(t, x).
 pub trait System {
+    /// The derivatives x' = f(t, x) into `dx` (same length as `x`); an
+    /// error stops the run (e.g. a loop that cannot be solved).
     fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), EngineError>;
 }
 
@@ -34,6 +40,7 @@ pub struct Rk4 {
 }
 
 impl Rk4 {
+    /// Stage buffers for a system of `n` states.
     pub fn new(n: usize) -> Self {
         Rk4 {
             k1: vec![0.0; n],

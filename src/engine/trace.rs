@@ -1,14 +1,21 @@
-//! The recorded solution: sample times and one column per recorder channel.
+//! The recorded solution: sample times and one column per recorder
+//! channel. This module owns the [`Trace`] (recording it, noise for
+//! synthetic records, CSV), its per-channel figures ([`ChannelSummary`])
+//! and the period from crossings ([`crossing_period`]).
 
 use super::{EngineError, Machine, Program};
 use serde::Serialize;
 
+/// The recorder's pen traces of one run: a table with one column per
+/// recorder channel, in [`Program::channels`] order (`names[c]`,
+/// `units[c]` and `values[c]` are channel c).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trace {
     /// Sample times (s).
     pub t: Vec<f64>,
-    /// Channel names and units, in recorder order.
+    /// Channel names, in recorder order.
     pub names: Vec<String>,
+    /// Channel units, in recorder order.
     pub units: Vec<String>,
     /// `values[c][i]`: channel c at sample i.
     pub values: Vec<Vec<f64>>,
@@ -22,10 +29,15 @@ pub struct Trace {
 /// Per-channel figures of a run (`seda run --json`).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ChannelSummary {
+    /// The channel.
     pub name: String,
+    /// Its unit.
     pub unit: String,
+    /// Smallest sample, in the channel's unit.
     pub min: f64,
+    /// Largest sample.
     pub max: f64,
+    /// Last sample (at t_end).
     pub final_value: f64,
     /// Period (s) from crossings of the reference level; see [`crossing_period`].
     pub period: Option<f64>,
@@ -77,6 +89,7 @@ impl Trace {
         Ok(())
     }
 
+    /// The samples of channel `name`.
     pub fn channel(&self, name: &str) -> Option<&[f64]> {
         self.names
             .iter()
@@ -84,6 +97,7 @@ impl Trace {
             .map(|i| self.values[i].as_slice())
     }
 
+    /// Min, max, final value and period of every channel.
     pub fn summary(&self) -> Vec<ChannelSummary> {
         self.names
             .iter()
