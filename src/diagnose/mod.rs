@@ -20,6 +20,13 @@
 //! is not worse by the threshold). It stops when no candidate passes; on a
 //! record that holds nothing beyond the diagram the report says that
 //! nothing is missing.
+//!
+//! This module owns the search and its report ([`diagnose`],
+//! [`DiagnoseOptions`], [`DiagnoseReport`], [`Finding`]); the candidates
+//! are [`library`]'s, the residual signatures [`signature`]'s, the decay
+//! curves [`curves`]', the printed account [`summary`]'s. Each fit is
+//! [`crate::fit::fit`] (Levenberg–Marquardt, uncertainties from the
+//! Jacobian scaled by χ²_red).
 
 pub mod curves;
 pub mod library;
@@ -35,14 +42,19 @@ use serde::Serialize;
 use std::path::Path;
 use std::time::Instant;
 
+/// How [`diagnose`] searches.
 #[derive(Debug, Clone)]
 pub struct DiagnoseOptions {
     /// Pots of the diagram as given that the fits tune.
     pub tune: Vec<String>,
+    /// ΔBIC a candidate must beat (accepted when ΔBIC < −threshold);
+    /// 10 is "very strong" evidence on the Kass–Raftery scale.
     pub bic_threshold: f64,
+    /// Findings accepted at most (rounds of the greedy search).
     pub max_findings: usize,
     /// Worker threads for trying candidates.
     pub threads: usize,
+    /// RK4 step of the fits (s); the diagram's by default.
     pub dt: Option<f64>,
 }
 
@@ -64,17 +76,26 @@ impl Default for DiagnoseOptions {
 /// RMS of one channel of one record.
 #[derive(Debug, Clone, Serialize)]
 pub struct ChannelRms {
+    /// The record, by position in the records given (from 0).
     pub record: usize,
+    /// The recorder channel.
     pub channel: String,
+    /// RMS of model − record, in the channel's unit.
     pub rms: f64,
+    /// Noise standard deviation estimated from the record (same unit).
     pub noise: f64,
 }
 
+/// The hold-out test of a candidate: baseline and candidate fitted to the
+/// first half of every record predict the second halves.
 #[derive(Debug, Clone, Serialize)]
 pub struct Validation {
-    /// χ² of the second halves predicted from fits to the first halves.
+    /// χ² of the second halves predicted from fits to the first halves,
+    /// without the candidate.
     pub chi2_without: f64,
+    /// The same with the candidate.
     pub chi2_with: f64,
+    /// Whether the candidate predicts better (`chi2_with < chi2_without`).
     pub passed: bool,
 }
 
@@ -107,7 +128,9 @@ impl Serialize for FittedPots {
 /// One candidate tried.
 #[derive(Debug, Clone, Serialize)]
 pub struct Finding {
+    /// The physics tried, one of [`library::NAMES`] (e.g. `coulomb_friction`).
     pub physics: String,
+    /// The equation (degree of freedom) it enters, by channel name.
     pub equation: String,
     /// The pots the candidate adds, by name.
     pub pots: Vec<String>,
@@ -115,50 +138,74 @@ pub struct Finding {
     /// could not be fitted); in the JSON the columns `values` and `stderr`.
     #[serde(flatten)]
     pub fitted: FittedPots,
+    /// RMS per channel of the model the candidate was tried on.
     pub rms_before: Vec<ChannelRms>,
+    /// RMS per channel with the candidate, in `rms_before` order (empty
+    /// when it could not be fitted).
     pub rms_after: Vec<ChannelRms>,
+    /// BIC with the candidate minus BIC without (negative: better; NaN
+    /// when it could not be fitted).
     pub delta_bic: f64,
+    /// The hold-out test, when both halves could be fitted.
     pub validation: Option<Validation>,
+    /// Whether the evidence demands it.
     pub accepted: bool,
     /// Why it was not accepted (empty when accepted).
     pub verdict: String,
+    /// What the term stands for physically, in a sentence.
     pub explanation: String,
     /// The round it was tried in (1 = against the diagram as given).
     pub round: usize,
 }
 
+/// One model (the diagram as given, or patched) fitted to the records.
 #[derive(Debug, Clone, Serialize)]
 pub struct ModelFit {
+    /// RMS per record channel.
     pub rms: Vec<ChannelRms>,
+    /// χ² = Σ((model − record)/σ)² over all records and channels.
     pub chi2: f64,
+    /// BIC = n ln(χ²/n) + k ln n.
     pub bic: f64,
+    /// k: tuned pots and fitted initial conditions.
     pub parameters: usize,
 }
 
+/// Everything a diagnosis found.
 #[derive(Debug, Clone, Serialize)]
 pub struct DiagnoseReport {
+    /// The noise of every record channel (its `rms` is the noise too).
     pub noise: Vec<ChannelRms>,
+    /// The diagram as given, fitted.
     pub baseline: ModelFit,
     /// Where and how the baseline misses the records, in words.
     pub signatures: Vec<String>,
     /// Accepted findings first (in the order accepted), then the rest.
     pub findings: Vec<Finding>,
+    /// The final model (baseline with the accepted findings), fitted.
     #[serde(rename = "final")]
     pub final_fit: ModelFit,
+    /// Whether no candidate was accepted.
     pub nothing_missing: bool,
+    /// n: samples over all records and channels.
     pub samples: usize,
+    /// Fits made (each candidate is fitted twice: whole and halves).
     pub fits: usize,
+    /// Wall time (s).
     pub wall_time_s: f64,
+    /// The diagram with the accepted findings and the fitted pot values.
     #[serde(skip)]
     pub patched: Diagram,
     /// Notes for the patched diagram's new blocks (id, comment).
     #[serde(skip)]
     pub notes: Vec<(String, String)>,
+    /// The final model's tuned pots (name, fitted value).
     #[serde(skip)]
     pub final_values: Vec<(String, f64)>,
     /// The tuned pots of the final model and the initial conditions.
     #[serde(skip)]
     pub final_report: Option<FitReport>,
+    /// The fit of the diagram as given.
     #[serde(skip)]
     pub baseline_report: Option<FitReport>,
 }
@@ -167,6 +214,7 @@ pub struct DiagnoseReport {
 /// signatures need a moving window of at least 5 samples over a period.
 pub const MIN_SAMPLES: usize = 16;
 
+/// Why a diagnosis could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum DiagnoseError {
     /// The diagram as given could not be compiled or fitted.
@@ -175,6 +223,7 @@ pub enum DiagnoseError {
     #[error(
         "no recorded channel of the diagram is a position integrator fed by a velocity integrator; seda cannot tell which equation to patch"
     )]
+    /// No degree of freedom the library can patch.
     NoDof,
     /// A record without channels.
     #[error("{record}: the record has no channel the diagram records")]
