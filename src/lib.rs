@@ -1,8 +1,19 @@
 //! seda — a digital SEDA analog computer for ship motions.
 //!
-//! Data flow: [`diagram`] (YAML → validated, compiled [`engine::Program`]) →
-//! [`engine`] (pots bound → RK4 → [`engine::Trace`]) → [`record`] (CSV in
-//! and out) → [`plot`] (pen-recorder SVG).
+//! Data flow: [`model`] (the typed diagram, read from YAML or built in
+//! code) → [`diagram`] (validated, compiled [`engine::Program`]) →
+//! [`engine`] (pots bound → fixed-step RK4 → [`engine::Trace`]) →
+//! [`record`] (CSV in and out) → [`fit`] (pots tuned to records by
+//! Levenberg–Marquardt, standard errors from the Jacobian scaled by χ²_red)
+//! and [`diagnose`] (missing physics, by BIC and hold-out validation) →
+//! [`plot`] (pen-recorder SVG) and the report types ([`run`],
+//! [`fit::summary`], [`diagnose::summary`]). Beside it: [`strip`] (strip
+//! theory for the hydrodynamic coefficients), [`scale`] (the analog
+//! machine's amplitude and time scaling), [`pots`] (pot values from
+//! outside a diagram), [`output`] (one output transaction per command),
+//! [`error`] (error kinds and exit codes), [`source`] (positions and
+//! diagnostics), [`bench`] and [`demo`]. The CLI (`src/main.rs`,
+//! `src/cli/`) only parses and dispatches.
 //!
 //! Equation numbers in the docs refer to B. Hallberg, *The equations of
 //! motion for the pitching and heaving of a ship*, Chalmers Report 29.

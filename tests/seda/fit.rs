@@ -427,7 +427,10 @@ fn a_pot_the_records_cannot_see_leaves_the_errors_undetermined_not_nan() {
     assert!(text.contains("undetermined (singular)"), "{text}");
     assert!(!text.contains("NaN"), "{text}");
     let json = serde_json::to_string(&summary).unwrap();
-    assert!(json.contains(r#""stderr":{"a_z":null,"eps_z":null}"#), "{json}");
+    assert!(
+        json.contains(r#""stderr":{"a_z":null,"eps_z":null}"#),
+        "{json}"
+    );
     let pot_file = summary.pot_file(&p, "hallberg_simplified.yaml").unwrap();
     assert!(!pot_file.contains("NaN"), "{pot_file}");
 }
