@@ -12,7 +12,7 @@
 //! machine's amplitude and time scaling), [`pots`] (pot values from
 //! outside a diagram), [`output`] (one output transaction per command),
 //! [`error`] (error kinds and exit codes), [`source`] (positions and
-//! diagnostics), [`bench`] and [`demo`]. The CLI (`src/main.rs`,
+//! diagnostics), [`mod@bench`] and [`demo`]. The CLI (`src/main.rs`,
 //! `src/cli/`) only parses and dispatches.
 //!
 //! Equation numbers in the docs refer to B. Hallberg, *The equations of
