@@ -1,8 +1,19 @@
 //! seda — a digital SEDA analog computer for ship motions.
 //!
-//! Data flow: [`diagram`] (YAML → validated, compiled [`engine::Program`]) →
-//! [`engine`] (pots bound → RK4 → [`engine::Trace`]) → [`record`] (CSV in
-//! and out) → [`plot`] (pen-recorder SVG).
+//! Data flow: [`model`] (the typed diagram, read from YAML or built in
+//! code) → [`diagram`] (validated, compiled [`engine::Program`]) →
+//! [`engine`] (pots bound → fixed-step RK4 → [`engine::Trace`]) →
+//! [`record`] (CSV in and out) → [`fit`] (pots tuned to records by
+//! Levenberg–Marquardt, standard errors from the Jacobian scaled by χ²_red)
+//! and [`diagnose`] (missing physics, by BIC and hold-out validation) →
+//! [`plot`] (pen-recorder SVG) and the report types ([`run`],
+//! [`fit::summary`], [`diagnose::summary`]). Beside it: [`strip`] (strip
+//! theory for the hydrodynamic coefficients), [`scale`] (the analog
+//! machine's amplitude and time scaling), [`pots`] (pot values from
+//! outside a diagram), [`output`] (one output transaction per command),
+//! [`error`] (error kinds and exit codes), [`source`] (positions and
+//! diagnostics), [`mod@bench`] and [`demo`]. The CLI (`src/main.rs`,
+//! `src/cli/`) only parses and dispatches.
 //!
 //! Equation numbers in the docs refer to B. Hallberg, *The equations of
 //! motion for the pitching and heaving of a ship*, Chalmers Report 29.
@@ -60,7 +71,8 @@
 //! let report = fit(&program, start, &[record], &options, &mut |_, _| {})?;
 //!
 //! assert!(report.converged);
-//! let (value, stderr) = (report.values[0], report.stderr[0]);
+//! let n = report.pot("n").expect("n was tuned");
+//! let (value, stderr) = (n.value, n.stderr.expect("determined by the record"));
 //! assert!((value + 0.5).abs() < 3.0 * stderr, "n = {value} ± {stderr}");
 //! assert!(stderr < 1e-3);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -89,6 +101,7 @@
 //! assert!((period / 1.16 - 1.0).abs() < 0.04, "heave period {period} s");
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+#![warn(missing_docs)]
 
 pub mod bench;
 pub mod demo;
