@@ -19,8 +19,33 @@
 //! hydrodynamic_coupling          q1 y' + q2 y''   eq. 8–9 (q_z1, q_z2, q_θ1, q_θ2)
 //! nonlinear_coupling             p2 x y + p3 y²   eq. 8–9 (p_zθ, p_z2; App. 6)
 //! sensor_offset                  recorded x + c   a zero error of the transducer
+//! transducer_gain                recorded (1+g) x a calibration (gain) error of the transducer
+//! zero_drift                     recorded x + d t a zero that drifts linearly in time
+//! sensor_lag                     recorded y, τ y' = x − y   a first-order transducer lag
+//! time_shift                     recorded x(t − τ), Padé (1,1)   a delay of one channel
+//! asymmetric_damping             c max(x', 0)     damping that differs up and down
+//! radiation_memory               k x_m, τ x_m' = x' − x_m   one-state Cummins memory
+//! nonlinear_restoring_quintic    b5 x⁵            eq. 8–9 series continued (x⁵)
+//! static_friction                fs √(2e) u e^(−u²), u = x'/v_s   a stick band
 //! ```
 //! (x the equation's own motion, y the other degree of freedom's.)
+//!
+//! Every entry is a [`Patch`] of plain blocks (integrators, summers, pots,
+//! multipliers, function generators, constants, time), so that `seda run`
+//! executes the patched diagram and `seda draw` shows it. The sensor
+//! entries (`sensor_offset`, `transducer_gain`, `zero_drift`, `sensor_lag`,
+//! `time_shift`) change what the recorder records, through a summer whose
+//! first input is the state itself (the fit then still starts the state at
+//! the record's first sample); the others add a term to the equation's
+//! summer. Two sensor entries on the same channel do not compose: the
+//! later `Record` edit wins (the selection should offer at most one sensor
+//! model per channel, or the second should read the first's output).
+//!
+//! The lag and the delay carry a state that relaxes at 1/τ (resp. 2/τ): τ is
+//! bounded below by [`TAU_MIN`] so that this pole stays well inside RK4's
+//! stability region (|λ dt| < 2.78) at the steps seda diagnoses with
+//! (≤ 5 ms). A lag or delay shorter than that is below what a 50-Hz record
+//! resolves anyway.
 
 use crate::model::{Block, Coef, Diagram, Edit, Function, Kind, Patch, Pot, Signal, Value};
 
@@ -76,7 +101,7 @@ impl Candidate {
 }
 
 /// The names of the library, as used in the output.
-pub const NAMES: [&str; 9] = [
+pub const NAMES: [&str; 17] = [
     "quadratic_damping",
     "cubic_damping",
     "coulomb_friction",
@@ -86,15 +111,72 @@ pub const NAMES: [&str; 9] = [
     "hydrodynamic_coupling",
     "nonlinear_coupling",
     "sensor_offset",
+    "transducer_gain",
+    "zero_drift",
+    "sensor_lag",
+    "time_shift",
+    "asymmetric_damping",
+    "radiation_memory",
+    "nonlinear_restoring_quintic",
+    "static_friction",
 ];
+
+/// Smallest time constant of `sensor_lag` and smallest delay of
+/// `time_shift` (s): their relaxation poles −1/τ and −2/τ stay within
+/// |λ dt| ≤ 1.7 at dt = 5 ms, where RK4 is stable and damps the pole's
+/// transient as it should.
+pub const TAU_MIN: f64 = 0.006;
+
+/// Start of the fitted time constants (`sensor_lag`, `time_shift`), s: a
+/// lag just above [`TAU_MIN`], close to no lag at all.
+const TAU_START: f64 = 0.01;
+
+/// Start of the inverse memory time 1/τ of `radiation_memory` (1/s): a
+/// memory of about a second, of the order of a model's natural periods.
+const MEMORY_RATE_START: f64 = 1.0;
+
+/// Largest inverse memory time (1/s): at 200 s⁻¹ and dt = 5 ms the memory
+/// state's pole is at λ dt = −1, inside RK4's stability region.
+const MEMORY_RATE_MAX: f64 = 200.0;
+
+/// Start of the stick band's velocity v_s (in the unit of the velocity).
+const BAND_START: f64 = 0.02;
+
+/// √(2e): scales u e^(−u²) to a peak of 1 (at u = 1/√2), so that the
+/// static-friction pot is the peak stick force.
+const STICK_PEAK: f64 = 2.331_643_981_597_124;
 
 /// A new pot at zero with its bounds and description.
 fn new_pot(name: &str, lo: Option<f64>, hi: Option<f64>, description: String) -> Edit {
+    new_pot_at(name, 0.0, lo, hi, description)
+}
+
+/// A new pot at `start` (a pot whose zero is no limit of "no effect", e.g.
+/// a time constant) with its bounds and description.
+fn new_pot_at(
+    name: &str,
+    start: f64,
+    lo: Option<f64>,
+    hi: Option<f64>,
+    description: String,
+) -> Edit {
     Edit::AddPot(
-        Pot::number(name, 0.0)
+        Pot::number(name, start)
             .bounded(lo, hi)
             .described(&description),
     )
+}
+
+/// A new block, labelled as seda's.
+fn block(id: &str, kind: Kind, label: &str) -> Edit {
+    Edit::AddBlock(Block::new(id, kind).labelled(&format!("seda diagnose: {label}")))
+}
+
+/// A summer of the given signed signals.
+fn summer(inputs: &[&str]) -> Kind {
+    Kind::Summer {
+        inputs: inputs.iter().map(|s| Signal::of(s)).collect(),
+    }
 }
 
 /// A pot block `coefficient · input`, labelled as seda's.
@@ -403,6 +485,7 @@ pub fn candidates(file: &Diagram, dofs: &[Dof]) -> Vec<Candidate> {
             dissipative: vec![],
             tune_existing: vec![],
         });
+        grown(d, dofs.len(), (dmin, dmax), &mut out);
         // couplings with every other degree of freedom
         for o in dofs.iter().filter(|o| o.channel != d.channel) {
             let oc = &o.channel;
@@ -475,6 +558,172 @@ pub fn candidates(file: &Diagram, dofs: &[Dof]) -> Vec<Candidate> {
         }
     }
     out
+}
+
+/// The entries of issue 11's grown vocabulary for one degree of freedom
+/// (`n_dofs` of them in the diagram): sensor models of the recorded channel
+/// and new terms of the equation. `(dmin, dmax)` bound a pot to the
+/// dissipative side of the equation's summer.
+fn grown(
+    d: &Dof,
+    n_dofs: usize,
+    (dmin, dmax): (Option<f64>, Option<f64>),
+    out: &mut Vec<Candidate>,
+) {
+    let ch = &d.channel;
+    let (x, v) = (&d.pos, &d.vel);
+    let cand = |physics: &'static str,
+                explanation: String,
+                edits: Vec<Edit>,
+                dissipative: Vec<String>| Candidate {
+        physics,
+        equation: ch.clone(),
+        explanation,
+        patch: Patch { edits },
+        tune_existing: vec![],
+        dissipative,
+    };
+    let record = |signal: &str| Edit::Record {
+        channel: ch.clone(),
+        signal: signal.to_string(),
+    };
+
+    // transducer_gain: recorded = x + g·x
+    let g = format!("gain_{ch}");
+    out.push(cand(
+        "transducer_gain",
+        format!("a calibration error of the {ch} transducer: the recorded {ch} is (1 + g) times the motion, as a wrong calibration factor or a displaced potentiometer wiper gives; in a linear, uncoupled equation it is indistinguishable from the fitted initial amplitude, so it shows only through the coupling with the other channels or through a non-linear term"),
+        vec![
+            new_pot(&g, None, None, format!("relative gain error of the recorded {ch} (seda diagnose)")),
+            pot_block(&format!("dgk_{ch}"), x, &g, "transducer_gain: g times the state"),
+            block(&format!("dgs_{ch}"), summer(&[x, &format!("dgk_{ch}")]), &format!("the recorded {ch} with its gain error")),
+            record(&format!("dgs_{ch}")),
+        ],
+        vec![],
+    ));
+
+    // zero_drift: recorded = x + d·t
+    let dr = format!("drift_{ch}");
+    out.push(cand(
+        "zero_drift",
+        format!("a zero of the {ch} transducer that drifts linearly in time (temperature of the strain gauges or of the amplifier, a slipping wire): the recorded {ch} is the motion plus d·t, a ramp that the decay leaves behind as it dies out"),
+        vec![
+            new_pot(&dr, None, None, format!("zero drift of the recorded {ch}, per second (seda diagnose)")),
+            block(&format!("dtm_{ch}"), Kind::Time, "zero_drift: the time"),
+            pot_block(&format!("ddp_{ch}"), &format!("dtm_{ch}"), &dr, "zero_drift: d·t"),
+            block(&format!("dds_{ch}"), summer(&[x, &format!("ddp_{ch}")]), &format!("the recorded {ch} with its drifting zero")),
+            record(&format!("dds_{ch}")),
+        ],
+        vec![],
+    ));
+
+    // sensor_lag: y' = (x − y)/τ recorded; with e = x − y: e' = x' − e/τ, y = x − e
+    let tau = format!("tau_{ch}");
+    let (le, lp) = (format!("dle_{ch}"), format!("dlp_{ch}"));
+    out.push(cand(
+        "sensor_lag",
+        format!("a first-order lag of the {ch} transducer or its filter (τ y' = x − y, corner frequency 1/(2π τ)): the recorded {ch} follows the motion late and slightly reduced, the more so the faster it moves; e = x − y is the lag's state, zero at a start from rest"),
+        vec![
+            new_pot_at(&tau, TAU_START, Some(TAU_MIN), Some(1.0), format!("time constant of the {ch} transducer's lag, s (seda diagnose)")),
+            block(&le, Kind::Integrator { inputs: vec![Signal::of(v), Signal::of(&format!("-{lp}"))], initial: None }, &format!("sensor_lag: the lag e = {x} − recorded, e' = {v} − e/τ")),
+            pot_block(&lp, &le, &format!("1/{tau}"), "sensor_lag: e/τ"),
+            block(&format!("dls_{ch}"), summer(&[x, &format!("-{le}")]), &format!("the recorded {ch} through the lag")),
+            record(&format!("dls_{ch}")),
+        ],
+        vec![],
+    ));
+
+    // time_shift: e^{−sτ} ≈ (1 − sτ/2)/(1 + sτ/2) = 2/(1 + sτ/2) − 1; with
+    // e = x − w, w the lag of x by τ/2: e' = x' − 2e/τ, recorded x − 2e
+    if n_dofs > 1 {
+        let sh = format!("shift_{ch}");
+        let (te, tp) = (format!("dte_{ch}"), format!("dtp_{ch}"));
+        out.push(cand(
+            "time_shift",
+            format!("the recorded {ch} is late by τ against the other channels (a filter's group delay, channels sampled in turn, a clock offset between two recorders), modelled by the first-order Padé approximation e^(−sτ) ≈ (1 − sτ/2)/(1 + sτ/2), valid for ωτ ≪ 1 (within 1 % in phase for ωτ < 0.6); a shift common to all channels is no finding, the fitted initial conditions absorb it"),
+            vec![
+                new_pot_at(&sh, TAU_START, Some(TAU_MIN), Some(0.5), format!("delay of the recorded {ch} against the other channels, s (seda diagnose)")),
+                block(&te, Kind::Integrator { inputs: vec![Signal::of(v), Signal::of(&format!("-{tp}"))], initial: None }, &format!("time_shift: the Padé state e, e' = {v} − 2e/τ")),
+                pot_block(&tp, &te, &format!("2/{sh}"), "time_shift: 2e/τ"),
+                pot_block(&format!("dt2_{ch}"), &te, "2", "time_shift: 2e"),
+                block(&format!("dts_{ch}"), summer(&[x, &format!("-dt2_{ch}")]), &format!("the recorded {ch}, delayed (Padé)")),
+                record(&format!("dts_{ch}")),
+            ],
+            vec![],
+        ));
+    }
+
+    // asymmetric_damping: c·max(x', 0) = c·(x' + |x'|)/2
+    let na = format!("na_{ch}");
+    out.push(cand(
+        "asymmetric_damping",
+        format!("damping that differs with the direction of motion, c·max({v}, 0) on top of the linear term (the damping is n + c for {v} > 0 and n for {v} < 0): flare, a transom or a bilge keel that sheds more vortices one way; its mean over a cycle shifts the equilibrium the decay oscillates about"),
+        vec![
+            new_pot(&na, dmin, dmax, format!("extra damping for a positive {v} (seda diagnose)")),
+            function_block(&format!("dab_{ch}"), v, Function::Abs, &format!("asymmetric_damping: |{v}|")),
+            block(&format!("das_{ch}"), summer(&[v, &format!("dab_{ch}")]), &format!("asymmetric_damping: {v} + |{v}| = 2 max({v}, 0)")),
+            pot_block(&format!("dap_{ch}"), &format!("das_{ch}"), &format!("{na}/2"), "asymmetric_damping term"),
+            add_term(&d.summer, &format!("dap_{ch}")),
+        ],
+        vec![na.clone()],
+    ));
+
+    // radiation_memory: x_m' = x' − r·x_m (r = 1/τ), F = k·x_m
+    let (km, rm) = (format!("km_{ch}"), format!("rm_{ch}"));
+    let (mx, mr) = (format!("dmx_{ch}"), format!("dmr_{ch}"));
+    out.push(cand(
+        "radiation_memory",
+        format!("a radiation force with memory, F = k·x_m with τ x_m' = {v} − x_m: a one-state approximation of the Cummins convolution ∫K(t−s) x'(s) ds with the retardation function K = (k/τ) e^(−t/τ); at frequencies ω ≪ 1/τ it is a damping k·{v}, at ω ≫ 1/τ a spring (k/τ)·{x}, so the damping and the added mass it implies change with frequency and along the decay, as the waves a model radiates carry energy away"),
+        vec![
+            new_pot(&km, dmin, dmax, format!("radiation memory gain k in the {ch} equation (seda diagnose)")),
+            new_pot_at(&rm, MEMORY_RATE_START, Some(0.0), Some(MEMORY_RATE_MAX), format!("inverse memory time 1/τ of the radiation memory in the {ch} equation, 1/s (seda diagnose)")),
+            block(&mx, Kind::Integrator { inputs: vec![Signal::of(v), Signal::of(&format!("-{mr}"))], initial: None }, &format!("radiation_memory: the memory state x_m, x_m' = {v} − x_m/τ")),
+            pot_block(&mr, &mx, &rm, "radiation_memory: x_m/τ"),
+            pot_block(&format!("dmk_{ch}"), &mx, &km, "radiation_memory force k·x_m"),
+            add_term(&d.summer, &format!("dmk_{ch}")),
+        ],
+        vec![km.clone()],
+    ));
+
+    // nonlinear_restoring_quintic: b5·x⁵ = b5·x³·x²
+    let b5 = format!("b5_{ch}");
+    out.push(cand(
+        "nonlinear_restoring_quintic",
+        format!("a restoring term in {x}⁵, the next odd term of the restoring series after {x}³: the restoring of a hull whose waterplane changes strongly at large motions (deck edge, bilge emerging), which makes the natural frequency depend on the amplitude more steeply than a cubic term does"),
+        vec![
+            new_pot(&b5, None, None, format!("nonlinear_restoring_quintic in the {ch} equation (seda diagnose)")),
+            function_block(&format!("dq3_{ch}"), x, Function::Cube, &format!("nonlinear_restoring_quintic: {x}³")),
+            function_block(&format!("dq2_{ch}"), x, Function::Square, &format!("nonlinear_restoring_quintic: {x}²")),
+            block(&format!("dq5_{ch}"), Kind::Multiplier { inputs: [Signal::of(&format!("dq3_{ch}")), Signal::of(&format!("dq2_{ch}"))] }, &format!("nonlinear_restoring_quintic: {x}⁵")),
+            pot_block(&format!("dp_{b5}"), &format!("dq5_{ch}"), &b5, "nonlinear_restoring_quintic term"),
+            add_term(&d.summer, &format!("dp_{b5}")),
+        ],
+        vec![],
+    ));
+
+    // static_friction: fs·√(2e)·u·e^(−u²), u = x'/v_s
+    let (fs, vs) = (format!("fs_{ch}"), format!("vs_{ch}"));
+    let (su, sq, se, sm) = (
+        format!("dsu_{ch}"),
+        format!("dsw_{ch}"),
+        format!("dse_{ch}"),
+        format!("dsm_{ch}"),
+    );
+    out.push(cand(
+        "static_friction",
+        format!("static friction (stiction) in the rig, a stick band: a force against {v} that rises steeply from rest to its peak fs at |{v}| = v_s/√2 and is gone above about 2 v_s, F = fs·√(2e)·u·e^(−u²) with u = {v}/v_s — a smooth, regularised stick (the body held by a stiff velocity-proportional grip near rest) that RK4 integrates at full order, unlike sign({v}); valid when the band v_s is resolved by the step (|{v}''| dt ≪ v_s) and for the part of the friction that exceeds the sliding (Coulomb) level, which is coulomb_friction"),
+        vec![
+            new_pot(&fs, dmin, dmax, format!("peak static friction in the {ch} equation (seda diagnose)")),
+            new_pot_at(&vs, BAND_START, Some(1e-4), Some(10.0), format!("velocity band of the static friction in the {ch} equation (seda diagnose)")),
+            pot_block(&su, v, &format!("1/{vs}"), &format!("static_friction: u = {v}/v_s")),
+            function_block(&sq, &su, Function::Square, "static_friction: u²"),
+            block(&se, Kind::Function { input: Signal::of(&format!("-{sq}")), function: Function::Exp, function_at: crate::model::Loc::NONE }, "static_friction: e^(−u²)"),
+            block(&sm, Kind::Multiplier { inputs: [Signal::of(&su), Signal::of(&se)] }, "static_friction: u e^(−u²)"),
+            pot_block(&format!("dsp_{ch}"), &sm, &format!("{STICK_PEAK}*{fs}"), "static_friction term"),
+            add_term(&d.summer, &format!("dsp_{ch}")),
+        ],
+        vec![fs.clone()],
+    ));
 }
 
 /// Apply patches to a diagram, with pot values from `values` (name → value)
