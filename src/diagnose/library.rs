@@ -595,7 +595,12 @@ fn grown(
         format!("a calibration error of the {ch} transducer: the recorded {ch} is (1 + g) times the motion, as a wrong calibration factor or a displaced potentiometer wiper gives; in a linear, uncoupled equation it is indistinguishable from the fitted initial amplitude, so it shows only through the coupling with the other channels or through a non-linear term"),
         vec![
             new_pot(&g, None, None, format!("relative gain error of the recorded {ch} (seda diagnose)")),
-            pot_block(&format!("dgk_{ch}"), x, &g, "transducer_gain: g times the state"),
+            // g·x through a multiplier, not a pot: the compiler would fold a
+            // pot of x into the summer's x term as (1 + g)·x, and the fit
+            // finds the state it starts from the record by the summer's unit
+            // term in x.
+            block(&format!("dgc_{ch}"), Kind::Constant { value: Coef::expr(&g) }, "transducer_gain: g"),
+            block(&format!("dgk_{ch}"), Kind::Multiplier { inputs: [Signal::of(x), Signal::of(&format!("dgc_{ch}"))] }, "transducer_gain: g times the state"),
             block(&format!("dgs_{ch}"), summer(&[x, &format!("dgk_{ch}")]), &format!("the recorded {ch} with its gain error")),
             record(&format!("dgs_{ch}")),
         ],

@@ -251,3 +251,102 @@ fn two_effects_at_once_are_both_found_and_the_patched_diagram_reproduces_the_fit
     }
     assert!(text.contains("seda diagnose: quadratic_damping in the z equation"));
 }
+
+// Issue 11's grown vocabulary: one concealed case per entry, in the Hallberg
+// simplified diagram (coupled through p_z, p_t; a_z, n_z, a_θ, n_θ and every
+// record's initial conditions tuned).
+
+#[test]
+fn transducer_gain() {
+    // A gain error of one channel. The diagram is linear and every record's
+    // initial conditions are fitted, so a gain common to both channels is
+    // absorbed by the initial amplitudes: only the ratio of the gains is
+    // observable, through the coupling. A 10 % gain on z is the same
+    // explanation as a gain 1/1.1 − 1 = −9.1 % on θ, and both candidates fit
+    // equally (ΔBIC equal to 0.1); the selection takes whichever the fit
+    // ranks first. The test asks for the gain, in either channel, with the
+    // ratio within 2.5 σ, and for the other channel's candidate reported as
+    // an equally good (equivalent) explanation.
+    let truth = 0.1;
+    for seed in [1, 2] {
+        let recs = hidden(S, "transducer_gain", "z", &[truth], seed);
+        let r = run(S, &recs);
+        let worst = r
+            .baseline
+            .rms
+            .iter()
+            .map(|c| c.rms / c.noise)
+            .fold(0.0, f64::max);
+        assert!(
+            (1.5..6.0).contains(&worst),
+            "baseline residual {worst:.2} σ"
+        );
+        let first = r
+            .findings
+            .iter()
+            .find(|f| f.accepted)
+            .expect("nothing found");
+        assert_eq!(first.physics, "transducer_gain", "seed {seed}");
+        let (g, e) = (first.values[0], first.stderr[0]);
+        // the gain of z relative to θ, and its standard error
+        let (gz, ez) = if first.equation == "z" {
+            (g, e)
+        } else {
+            (1.0 / (1.0 + g) - 1.0, e / (1.0 + g).powi(2))
+        };
+        assert!(
+            (gz - truth).abs() < 2.5 * ez,
+            "seed {seed}: {gz} ± {ez} against {truth} (found in {})",
+            first.equation
+        );
+        assert!(first.delta_bic < -10.0 && first.validation.as_ref().is_some_and(|v| v.passed));
+        let other = r
+            .findings
+            .iter()
+            .find(|f| f.physics == "transducer_gain" && f.equation != first.equation)
+            .expect("the other channel's gain was tried");
+        assert!(
+            (other.delta_bic - first.delta_bic).abs() < 1.0,
+            "seed {seed}: equivalent gains {} and {}",
+            other.delta_bic,
+            first.delta_bic
+        );
+    }
+}
+#[test]
+fn zero_drift() {
+    concealed(S, "zero_drift", "z", &[1.5e-4]);
+}
+#[test]
+fn sensor_lag() {
+    // a 3.2-Hz transducer corner (τ = 0.05 s, ωτ = 0.27 at the heave
+    // frequency)
+    concealed(S, "sensor_lag", "z", &[0.05]);
+}
+#[test]
+fn time_shift() {
+    // z recorded 0.03 s late against θ (ωτ = 0.16): the Padé delay is the
+    // hidden and the fitted model alike
+    concealed(S, "time_shift", "z", &[0.03]);
+}
+#[test]
+fn asymmetric_damping() {
+    // heave damping n_z − 50 kp s/m upwards, n_z downwards
+    concealed(S, "asymmetric_damping", "z", &[-50.0]);
+}
+#[test]
+fn radiation_memory() {
+    // k = −100 kp s/m (a damping of that size at ω ≪ 1/τ), τ = 0.5 s
+    concealed(S, "radiation_memory", "z", &[-100.0, 2.0]);
+}
+#[test]
+fn nonlinear_restoring_quintic() {
+    // b5 z⁵ is 2.4 % of the linear restoring at the 0.03-m release
+    concealed(S, "nonlinear_restoring_quintic", "z", &[-1e9]);
+}
+#[test]
+fn static_friction() {
+    // a stick band of v_s = 0.02 m/s (an eighth of the release's peak heave
+    // velocity) with a peak force of 0.5 kp
+    concealed(S, "static_friction", "z", &[-0.5, 0.02]);
+}
