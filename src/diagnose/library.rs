@@ -645,7 +645,7 @@ fn grown(
         let (te, tp) = (format!("dte_{ch}"), format!("dtp_{ch}"));
         out.push(cand(
             "time_shift",
-            format!("the recorded {ch} is late by τ against the other channels (a filter's group delay, channels sampled in turn, a clock offset between two recorders), modelled by the first-order Padé approximation e^(−sτ) ≈ (1 − sτ/2)/(1 + sτ/2), valid for ωτ ≪ 1 (within 1 % in phase for ωτ < 0.6); a shift common to all channels is no finding, the fitted initial conditions absorb it"),
+            format!("the recorded {ch} is late by τ against the other channels (a filter's group delay, channels sampled in turn, a clock offset between two recorders), modelled by the first-order Padé approximation e^(−sτ) ≈ (1 − sτ/2)/(1 + sτ/2), valid for ωτ ≪ 1 (its phase −2 atan(ωτ/2) is within 1 % of −ωτ for ωτ < 0.35, within 3 % for ωτ < 0.6; its gain is exactly 1); a shift common to all channels is no finding, the fitted initial conditions absorb it"),
             vec![
                 new_pot_at(&sh, TAU_START, Some(TAU_MIN), Some(0.5), format!("delay of the recorded {ch} against the other channels, s (seda diagnose)")),
                 block(&te, Kind::Integrator { inputs: vec![Signal::of(v), Signal::of(&format!("-{tp}"))], initial: None }, &format!("time_shift: the Padé state e, e' = {v} − 2e/τ")),

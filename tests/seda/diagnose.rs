@@ -254,7 +254,11 @@ fn two_effects_at_once_are_both_found_and_the_patched_diagram_reproduces_the_fit
 
 // Issue 11's grown vocabulary: one concealed case per entry, in the Hallberg
 // simplified diagram (coupled through p_z, p_t; a_z, n_z, a_θ, n_θ and every
-// record's initial conditions tuned).
+// record's initial conditions tuned). Measured (seeds 1 and 2): every
+// estimate within 1.6 σ of the truth (the gain 1.4 σ), baselines 1.5–5.7 σ
+// off, and the runner-up behind by a ΔBIC of at least 20 (time_shift
+// against sensor_lag, which is the same delay to first order in ωτ; the
+// gain's runner-up is the other channel's gain, an exact equivalent).
 
 #[test]
 fn transducer_gain() {
@@ -336,12 +340,15 @@ fn asymmetric_damping() {
 }
 #[test]
 fn radiation_memory() {
-    // k = −100 kp s/m (a damping of that size at ω ≪ 1/τ), τ = 0.5 s
+    // k = −100 kp s/m, τ = 0.5 s: at the heave frequency (ωτ = 2.7) mostly
+    // a spring k/τ = −200 kp/m (12 % of b_z) and a damping
+    // k/(1 + ω²τ²) = −12 kp s/m
     concealed(S, "radiation_memory", "z", &[-100.0, 2.0]);
 }
 #[test]
 fn nonlinear_restoring_quintic() {
-    // b5 z⁵ is 2.4 % of the linear restoring at the 0.03-m release
+    // b5 z⁴ is 48 % of the linear restoring b_z at the 0.03-m release, 3 %
+    // at half that amplitude
     concealed(S, "nonlinear_restoring_quintic", "z", &[-1e9]);
 }
 #[test]
