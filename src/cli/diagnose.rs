@@ -4,6 +4,7 @@
 use super::{Failure, PotArgs, RecordArgs, diagram_files, load, selection, usage};
 use clap::Args;
 use seda::diagnose::DiagnoseOptions;
+use seda::diagnose::library::Vocabulary;
 use seda::output::OutputSet;
 use seda::record::Record;
 use std::path::{Path, PathBuf};
@@ -30,6 +31,14 @@ pub struct DiagnoseArgs {
     /// Worker threads for trying candidates (default: the machine's cores, at most 4).
     #[arg(long)]
     threads: Option<usize>,
+    /// Candidate physics to try: `classic` (the nine entries: damping,
+    /// friction, restoring, couplings, sensor offset) or `extended` (also
+    /// transducer gain, zero drift, sensor lag, time shift, asymmetric
+    /// damping, radiation memory, quintic restoring, static friction —
+    /// which can stand in for physics they are not; read their findings as
+    /// candidates to confirm).
+    #[arg(long, value_enum, default_value = "classic")]
+    vocabulary: VocabularyArg,
     /// Write the patched diagram (runs with `seda run`, fitted pots included).
     #[arg(long, value_name = "FILE.yaml")]
     out: Option<PathBuf>,
@@ -38,6 +47,13 @@ pub struct DiagnoseArgs {
     plot: Option<PathBuf>,
     #[arg(long)]
     json: bool,
+}
+
+/// `--vocabulary`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum VocabularyArg {
+    Classic,
+    Extended,
 }
 
 /// Where `--plot FILE.svg` puts the decay curves: `FILE_decay.svg`.
@@ -83,6 +99,10 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     let mut options = DiagnoseOptions {
         tune,
         dt,
+        vocabulary: match a.vocabulary {
+            VocabularyArg::Classic => Vocabulary::Classic,
+            VocabularyArg::Extended => Vocabulary::Extended,
+        },
         ..DiagnoseOptions::default()
     };
     if let Some(t) = a.threads {

@@ -48,6 +48,7 @@
 //! resolves anyway.
 
 use crate::model::{Block, Coef, Diagram, Edit, Function, Kind, Patch, Pot, Signal, Value};
+use serde::Serialize;
 
 /// One degree of freedom of the diagram, found from a recorded channel:
 /// position integrator ← velocity integrator ← acceleration ← equation summer.
@@ -120,6 +121,39 @@ pub const NAMES: [&str; 17] = [
     "nonlinear_restoring_quintic",
     "static_friction",
 ];
+
+/// The first nine entries of [`NAMES`]: the vocabulary `seda diagnose`
+/// tries by default.
+pub const CLASSIC: usize = 9;
+
+/// Which entries of the library a diagnosis tries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Vocabulary {
+    /// The nine classic entries (damping, friction, restoring, couplings,
+    /// sensor offset): the default.
+    #[default]
+    Classic,
+    /// All of [`NAMES`]: also transducer gain, zero drift, sensor lag, time
+    /// shift, asymmetric damping, radiation memory, quintic restoring and
+    /// static friction. Until the diagnosis tells physical terms from
+    /// effective stand-ins (per-record consistency, leave-one-record-out),
+    /// these can fit a mismatch they do not explain — a memory term standing
+    /// in for a missing damping, a gain on one channel for one on the
+    /// other — so they are offered only on request, and their findings
+    /// should be read as candidates to confirm.
+    Extended,
+}
+
+impl Vocabulary {
+    /// True when the entry named `physics` is in this vocabulary.
+    pub fn includes(self, physics: &str) -> bool {
+        match self {
+            Vocabulary::Classic => NAMES[..CLASSIC].contains(&physics),
+            Vocabulary::Extended => NAMES.contains(&physics),
+        }
+    }
+}
 
 /// Smallest time constant of `sensor_lag` and smallest delay of
 /// `time_shift` (s): their relaxation poles −1/τ and −2/τ stay within

@@ -56,6 +56,8 @@ pub struct DiagnoseOptions {
     pub threads: usize,
     /// RK4 step of the fits (s); the diagram's by default.
     pub dt: Option<f64>,
+    /// Which entries of the candidate library are tried.
+    pub vocabulary: library::Vocabulary,
 }
 
 impl Default for DiagnoseOptions {
@@ -69,6 +71,7 @@ impl Default for DiagnoseOptions {
                 .unwrap_or(1)
                 .min(4),
             dt: None,
+            vocabulary: library::Vocabulary::Classic,
         }
     }
 }
@@ -485,7 +488,8 @@ pub fn diagnose(
         &dofs,
         options.dt,
     );
-    let all = library::candidates(file, &dofs);
+    let mut all = library::candidates(file, &dofs);
+    all.retain(|c| options.vocabulary.includes(c.physics));
     let mut accepted: Vec<usize> = Vec::new();
     let mut findings: Vec<Finding> = Vec::new();
     let mut current = baseline;
@@ -660,11 +664,15 @@ pub fn diagnose(
             acc.push(findings.remove(pos));
         }
     }
-    findings.sort_by(|a, b| {
-        a.delta_bic
-            .partial_cmp(&b.delta_bic)
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
+    // a total order (a candidate whose fit failed has ΔBIC NaN: it sorts last)
+    let key = |f: &Finding| {
+        if f.delta_bic.is_nan() {
+            f64::INFINITY
+        } else {
+            f.delta_bic
+        }
+    };
+    findings.sort_by(|a, b| key(a).total_cmp(&key(b)));
     acc.extend(findings);
     let patches: Vec<&crate::model::Patch> = accepted.iter().map(|&i| &all[i].patch).collect();
     let fv = fitted_lookup(&current);

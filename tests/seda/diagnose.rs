@@ -2,6 +2,7 @@
 //! nothing found where nothing is missing.
 
 use crate::common::root;
+use seda::diagnose::library::Vocabulary;
 use seda::diagnose::{DiagnoseOptions, DiagnoseReport, diagnose, library};
 use seda::record::Trimmed;
 use std::path::Path;
@@ -73,11 +74,28 @@ fn records_of(file: &seda::model::Diagram, seed: u64) -> Vec<Trimmed> {
     recs
 }
 
+/// Diagnose with the vocabulary that holds `physics`: the classic nine for
+/// theirs (the default of `seda diagnose`), the extended library otherwise;
+/// `""` (clean records) with the extended one, the stricter test.
+fn run_for(physics: &str, diagram: &str, recs: &[Trimmed]) -> DiagnoseReport {
+    let vocabulary = if Vocabulary::Classic.includes(physics) {
+        Vocabulary::Classic
+    } else {
+        Vocabulary::Extended
+    };
+    run_with(diagram, recs, vocabulary)
+}
+
 fn run(diagram: &str, recs: &[Trimmed]) -> DiagnoseReport {
+    run_with(diagram, recs, Vocabulary::Classic)
+}
+
+fn run_with(diagram: &str, recs: &[Trimmed], vocabulary: Vocabulary) -> DiagnoseReport {
     let flat = seda::diagram::load_flat(&root().join(diagram)).unwrap();
     let opts = DiagnoseOptions {
         dt: Some(0.005),
         threads: 1,
+        vocabulary,
         ..DiagnoseOptions::default()
     };
     diagnose(&flat, recs, &opts, &|_| {}).unwrap()
@@ -91,7 +109,7 @@ fn concealed(diagram: &str, physics: &str, equation: &str, values: &[f64]) {
 fn concealed_within(diagram: &str, physics: &str, equation: &str, values: &[f64], sigmas: f64) {
     for seed in [1, 2] {
         let recs = hidden(diagram, physics, equation, values, seed);
-        let r = run(diagram, &recs);
+        let r = run_for(physics, diagram, &recs);
         // concealed: the baseline misses by only a few noise levels
         let worst = r
             .baseline
@@ -172,7 +190,7 @@ fn sensor_offset() {
 fn nothing_is_missing_from_clean_records() {
     for seed in [3, 4, 5] {
         let recs = hidden(S, "", "", &[], seed);
-        let r = run(S, &recs);
+        let r = run_for("", S, &recs);
         assert!(
             r.nothing_missing,
             "seed {seed}: {:?}",
@@ -275,7 +293,7 @@ fn transducer_gain() {
     let truth = 0.1;
     for seed in [1, 2] {
         let recs = hidden(S, "transducer_gain", "z", &[truth], seed);
-        let r = run(S, &recs);
+        let r = run_for("transducer_gain", S, &recs);
         let worst = r
             .baseline
             .rms
@@ -292,7 +310,10 @@ fn transducer_gain() {
             .find(|f| f.accepted)
             .expect("nothing found");
         assert_eq!(first.physics, "transducer_gain", "seed {seed}");
-        let (g, e) = (first.values[0], first.stderr[0]);
+        let (g, e) = (
+            first.fitted[0].value,
+            first.fitted[0].stderr.expect("a determined standard error"),
+        );
         // the gain of z relative to θ, and its standard error
         let (gz, ez) = if first.equation == "z" {
             (g, e)
