@@ -3,7 +3,7 @@
 //! for commands that edit the diagram itself (diagnose, scale), written
 //! into it as its start values ([`apply_to_file`]).
 
-use crate::diagram::{self, DiagramError, PotAssignment};
+use crate::diagram::{self, AssignmentError, DiagramError, PotAssignment};
 use crate::engine::Program;
 use crate::error::{Classify, ErrorKind};
 use crate::model::Diagram;
@@ -55,7 +55,7 @@ pub enum PotError {
     File(#[from] DiagramError),
     /// A `--set` assignment is not `name=value` with a finite number.
     #[error("{0}")]
-    Assignment(String),
+    Assignment(#[from] AssignmentError),
     /// Names the diagram does not have (with positions and suggestions).
     #[error("{0}")]
     Unknown(Diagnostics),
@@ -87,7 +87,7 @@ pub fn values(
         assignments.extend(diagram::load_pot_file(f)?);
     }
     for s in &sources.set {
-        assignments.push(diagram::parse_assignment(s).map_err(PotError::Assignment)?);
+        assignments.push(diagram::parse_assignment(s)?);
     }
     let overrides = diagram::resolve_overrides(program, &assignments).map_err(PotError::Unknown)?;
     let values = program.pot_values(&overrides);

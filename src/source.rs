@@ -204,6 +204,32 @@ pub fn nearest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
         .map(|(_, c)| c)
 }
 
+/// Decode the bytes of a file read from `path` as UTF-8 text; if they are
+/// not UTF-8, the error is the position (line and column, 1-based, columns
+/// counted in characters) of the first byte that is not, so that every
+/// reader can say where the file goes wrong.
+pub fn decode_utf8(path: &Path, bytes: Vec<u8>) -> Result<String, Pos> {
+    String::from_utf8(bytes).map_err(|e| {
+        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        // `valid_up_to` marks the end of the longest valid prefix, so the
+        // prefix always decodes; `unwrap_or_default` only keeps the type.
+        let valid = std::str::from_utf8(valid).unwrap_or_default();
+        let line = valid.matches('\n').count() + 1;
+        let column = valid.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        Pos::new(path, line, column)
+    })
+}
+
+/// The longest valid UTF-8 prefix of `bytes`, for showing the lines before
+/// a byte that is not UTF-8.
+pub fn valid_prefix(bytes: &[u8]) -> &str {
+    match std::str::from_utf8(bytes) {
+        Ok(s) => s,
+        // as in `decode_utf8`: the prefix up to `valid_up_to` is valid
+        Err(e) => std::str::from_utf8(&bytes[..e.valid_up_to()]).unwrap_or_default(),
+    }
+}
+
 /// Write `bytes` to `path` atomically: a temporary file in the same folder,
 /// then a rename, so that a failure never leaves a half-written output.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -217,15 +243,47 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    // Every failure after the temporary file may exist (a short write, a
+    // full disk, a failed rename) removes it, so that no `.tmp` is left.
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .inspect_err(|_| {
+            let _ = std::fs::remove_file(&tmp);
+        })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn write_atomic_leaves_no_temporary_file_when_it_fails() {
+        let dir = std::env::temp_dir().join(format!("seda-write-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        // the rename fails: the target is a non-empty directory
+        let target = dir.join("out");
+        std::fs::create_dir_all(target.join("inside")).unwrap();
+        assert!(write_atomic(&target, b"data").is_err());
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(left, vec!["out".to_string()], "left behind: {left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn decode_utf8_says_where_the_first_bad_byte_is() {
+        let p = Path::new("f.yaml");
+        assert_eq!(decode_utf8(p, b"ab\n".to_vec()).unwrap(), "ab\n");
+        let e = decode_utf8(p, b"ab\nc\xc3\xa9d\xff".to_vec()).unwrap_err();
+        assert_eq!((e.line, e.column), (2, 4));
+        let e = decode_utf8(p, b"\xfe".to_vec()).unwrap_err();
+        assert_eq!((e.line, e.column), (1, 1));
+        assert_eq!(valid_prefix(b"ab\xffc"), "ab");
+    }
 
     #[test]
     fn suggestions_find_typos() {

@@ -15,8 +15,79 @@
 //! ```
 
 use crate::engine::{EngineError, Machine, Program, Rk4};
+use crate::error::{Classify, ErrorKind};
 use std::hint::black_box;
 use std::time::Instant;
+use thiserror::Error;
+
+/// Why a benchmark could not be run.
+#[derive(Debug, Error)]
+pub enum BenchError {
+    /// The diagram lacks a pot of Hallberg's complete equation (eq. 8,
+    /// 16–18) that the hand-written code needs.
+    #[error(
+        "the diagram has no pot `{0}` (the benchmark needs a diagram wired like hallberg_complete.yaml)"
+    )]
+    MissingPot(String),
+    /// The diagram lacks one of the integrators `z`, `zd`, `theta`,
+    /// `thetad`.
+    #[error(
+        "the diagram has no integrator `{0}` (the benchmark needs a diagram wired like hallberg_complete.yaml)"
+    )]
+    MissingIntegrator(String),
+    /// A number of steps or repeats out of range, or a diagram whose
+    /// figures would not be numbers (a true pot value of 0 in the fit
+    /// benchmark).
+    #[error("{0}")]
+    Settings(String),
+    /// The timed single run left the numbers (a state became NaN or
+    /// infinite within the steps asked for).
+    #[error("the benchmark run diverged within {steps} steps: its final state is not finite")]
+    Diverged {
+        /// The steps asked for.
+        steps: usize,
+    },
+    /// Binding or running the diagram failed.
+    #[error("{0}")]
+    Engine(#[from] EngineError),
+    /// A record (made by the benchmark, or the concealed records read by
+    /// the diagnosis benchmark) could not be read or selected.
+    #[error("{0}")]
+    Record(#[from] crate::record::RecordError),
+    /// The benchmark fit failed.
+    #[error("{0}")]
+    Fit(#[from] crate::fit::FitError),
+    /// The diagnosis benchmark's diagram could not be read.
+    #[error("{0}")]
+    Diagram(#[from] crate::diagram::DiagramError),
+    /// The diagnosis failed.
+    #[error("{0}")]
+    Diagnose(#[from] crate::diagnose::DiagnoseError),
+}
+
+impl Classify for BenchError {
+    /// A diagram not wired for the benchmark, or steps/repeats out of
+    /// range, is bad input; the wrapped errors keep their own kind.
+    fn kind(&self) -> ErrorKind {
+        match self {
+            BenchError::MissingPot(_)
+            | BenchError::MissingIntegrator(_)
+            | BenchError::Settings(_) => ErrorKind::Input,
+            BenchError::Diverged { .. } => ErrorKind::Failed,
+            BenchError::Engine(e) => e.kind(),
+            BenchError::Record(e) => e.kind(),
+            BenchError::Fit(e) => e.kind(),
+            BenchError::Diagram(e) => e.kind(),
+            BenchError::Diagnose(e) => e.kind(),
+        }
+    }
+}
+
+/// The most RK4 steps a timed single run may take ([`run`], `seda bench
+/// --steps`): about a minute of engine time.
+pub const MAX_STEPS: usize = 100_000_000;
+/// The most timed repeats of a benchmark (`seda bench --repeats`).
+pub const MAX_REPEATS: usize = 100;
 
 /// Coefficients of eq. 8 (with the forcing of eq. 16–18).
 #[derive(Debug, Clone, Copy, Default)]
@@ -54,12 +125,16 @@ pub struct HallbergCoefficients {
 
 impl HallbergCoefficients {
     /// Read the coefficients from a bound Hallberg diagram's pots.
-    pub fn from_pots(program: &Program, pots: &[f64]) -> Result<Self, String> {
+    ///
+    /// # Errors
+    /// [`BenchError::MissingPot`] for the first pot of eq. 8 (16–18) the
+    /// diagram does not have, or whose value `pots` lacks.
+    pub fn from_pots(program: &Program, pots: &[f64]) -> Result<Self, BenchError> {
         let g = |n: &str| {
             program
                 .pot_index(n)
-                .map(|i| pots[i])
-                .ok_or_else(|| format!("the diagram has no pot `{n}`"))
+                .and_then(|i| pots.get(i).copied())
+                .ok_or_else(|| BenchError::MissingPot(n.to_string()))
         };
         Ok(HallbergCoefficients {
             a_z: g("a_z")?,
@@ -203,14 +278,22 @@ fn add(x: &[f64; 4], k: &[f64; 4], h: f64) -> [f64; 4] {
 
 /// Indices of z, z', θ, θ' in a Hallberg diagram's state vector, found by
 /// the integrator ids `z`, `zd`, `theta`, `thetad`.
-pub fn hallberg_state_indices(program: &Program) -> Result<[usize; 4], String> {
+///
+/// # Errors
+/// [`BenchError::MissingIntegrator`] for the first of them it lacks.
+pub fn hallberg_state_indices(program: &Program) -> Result<[usize; 4], BenchError> {
     let mut out = [0; 4];
     for (o, id) in out.iter_mut().zip(["z", "zd", "theta", "thetad"]) {
         *o = program
             .states
             .iter()
-            .position(|s| program.blocks[s.slot as usize].id == id)
-            .ok_or_else(|| format!("the diagram has no integrator `{id}`"))?;
+            .position(|s| {
+                program
+                    .blocks
+                    .get(s.slot as usize)
+                    .is_some_and(|b| b.id == id)
+            })
+            .ok_or_else(|| BenchError::MissingIntegrator(id.to_string()))?;
     }
     Ok(out)
 }
@@ -241,11 +324,20 @@ pub fn run(
     dt: f64,
     steps: usize,
     repeats: usize,
-) -> Result<BenchReport, EngineError> {
+) -> Result<BenchReport, BenchError> {
+    if !(1..=MAX_STEPS).contains(&steps) {
+        return Err(BenchError::Settings(format!(
+            "--steps {steps}: from 1 to {MAX_STEPS} RK4 steps"
+        )));
+    }
+    if !(1..=MAX_REPEATS).contains(&repeats) {
+        return Err(BenchError::Settings(format!(
+            "--repeats {repeats}: from 1 to {MAX_REPEATS} timed runs"
+        )));
+    }
     let program = machine.program;
-    let coefs =
-        HallbergCoefficients::from_pots(program, &machine.pots).map_err(EngineError::Settings)?;
-    let idx = hallberg_state_indices(program).map_err(EngineError::Settings)?;
+    let coefs = HallbergCoefficients::from_pots(program, &machine.pots)?;
+    let idx = hallberg_state_indices(program)?;
     let x0 = machine.initial_state();
     let x0h = [x0[idx[0]], x0[idx[1]], x0[idx[2]], x0[idx[3]]];
     let mut best_engine = f64::INFINITY;
@@ -273,12 +365,17 @@ pub fn run(
         best_plain = best_plain.min(start.elapsed().as_secs_f64());
         black_box(xp);
     }
+    if !(x_engine.iter().chain(&x_hand).all(|x| x.is_finite())) {
+        return Err(BenchError::Diverged { steps });
+    }
     let diff = (0..4)
         .map(|i| (x_engine[idx[i]] - x_hand[i]).abs())
         .fold(0.0, f64::max);
-    let e = steps as f64 / best_engine;
-    let h = steps as f64 / best_hand;
-    let hp = steps as f64 / best_plain;
+    // a timer that reads 0 for a very short run would give ∞ steps/s
+    let per_s = |best: f64| steps as f64 / best.max(1e-9);
+    let e = per_s(best_engine);
+    let h = per_s(best_hand);
+    let hp = per_s(best_plain);
     Ok(BenchReport {
         steps,
         dt,
@@ -303,8 +400,9 @@ pub struct FitBenchReport {
     pub converged: bool,
     /// |fitted − true| / true for each pot, and the largest.
     pub relative_errors: Vec<f64>,
-    /// |fitted − true| / standard error for each pot.
-    pub errors_in_stderr: Vec<f64>,
+    /// |fitted − true| / standard error for each pot; `None` (JSON `null`)
+    /// where the standard error is 0 or undetermined.
+    pub errors_in_stderr: Vec<Option<f64>>,
     pub max_relative_error: f64,
     pub chi2_reduced: f64,
     pub samples: usize,
@@ -314,7 +412,11 @@ pub struct FitBenchReport {
 /// pots to two 8-s records (tests 1 and 2) sampled at 50 Hz with noise of
 /// 1e-4 (m or rad), integrating at dt = 0.005 s, from a start 20 % off.
 /// The records are made by the same diagram, so the truth is known.
-pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
+///
+/// # Errors
+/// [`BenchError::MissingPot`] if the diagram lacks one of [`FIT_POTS`],
+/// and the engine's or the fit's errors if its runs or the fit fail.
+pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, BenchError> {
     use crate::engine::{RunSettings, simulate};
     use crate::record::{Record, Selection};
     let names = FIT_POTS;
@@ -322,7 +424,7 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
     let idx = |n: &str| {
         program
             .pot_index(n)
-            .ok_or_else(|| format!("the diagram has no pot `{n}`"))
+            .ok_or_else(|| BenchError::MissingPot(n.to_string()))
     };
     let mut records = Vec::new();
     for (k, set) in [vec![], vec![("z0", 0.0), ("theta0", 0.03)]]
@@ -333,7 +435,7 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
         for (n, v) in set {
             ov.push((idx(n)?, *v));
         }
-        let mut m = Machine::new(program, program.pot_values(&ov)).map_err(|e| e.to_string())?;
+        let mut m = Machine::new(program, program.pot_values(&ov))?;
         let x0 = m.initial_state();
         let run = RunSettings {
             t_end: 8.0,
@@ -341,18 +443,14 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
             sample: 0.02,
             limit: 1e9,
         };
-        let mut tr = simulate(&mut m, &x0, &run).map_err(|e| e.to_string())?;
+        let mut tr = simulate(&mut m, &x0, &run)?;
         tr.add_noise(1e-4, 31 + k as u64);
         let rec = Record::parse(
             std::path::Path::new(&format!("test{}.csv", k + 1)),
             &tr.to_csv(),
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
-        records.push(
-            rec.select(&wanted, &[], &Selection::default())
-                .map_err(|e| e.to_string())?,
-        );
+        records.push(rec.select(&wanted, &[], &Selection::default())?);
     }
     let mut ov = Vec::new();
     for n in names {
@@ -366,14 +464,18 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
         dt: Some(0.005),
         ..Default::default()
     };
-    let r = crate::fit::fit(program, start, &records, &options, &mut |_, _| {})
-        .map_err(|e| e.to_string())?;
+    let r = crate::fit::fit(program, start, &records, &options, &mut |_, _| {})?;
     let mut rel = Vec::new();
     let mut in_se = Vec::new();
     for ((n, v), se) in r.names.iter().zip(&r.values).zip(&r.stderr) {
         let t = truth[idx(n)?];
+        if t == 0.0 {
+            return Err(BenchError::Settings(format!(
+                "pot `{n}` is 0 in the diagram: the fit benchmark measures relative errors and needs it ≠ 0"
+            )));
+        }
         rel.push((v - t).abs() / t.abs());
-        in_se.push((v - t).abs() / se);
+        in_se.push((*se > 0.0 && se.is_finite()).then(|| (v - t).abs() / se));
     }
     let worst = rel.iter().cloned().fold(0.0, f64::max);
     Ok(FitBenchReport {
@@ -421,14 +523,14 @@ pub const FIT_POTS: [&str; 10] = [
 pub fn jacobian_benchmark(
     program: &Program,
     repeats: usize,
-) -> Result<JacobianBenchReport, String> {
+) -> Result<JacobianBenchReport, BenchError> {
     use crate::engine::{Batch, RunSettings, simulate_at, simulate_batch};
     let truth = program.pot_values(&[]);
     let mut sets = Vec::new();
     for n in FIT_POTS {
         let i = program
             .pot_index(n)
-            .ok_or_else(|| format!("the diagram has no pot `{n}`"))?;
+            .ok_or_else(|| BenchError::MissingPot(n.to_string()))?;
         sets.push(program.pot_values(&[(i, truth[i] * (1.0 + 1e-6))]));
     }
     let run = RunSettings {
@@ -450,13 +552,13 @@ pub fn jacobian_benchmark(
         let start = Instant::now();
         let mut one = Vec::with_capacity(sets.len());
         for pots in black_box(&sets) {
-            let mut m = Machine::new(program, pots.clone()).map_err(|e| e.to_string())?;
+            let mut m = Machine::new(program, pots.clone())?;
             let x0 = m.initial_state();
-            one.push(simulate_at(&mut m, &x0, &run, &times).map_err(|e| e.to_string())?);
+            one.push(simulate_at(&mut m, &x0, &run, &times)?);
         }
         best_s = best_s.min(start.elapsed().as_secs_f64());
         for (g, o) in got.iter().zip(&one) {
-            let g = g.as_ref().map_err(|e| e.to_string())?;
+            let g = g.as_ref().map_err(|e| BenchError::Engine(e.clone()))?;
             for (a, b) in g.values.iter().flatten().zip(o.values.iter().flatten()) {
                 diff = diff.max((a - b).abs());
             }
@@ -494,21 +596,15 @@ pub fn diagnose_benchmark(
     diagram: &std::path::Path,
     records: &[std::path::PathBuf],
     repeats: usize,
-) -> Result<DiagnoseBenchReport, String> {
+) -> Result<DiagnoseBenchReport, BenchError> {
     use crate::diagnose::{DiagnoseOptions, diagnose};
     use crate::record::{Record, Selection};
-    let program = crate::diagram::load(diagram)
-        .map_err(|e| e.to_string())?
-        .program;
-    let file = crate::diagram::load_flat(diagram).map_err(|e| e.to_string())?;
+    let program = crate::diagram::load(diagram)?.program;
+    let file = crate::diagram::load_flat(diagram)?;
     let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
     let mut recs = Vec::new();
     for path in records {
-        recs.push(
-            Record::load(path)
-                .and_then(|r| r.select(&wanted, &[], &Selection::default()))
-                .map_err(|e| e.to_string())?,
-        );
+        recs.push(Record::load(path).and_then(|r| r.select(&wanted, &[], &Selection::default()))?);
     }
     let options = DiagnoseOptions {
         dt: Some(0.005),
@@ -519,11 +615,13 @@ pub fn diagnose_benchmark(
     let mut last = None;
     for _ in 0..repeats {
         let start = Instant::now();
-        let r = diagnose(&file, &recs, &options, &|_| {}).map_err(|e| e.to_string())?;
+        let r = diagnose(&file, &recs, &options, &|_| {})?;
         best = best.min(start.elapsed().as_secs_f64());
         last = Some(r);
     }
-    let r = last.ok_or("no run")?;
+    // `repeats` is at least 1, so the loop ran and `last` is set; the
+    // error only keeps the function total.
+    let r = last.ok_or_else(|| BenchError::Settings("no diagnosis was run".into()))?;
     Ok(DiagnoseBenchReport {
         diagram: diagram.display().to_string(),
         records: records.iter().map(|p| p.display().to_string()).collect(),
@@ -578,9 +676,9 @@ pub fn suite(
     repeats: usize,
     diagnose_diagram: &std::path::Path,
     records: &[std::path::PathBuf],
-) -> Result<SuiteReport, String> {
+) -> Result<SuiteReport, BenchError> {
     let program = machine.program;
-    let single = run(machine, program.run.dt, steps, repeats).map_err(|e| e.to_string())?;
+    let single = run(machine, program.run.dt, steps, repeats)?;
     let jacobian = jacobian_benchmark(program, 10 * repeats.max(1))?;
     let mut fit: Option<FitBenchReport> = None;
     for _ in 0..repeats.max(1) {
@@ -589,7 +687,8 @@ pub fn suite(
             fit = Some(r);
         }
     }
-    let fit = fit.ok_or("no fit")?;
+    // as in `diagnose_benchmark`: the loop runs at least once
+    let fit = fit.ok_or_else(|| BenchError::Settings("no fit was run".into()))?;
     let diagnosis = if records.iter().all(|p| p.exists()) && diagnose_diagram.exists() {
         Some(diagnose_benchmark(diagnose_diagram, records, 2)?)
     } else {

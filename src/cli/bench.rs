@@ -1,7 +1,7 @@
 //! `seda bench`: time the compiled engine against hand-written Rust of the
 //! same equations, a fit, or the strip-theory back end.
 
-use super::{Failure, PotArgs, load, load_hull};
+use super::{Failure, PotArgs, load, load_hull, usage};
 use clap::Args;
 use seda::Machine;
 use seda::diagram::PotAssignment;
@@ -35,14 +35,25 @@ pub struct BenchArgs {
 }
 
 pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
+    use seda::bench::{MAX_REPEATS, MAX_STEPS};
+    if !(1..=MAX_STEPS).contains(&a.steps) {
+        return Err(usage(format!(
+            "--steps {}: from 1 to {MAX_STEPS} RK4 steps",
+            a.steps
+        )));
+    }
+    if !(1..=MAX_REPEATS).contains(&a.repeats) {
+        return Err(usage(format!(
+            "--repeats {}: from 1 to {MAX_REPEATS} timed runs",
+            a.repeats
+        )));
+    }
     if let Some(hull) = &a.strip {
         return bench_strip(hull, a.repeats, a.json);
     }
     let program = load(&a.diagram)?;
     if a.fit {
-        // a benchmark fit that fails is a failed run
-        let r = seda::bench::fit_benchmark(&program)
-            .map_err(|e| Failure::new(seda::error::ErrorKind::Failed, e))?;
+        let r = seda::bench::fit_benchmark(&program).map_err(bench_failure)?;
         if a.json {
             super::print_json(&r);
         } else {
@@ -73,7 +84,7 @@ pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
         Path::new("diagrams/hallberg_simplified.yaml"),
         &concealed,
     )
-    .map_err(|e| Failure::new(seda::error::ErrorKind::Failed, e))?;
+    .map_err(bench_failure)?;
     if a.json {
         super::print_json(&r);
     } else {
@@ -82,13 +93,23 @@ pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// A benchmark error: an engine error with its help, others by their kind.
+fn bench_failure(e: seda::bench::BenchError) -> Failure {
+    match e {
+        seda::bench::BenchError::Engine(e) => e.into(),
+        seda::bench::BenchError::Diagram(e) => e.into(),
+        seda::bench::BenchError::Record(e) => e.into(),
+        other => Failure::classified(other),
+    }
+}
+
 fn bench_strip(path: &Path, repeats: usize, json: bool) -> Result<(), Failure> {
     use seda::strip::theory::{Heading, StripModel};
     let hull = load_hull(path)?;
     let omegas: Vec<f64> = (0..100).map(|i| 1.0 + 14.0 * i as f64 / 99.0).collect();
     let mut best = f64::INFINITY;
     let mut sections = 0;
-    for _ in 0..repeats.max(1) {
+    for _ in 0..repeats {
         let t = Instant::now();
         let model = StripModel::from_hull(&hull);
         let r = model
@@ -115,7 +136,7 @@ fn bench_strip(path: &Path, repeats: usize, json: bool) -> Result<(), Failure> {
             sections,
             omegas.len(),
             best,
-            repeats.max(1),
+            repeats,
             threads
         );
     }

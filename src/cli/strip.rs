@@ -79,18 +79,36 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
         outputs.inputs(&diagram_files(d));
     }
     outputs.declare_all(a.emit_pots.iter().chain(&a.plot))?;
-    let mut hull = load_hull(&a.hull)?;
-    if let Some(v) = a.speed {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(usage(format!("--speed {v}: a speed in m/s, ≥ 0")));
-        }
-        hull.speed = v;
+    // Every flag is checked before the hull is read: a bad flag is the
+    // error whatever the hull file holds.
+    if let Some(v) = a.speed
+        && !(v.is_finite() && v >= 0.0)
+    {
+        return Err(usage(format!("--speed {v}: a speed in m/s, ≥ 0")));
     }
-    if let Some(f) = a.froude {
-        if !(f.is_finite() && f >= 0.0) {
-            return Err(usage(format!("--fn {f}: a Froude number ≥ 0")));
-        }
-        hull.speed = f * (hull.g * hull.lpp).sqrt();
+    if let Some(f) = a.froude
+        && !(f.is_finite() && f >= 0.0)
+    {
+        return Err(usage(format!("--fn {f}: a Froude number ≥ 0")));
+    }
+    if let Some(z) = a.wave_amplitude
+        && !(z.is_finite() && z > 0.0)
+    {
+        return Err(usage(format!(
+            "--wave-amplitude {z}: a wave amplitude in m, > 0"
+        )));
+    }
+    if let Some(w) = a.mark_omega
+        && !(w.is_finite() && w > 0.0)
+    {
+        return Err(usage(format!(
+            "--mark-omega {w}: a frequency in rad/s, > 0"
+        )));
+    }
+    if let Some(u) = a.units.as_deref()
+        && !matches!(u, "si" | "kp")
+    {
+        return Err(usage(format!("--units `{u}`: si or kp")));
     }
     let heading = match a.heading.as_str() {
         "head" => Heading::Head,
@@ -101,8 +119,26 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
             )));
         }
     };
-    let model = StripModel::from_hull(&hull);
     let mut omegas = frequencies(&a.omega, &a.sweep)?;
+    if a.emit_pots.is_some() && omegas.len() != 1 {
+        return Err(usage(format!(
+            "--emit-pots needs one frequency (--omega W), not {}",
+            omegas.len()
+        )));
+    }
+    let mut hull = load_hull(&a.hull)?;
+    if let Some(v) = a.speed {
+        hull.speed = v;
+    }
+    if let Some(f) = a.froude {
+        hull.speed = f * (hull.g * hull.lpp).sqrt();
+        if !hull.speed.is_finite() {
+            return Err(usage(format!(
+                "--fn {f}: the speed F_n √(g L_pp) is not a finite number"
+            )));
+        }
+    }
+    let model = StripModel::from_hull(&hull);
     if a.encounter {
         let mut w = Vec::new();
         for we in &omegas {
@@ -118,12 +154,6 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
             }
         }
         omegas = w;
-    }
-    if a.emit_pots.is_some() && omegas.len() != 1 {
-        return Err(usage(format!(
-            "--emit-pots needs one frequency (--omega W), not {}",
-            omegas.len()
-        )));
     }
     let hydro = hull.hydrostatics();
     let results = model.sweep(&omegas, heading).map_err(Failure::classified)?;

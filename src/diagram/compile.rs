@@ -855,8 +855,17 @@ fn extend(
         .parent()
         .unwrap_or(Path::new("."))
         .join(base.trim());
-    let base_src = match std::fs::read_to_string(&base_path) {
-        Ok(s) => s,
+    let base_src = match std::fs::read(&base_path) {
+        Ok(bytes) => match crate::source::decode_utf8(&base_path, bytes) {
+            Ok(s) => s,
+            Err(pos) => {
+                ctx.diags.push(
+                    Diagnostic::error(Some(pos), "the base diagram is not UTF-8 text")
+                        .with_help("save it as UTF-8 text (YAML files are UTF-8)"),
+                );
+                return fail(ctx);
+            }
+        },
         Err(e) => {
             ctx.error(
                 &base_at,

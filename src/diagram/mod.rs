@@ -29,7 +29,7 @@ use thiserror::Error;
 /// Why a diagram or pot file could not be used.
 #[derive(Debug, Error)]
 pub enum DiagramError {
-    /// The file cannot be read (missing, unreadable, not UTF-8).
+    /// The file cannot be read (missing, unreadable).
     #[error("cannot read {}: {source}", path.display())]
     Io {
         /// The file's path.
@@ -54,10 +54,20 @@ impl crate::error::Classify for DiagramError {
     }
 }
 
+/// Read a diagram or pot file as text; bytes that are not UTF-8 are a
+/// positioned error at the first of them.
 fn read(path: &Path) -> Result<String, DiagramError> {
-    std::fs::read_to_string(path).map_err(|source| DiagramError::Io {
+    let bytes = std::fs::read(path).map_err(|source| DiagramError::Io {
         path: path.to_path_buf(),
         source,
+    })?;
+    let text = crate::source::valid_prefix(&bytes).to_string();
+    crate::source::decode_utf8(path, bytes).map_err(|pos| DiagramError::Invalid {
+        diagnostics: Diagnostics(vec![
+            Diagnostic::error(Some(pos), "the file is not UTF-8 text")
+                .with_help("save it as UTF-8 text (YAML files are UTF-8)"),
+        ]),
+        text,
     })
 }
 
@@ -163,17 +173,66 @@ pub fn load_pot_file(path: &Path) -> Result<Vec<PotAssignment>, DiagramError> {
     Ok(out)
 }
 
+/// Why a `name=value` command-line assignment (`--set`) is refused.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum AssignmentError {
+    /// No `=` in it.
+    #[error("`{text}` is not name=value (e.g. --set n_z=-120)")]
+    NotAnAssignment {
+        /// The assignment as given.
+        text: String,
+    },
+    /// Nothing before the `=`.
+    #[error("`{text}` names no pot (e.g. --set n_z=-120)")]
+    NoName {
+        /// The assignment as given.
+        text: String,
+    },
+    /// The value is not a number.
+    #[error("`{value}` in `{text}` is not a number")]
+    NotANumber {
+        /// The assignment as given.
+        text: String,
+        /// The part after the `=`.
+        value: String,
+    },
+    /// The value is NaN or infinite.
+    #[error("`{text}`: the value must be finite")]
+    NotFinite {
+        /// The assignment as given.
+        text: String,
+    },
+}
+
+impl crate::error::Classify for AssignmentError {
+    /// A bad assignment is bad input.
+    fn kind(&self) -> crate::error::ErrorKind {
+        crate::error::ErrorKind::Input
+    }
+}
+
 /// Parse a `name=value` command-line assignment.
-pub fn parse_assignment(s: &str) -> Result<PotAssignment, String> {
+///
+/// # Errors
+/// [`AssignmentError`]: no `=`, no name, a value that is not a finite
+/// number.
+pub fn parse_assignment(s: &str) -> Result<PotAssignment, AssignmentError> {
+    let text = || s.to_string();
     let (name, value) = s
         .split_once('=')
-        .ok_or_else(|| format!("`{s}` is not name=value (e.g. --set n_z=-120)"))?;
+        .ok_or_else(|| AssignmentError::NotAnAssignment { text: text() })?;
+    if name.trim().is_empty() {
+        return Err(AssignmentError::NoName { text: text() });
+    }
     let value: f64 = value
         .trim()
         .parse()
-        .map_err(|_| format!("`{value}` in `{s}` is not a number"))?;
+        .map_err(|_| AssignmentError::NotANumber {
+            text: text(),
+            value: value.to_string(),
+        })?;
     if !value.is_finite() {
-        return Err(format!("`{s}`: the value must be finite"));
+        return Err(AssignmentError::NotFinite { text: text() });
     }
     Ok(PotAssignment {
         name: name.trim().to_string(),

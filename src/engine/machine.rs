@@ -440,6 +440,12 @@ impl<'p> Machine<'p> {
         let Some(inv) = inv else {
             return Err(EngineError::SingularLoop {
                 blocks: self.loop_names(li),
+                pos: self.program.loops[li].members.iter().find_map(|&s| {
+                    self.program
+                        .blocks
+                        .get(s as usize)
+                        .and_then(|b| b.pos.clone())
+                }),
             });
         };
         self.multis.push(Multi {

@@ -28,11 +28,18 @@ pub enum EngineError {
         value: f64,
         detail: String,
     },
+    /// An algebraic loop whose linear system is singular (or nearly) with
+    /// these pots; `pos` is where the first loop member with a known
+    /// position is written in its diagram.
     #[error(
-        "the algebraic loop through blocks [{}] has no unique solution (its loop gain is 1, or the loop is singular)",
+        "{}the algebraic loop through blocks [{}] has no unique solution (its loop gain is 1, or the loop is singular)",
+        pos.as_ref().map(|p| format!("{p}: ")).unwrap_or_default(),
         blocks.join(", ")
     )]
-    SingularLoop { blocks: Vec<String> },
+    SingularLoop {
+        blocks: Vec<String>,
+        pos: Option<crate::source::Pos>,
+    },
     #[error(
         "the algebraic loop through blocks [{}] did not converge at t = {time} s (Newton iteration, {} iterations)",
         blocks.join(", "), machine::NEWTON_MAX_ITER

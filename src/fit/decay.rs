@@ -147,10 +147,13 @@ pub struct DecayReport {
     /// (ITTC eq. 3.6, 3.15).
     pub equivalent: Vec<Equivalent>,
     /// d(half period)/d(amplitude) (s per unit) and its standard error:
-    /// a drift beyond the error says the restoring is non-linear.
+    /// a drift beyond the error says the restoring is non-linear. 0 when
+    /// no line can be drawn (fewer than two decay points).
     pub period_slope: f64,
-    /// Standard error of `period_slope` (NaN if the line is undetermined).
-    pub period_slope_stderr: f64,
+    /// Standard error of `period_slope`; `None` (JSON `null`, "undetermined"
+    /// in the text report) when the line through the half periods is not
+    /// determined: fewer than three decay points, or a singular fit.
+    pub period_slope_stderr: Option<f64>,
     /// What makes the analysis doubtful (same-side extremes, too few points
     /// for the cubic, a negative coefficient, a drifting period), in words.
     pub warnings: Vec<String>,
@@ -492,15 +495,27 @@ pub fn analyse(
         })
         .collect();
     let amps: Vec<f64> = points.iter().map(|p| p.x_m).collect();
-    let (period_slope, period_slope_stderr) = match lsq(&amps, &half, &[|_| 1.0, |x| x]) {
-        Some((c, se)) => (c[1], se[1]),
-        None => (0.0, f64::NAN),
+    // A line through two points fits exactly and has no standard error:
+    // the slope is judged from three decay points on.
+    let line = lsq(&amps, &half, &[|_| 1.0, |x| x]).filter(|(c, _)| c[1].is_finite());
+    let (period_slope, period_slope_stderr) = match line {
+        Some((c, se)) => (
+            c[1],
+            Some(se[1]).filter(|se| amps.len() > 2 && se.is_finite()),
+        ),
+        None => (0.0, None),
     };
-    if period_slope.abs() > 3.0 * period_slope_stderr && period_slope_stderr.is_finite() {
+    if let Some(se) = period_slope_stderr
+        && period_slope.abs() > 3.0 * se
+    {
+        // se may be 0 for a perfect line: say "exactly" rather than ∞
+        let by = if se > 0.0 {
+            format!("{:.1} standard errors", period_slope.abs() / se)
+        } else {
+            "exactly".to_string()
+        };
         warnings.push(format!(
-            "the half period drifts with amplitude ({:+.3e} s per {unit}, {:.1} standard errors): the restoring is non-linear",
-            period_slope,
-            period_slope.abs() / period_slope_stderr
+            "the half period drifts with amplitude ({period_slope:+.3e} s per {unit}, {by}): the restoring is non-linear"
         ));
     }
     Ok(DecayReport {

@@ -315,10 +315,17 @@ impl fmt::Display for DecaySummary<'_> {
                     .unwrap_or_default()
             )?;
         }
-        write!(
-            f,
-            "  half period against amplitude: {:+.3e} ± {:.1e} s per {unit}",
-            r.period_slope, r.period_slope_stderr
-        )
+        match r.period_slope_stderr {
+            Some(se) => write!(
+                f,
+                "  half period against amplitude: {:+.3e} ± {:.1e} s per {unit}",
+                r.period_slope, se
+            ),
+            None => write!(
+                f,
+                "  half period against amplitude: {:+.3e} s per {unit}, its standard error undetermined (fewer than three decay points)",
+                r.period_slope
+            ),
+        }
     }
 }

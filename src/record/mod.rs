@@ -21,7 +21,7 @@ use thiserror::Error;
 /// Why a record cannot be used (always bad input, exit 2).
 #[derive(Debug, Error)]
 pub enum RecordError {
-    /// The file cannot be read (missing, unreadable, not UTF-8).
+    /// The file cannot be read (missing, unreadable).
     #[error("cannot read {}: {source}", path.display())]
     Io {
         /// The record's path.
@@ -63,9 +63,15 @@ impl Record {
     /// [`RecordError::Io`] if the file cannot be read, otherwise as
     /// [`Record::parse`].
     pub fn load(path: &Path) -> Result<Record, RecordError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RecordError::Io {
+        let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
             path: path.to_path_buf(),
             source,
+        })?;
+        let text = crate::source::decode_utf8(path, bytes).map_err(|pos| {
+            RecordError::Invalid(Box::new(
+                Diagnostic::error(Some(pos), "the record is not UTF-8 text")
+                    .with_help("save the record as UTF-8 (or ASCII) CSV"),
+            ))
         })?;
         Record::parse(path, &text)
     }

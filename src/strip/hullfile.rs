@@ -334,18 +334,9 @@ pub fn load_hull(path: &Path) -> Result<Hull, Diagnostics> {
                 .with_help("check the path"),
         ])
     })?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        // the position of the first byte that is not UTF-8
-        let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-        let valid = std::str::from_utf8(valid).unwrap_or_default();
-        let line = valid.matches('\n').count() + 1;
-        let column = valid.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    let text = crate::source::decode_utf8(path, bytes).map_err(|pos| {
         Diagnostics(vec![
-            Diagnostic::error(
-                Some(Pos::new(path, line, column)),
-                "the hull file is not UTF-8 text",
-            )
-            .with_help(format!(
+            Diagnostic::error(Some(pos), "the hull file is not UTF-8 text").with_help(format!(
                 "save the hull file as UTF-8 text; see {FORMAT_DOC}"
             )),
         ])

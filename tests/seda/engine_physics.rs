@@ -286,7 +286,10 @@ recorder: [{signal: x}]
     let p = compile_str(src).unwrap();
     let e = Machine::new(&p, p.pot_values(&[])).unwrap_err();
     match e {
-        EngineError::SingularLoop { blocks } => assert_eq!(blocks, vec!["y".to_string()]),
+        EngineError::SingularLoop { blocks, pos } => {
+            assert_eq!(blocks, vec!["y".to_string()]);
+            assert_eq!(pos.map(|p| p.line), Some(5), "the position of block y");
+        }
         other => panic!("{other}"),
     }
 }

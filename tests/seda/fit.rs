@@ -262,7 +262,7 @@ fn decay_analysis_recovers_linear_and_quadratic_damping() {
     assert!(r.points.len() > 20);
     // linear restoring: no drift of the period
     assert!(
-        r.period_slope.abs() < 3.0 * r.period_slope_stderr + 1e-3,
+        r.period_slope.abs() < 3.0 * r.period_slope_stderr.unwrap() + 1e-3,
         "{}",
         r.period_slope
     );
@@ -288,8 +288,8 @@ fn decay_of_a_hardening_restoring_shows_the_period_drift() {
     let r = analyse("phi", "rad", &ch.t, &ch.v, ch.noise, &o).unwrap();
     // hardening: shorter half periods at larger amplitude
     assert!(
-        r.period_slope < -5.0 * r.period_slope_stderr,
-        "{} ± {}",
+        r.period_slope < -5.0 * r.period_slope_stderr.unwrap(),
+        "{} ± {:?}",
         r.period_slope,
         r.period_slope_stderr
     );

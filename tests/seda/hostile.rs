@@ -732,7 +732,6 @@ proptest! {
     /// the cli branch (output transactions, non-UTF-8 and whole-file
     /// positions) and the lead's compile.rs (NaN bounds `min: .nan`).
     #[test]
-    #[ignore = "needs the engine, cli and main (compile.rs) branches"]
     fn mutated_diagrams_and_pot_files(d in proptest::sample::select(DIAGRAMS), p in proptest::sample::select(POTS), m in mutation(), on_pots in any::<bool>(), cmd in 0..4usize) {
         let root = inputs();
         let target = if on_pots { p } else { d };
@@ -759,7 +758,6 @@ proptest! {
     /// (`--t-end 1e7`, `--sample 1e-9` allocation bounds, `--dt 10`) and the
     /// cli branch (`--threads 100000`, `--from nan`).
     #[test]
-    #[ignore = "needs the engine and cli branches"]
     fn hostile_numeric_flags_after_merge(which in 0..8usize, v in proptest::sample::select(HOSTILE_VALUES)) {
         let root = inputs();
         let out = fresh_dir("out");
@@ -785,7 +783,6 @@ proptest! {
 /// Every command refuses an output that names one of its inputs (issue 10:
 /// 16 of 16 cases overwrote their input): the cli branch's path check.
 #[test]
-#[ignore = "needs the cli branch (input/output path check)"]
 fn outputs_never_overwrite_inputs() {
     let root = inputs();
     let out = fresh_dir("out");
