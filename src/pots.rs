@@ -54,7 +54,7 @@ pub enum PotError {
     #[error("{0}")]
     File(#[from] DiagramError),
     /// A `--set` assignment is not `name=value` with a finite number.
-    #[error("{0}")]
+    #[error("--set {0}")]
     Assignment(#[from] AssignmentError),
     /// Names the diagram does not have (with positions and suggestions).
     #[error("{0}")]

@@ -61,10 +61,10 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     }
     let dt = super::step(a.dt)?;
     if let Some(t) = a.threads
-        && t > MAX_THREADS
+        && !(1..=MAX_THREADS).contains(&t)
     {
         return Err(usage(format!(
-            "--threads {t}: give at most {MAX_THREADS} worker threads"
+            "--threads {t}: give from 1 to {MAX_THREADS} worker threads"
         )));
     }
     let tune = super::tune_list(&a.tune)?;
@@ -86,7 +86,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         ..DiagnoseOptions::default()
     };
     if let Some(t) = a.threads {
-        options.threads = t.max(1);
+        options.threads = t;
     }
     let quiet = a.json;
     let progress = move |m: &str| {

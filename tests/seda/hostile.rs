@@ -10,10 +10,9 @@
 //! NaN or inf to stdout or to any output.
 //!
 //! The seed is fixed and the case counts bounded, so that the file runs the
-//! same cases every time, in well under 30 s in release. Cases that need
-//! fixes in other branches (engine allocation bounds, CLI output
-//! transactions and path checks, positions for whole-file errors) are in
-//! `#[ignore]`d tests, to be enabled after the merge.
+//! same cases every time, in well under 30 s in release. Every numeric
+//! flag of every command is also tried with each hostile value once
+//! (`every_numeric_flag_*`).
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
@@ -245,6 +244,10 @@ enum Mutation {
     /// (decreasing time).
     RepeatRow(usize),
     SwapRows(usize),
+    /// Diagram: the first input of the k-th block becomes the j-th block
+    /// (itself, or another one: algebraic loops, linear or not, singular
+    /// or not, and loops through integrators).
+    Rewire(usize, usize),
 }
 
 fn mutation() -> impl Strategy<Value = Mutation> {
@@ -256,6 +259,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         1 => any::<usize>().prop_map(Mutation::Truncate),
         1 => Just(Mutation::Empty),
         1 => proptest::collection::vec(any::<u8>(), 1..64).prop_map(Mutation::Binary),
+        3 => (any::<usize>(), any::<usize>()).prop_map(|(k, j)| Mutation::Rewire(k, j)),
     ]
 }
 
@@ -402,6 +406,39 @@ fn apply(text: &str, m: &Mutation) -> Vec<u8> {
                 l.insert(r, lines[r]);
             }
             join(l)
+        }
+        Mutation::Rewire(k, j) => {
+            // block lines: `- {id: X, …, input: Y…` or `inputs: [Y, …`
+            let blocks: Vec<(usize, &str)> = lines
+                .iter()
+                .enumerate()
+                .filter_map(|(i, l)| {
+                    let rest = l.trim_start().strip_prefix("- {id:")?;
+                    let id = rest.trim_start().split([',', '}', ' ']).next()?;
+                    Some((i, id))
+                })
+                .collect();
+            let wired: Vec<usize> = blocks
+                .iter()
+                .filter(|(i, _)| lines[*i].contains("input"))
+                .map(|(i, _)| *i)
+                .collect();
+            if wired.is_empty() {
+                return text.as_bytes().to_vec();
+            }
+            let line = wired[k % wired.len()];
+            let to = blocks[j % blocks.len()].1;
+            let l = lines[line];
+            let rewired = ["inputs: [", "input: "].iter().find_map(|key| {
+                let at = l.find(key)? + key.len();
+                let end = l[at..].find([',', '}', ']']).map_or(l.len(), |e| at + e);
+                Some(format!("{}{to}{}", &l[..at], &l[end..]))
+            });
+            let mut out: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+            if let Some(r) = rewired {
+                out[line] = r;
+            }
+            join(out.iter().map(String::as_str).collect())
         }
         Mutation::SwapRows(k) => {
             let mut l = lines.clone();
@@ -827,4 +864,288 @@ fn outputs_never_overwrite_inputs() {
     }
     let _ = std::fs::remove_dir_all(&root);
     let _ = std::fs::remove_dir_all(&out);
+}
+
+// ---------------------------------------------------------------------------
+// Every numeric flag of every command, each hostile value once
+// ---------------------------------------------------------------------------
+
+/// Values for a floating-point flag: NaN, ±inf, 0, negative, huge.
+const FLAG_FLOATS: &[&str] = &["nan", "inf", "-inf", "0", "-1", "1e300"];
+/// Values for an integer flag: not a number, 0, negative, beyond u64 and
+/// huge but representable.
+const FLAG_INTEGERS: &[&str] = &["nan", "0", "-1", "18446744073709551616", "4294967296000"];
+
+/// `{V}` in a template replaced by the value.
+fn fill(template: &[&str], v: &str) -> Vec<String> {
+    template.iter().map(|a| a.replace("{V}", v)).collect()
+}
+
+/// Run every template with every value; NaN must be refused as a flag
+/// (exit 2, naming the flag), and every case keep the invariants of
+/// [`check`].
+fn every_value(root: &Path, templates: &[(&str, &[&str])], values: &[&str], inputs: &[PathBuf]) {
+    for (flag, template) in templates {
+        for v in values {
+            let out = fresh_dir("out");
+            let o = out.display().to_string();
+            let a: Vec<String> = fill(template, v)
+                .into_iter()
+                .map(|a| a.replace("{OUT}", &o))
+                .collect();
+            let case = Case {
+                args: a.clone(),
+                cwd: root,
+                inputs: inputs.to_vec(),
+                out_dir: out.clone(),
+                at_fault: None,
+            };
+            let r = check(&case).unwrap_or_else(|e| panic!("{e}"));
+            if *v == "nan" {
+                assert_eq!(
+                    r.code,
+                    Some(2),
+                    "{flag} nan not refused: {a:?}\n{}",
+                    r.stderr
+                );
+                assert!(
+                    r.stderr.contains(flag.trim_start_matches('-')),
+                    "{flag} nan refused without naming the flag: {a:?}\n{}",
+                    r.stderr
+                );
+            }
+            let _ = std::fs::remove_dir_all(&out);
+        }
+    }
+}
+
+/// The first `seconds` of a record, as a new file next to it.
+fn shortened(root: &Path, rel: &str, seconds: f64, to: &str) -> PathBuf {
+    let text = std::fs::read_to_string(root.join(rel)).expect("record");
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| {
+            l.split(',')
+                .next()
+                .and_then(|t| t.trim().parse::<f64>().ok())
+                .is_none_or(|t| t <= seconds)
+        })
+        .collect();
+    let p = root.join(to);
+    std::fs::write(&p, kept.join("\n") + "\n").expect("write record");
+    p
+}
+
+#[test]
+fn every_numeric_flag_of_run_fit_decay_scale() {
+    let root = inputs();
+    let d = "diagrams/hallberg_simplified.yaml";
+    let t = "data/concealed/test1.csv";
+    let fit: &[&str] = &[
+        "fit",
+        d,
+        "--record",
+        t,
+        "--tune",
+        "a_z",
+        "--json",
+        "--out",
+        "{OUT}/pots.yaml",
+    ];
+    let with = |extra: &[&'static str], base: &[&'static str]| -> Vec<&'static str> {
+        base.iter().chain(extra).copied().collect()
+    };
+    let run: &[&str] = &["run", d, "--json", "--out", "{OUT}/trace.csv"];
+    let decay: &[&str] = &["decay", t, "--channel", "z", "--json"];
+    let scale: &[&str] = &["scale", d, "--json", "--out", "{OUT}/scaled.yaml"];
+    let run = run.to_vec();
+    let fit = fit.to_vec();
+    let decay = decay.to_vec();
+    let scale = scale.to_vec();
+    let floats: Vec<(&str, Vec<&str>)> = vec![
+        ("--t-end", with(&["--t-end={V}"], &run)),
+        ("--dt", with(&["--dt={V}"], &run)),
+        ("--sample", with(&["--sample={V}"], &run)),
+        ("--noise", with(&["--noise={V}"], &run)),
+        (
+            "--time-scale",
+            with(&["--machine-units", "--time-scale={V}"], &run),
+        ),
+        ("--set", with(&["--set=n_z={V}"], &run)),
+        ("--dt", with(&["--dt={V}"], &fit)),
+        ("--bound", with(&["--bound=a_z={V}:1e9"], &fit)),
+        ("--bound", with(&["--bound=a_z=-1e9:{V}"], &fit)),
+        ("--from", with(&["--from={V}"], &fit)),
+        ("--to", with(&["--to={V}"], &fit)),
+        ("--set", with(&["--set=n_z={V}"], &fit)),
+        ("--restoring", with(&["--restoring={V}"], &decay)),
+        ("--from", with(&["--from={V}"], &decay)),
+        ("--to", with(&["--to={V}"], &decay)),
+        ("--time-scale", with(&["--time-scale={V}"], &scale)),
+        ("--set", with(&["--set=n_z={V}"], &scale)),
+    ];
+    let floats: Vec<(&str, &[&str])> = floats.iter().map(|(f, a)| (*f, a.as_slice())).collect();
+    let inputs = vec![root.join(d), root.join(t)];
+    every_value(&root, &floats, FLAG_FLOATS, &inputs);
+    let ints: Vec<(&str, Vec<&str>)> =
+        vec![("--seed", with(&["--seed={V}", "--noise=0.001"], &run))];
+    let ints: Vec<(&str, &[&str])> = ints.iter().map(|(f, a)| (*f, a.as_slice())).collect();
+    every_value(&root, &ints, FLAG_INTEGERS, &inputs);
+    let _ = std::fs::remove_dir_all(&root);
+}
+
+#[test]
+fn every_numeric_flag_of_strip_section_bench_diagnose() {
+    let root = inputs();
+    let d = "diagrams/hallberg_simplified.yaml";
+    let h = "diagrams/hulls/wigley1.yaml";
+    // diagnosis on the first 3 s of test 1, so that the values it
+    // accepts cost a second each
+    let short = shortened(&root, "data/concealed/test1.csv", 3.0, "data/short3.csv");
+    let strip = |extra: &[&'static str]| -> Vec<&'static str> {
+        ["strip", h, "--json"]
+            .iter()
+            .chain(extra)
+            .copied()
+            .collect()
+    };
+    let section = |extra: &[&'static str]| -> Vec<&'static str> {
+        ["section", "--json"].iter().chain(extra).copied().collect()
+    };
+    let lewis = ["--lewis", "--area-coefficient=0.8", "--omega=5"];
+    let diagnose = |extra: &[&'static str]| -> Vec<&'static str> {
+        [
+            "diagnose",
+            d,
+            "--record",
+            "data/short3.csv",
+            "--json",
+            "--out",
+            "{OUT}/patched.yaml",
+        ]
+        .iter()
+        .chain(extra)
+        .copied()
+        .collect()
+    };
+    let floats: Vec<(&str, Vec<&str>)> = vec![
+        ("--omega", strip(&["--omega={V}"])),
+        ("--sweep", strip(&["--sweep={V}:2:0.5"])),
+        ("--sweep", strip(&["--sweep=1:{V}:0.5"])),
+        ("--sweep", strip(&["--sweep=1:2:{V}"])),
+        ("--speed", strip(&["--omega=5", "--speed={V}"])),
+        ("--fn", strip(&["--omega=5", "--fn={V}"])),
+        (
+            "--omega",
+            strip(&["--omega={V}", "--encounter", "--heading=following"]),
+        ),
+        (
+            "--mark-omega",
+            strip(&["--omega=5", "--mark-omega={V}", "--plot", "{OUT}/c.svg"]),
+        ),
+        (
+            "--wave-amplitude",
+            strip(&[
+                "--omega=5",
+                "--wave-amplitude={V}",
+                "--for",
+                d,
+                "--emit-pots",
+                "{OUT}/p.yaml",
+            ]),
+        ),
+        (
+            "--half-breadth",
+            section(&["--half-breadth={V}", "--coefficients=0.1,0.05", "--omega=5"]),
+        ),
+        (
+            "--coefficients",
+            section(&["--half-breadth=1", "--coefficients={V}", "--omega=5"]),
+        ),
+        (
+            "--coefficients",
+            section(&["--half-breadth=1", "--coefficients=0.1,{V}", "--omega=5"]),
+        ),
+        (
+            "--omega",
+            section(&["--half-breadth=1", "--coefficients=0.1", "--omega={V}"]),
+        ),
+        (
+            "--sweep",
+            section(&[
+                "--half-breadth=1",
+                "--coefficients=0.1",
+                "--sweep={V}:2:0.5",
+            ]),
+        ),
+        (
+            "--sweep",
+            section(&[
+                "--half-breadth=1",
+                "--coefficients=0.1",
+                "--sweep=1:{V}:0.5",
+            ]),
+        ),
+        (
+            "--sweep",
+            section(&["--half-breadth=1", "--coefficients=0.1", "--sweep=1:2:{V}"]),
+        ),
+        (
+            "--rho",
+            section(&[
+                "--half-breadth=1",
+                "--coefficients=0.1",
+                "--omega=5",
+                "--rho={V}",
+            ]),
+        ),
+        (
+            "--g",
+            section(&[
+                "--half-breadth=1",
+                "--coefficients=0.1",
+                "--omega=5",
+                "--g={V}",
+            ]),
+        ),
+        (
+            "--beam",
+            section(&[lewis[0], lewis[1], lewis[2], "--beam={V}", "--draft=1"]),
+        ),
+        (
+            "--draft",
+            section(&[lewis[0], lewis[1], lewis[2], "--beam=2", "--draft={V}"]),
+        ),
+        (
+            "--area-coefficient",
+            section(&[
+                "--lewis",
+                "--omega=5",
+                "--beam=2",
+                "--draft=1",
+                "--area-coefficient={V}",
+            ]),
+        ),
+        ("--dt", diagnose(&["--dt={V}"])),
+        ("--from", diagnose(&["--from={V}"])),
+        ("--to", diagnose(&["--to={V}"])),
+        ("--set", diagnose(&["--set=n_z={V}"])),
+    ];
+    let floats: Vec<(&str, &[&str])> = floats.iter().map(|(f, a)| (*f, a.as_slice())).collect();
+    let inputs = vec![root.join(d), root.join(h), short];
+    every_value(&root, &floats, FLAG_FLOATS, &inputs);
+    let ints: Vec<(&str, Vec<&str>)> = vec![
+        ("--threads", diagnose(&["--threads={V}"])),
+        (
+            "--steps",
+            vec!["bench", "--steps={V}", "--repeats=1", "--json"],
+        ),
+        (
+            "--repeats",
+            vec!["bench", "--strip", h, "--repeats={V}", "--json"],
+        ),
+    ];
+    let ints: Vec<(&str, &[&str])> = ints.iter().map(|(f, a)| (*f, a.as_slice())).collect();
+    every_value(&root, &ints, FLAG_INTEGERS, &inputs);
+    let _ = std::fs::remove_dir_all(&root);
 }
