@@ -431,7 +431,7 @@ fn frequencies(omega: &[f64], sweep: &Option<String>) -> Result<Vec<f64>, Failur
     }
     if let Some(w) = out.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
         return Err(usage(format!(
-            "frequency {w} rad/s: frequencies must be positive"
+            "--omega {w}: frequencies must be finite and positive (rad/s)"
         )));
     }
     Ok(out)

@@ -64,6 +64,14 @@ pub struct RunArgs {
 }
 
 fn settings(program: &Program, a: &RunArgs) -> Result<RunSettings, Failure> {
+    // each flag by its name first; the combination after
+    for (flag, v) in [("--t-end", a.t_end), ("--dt", a.dt), ("--sample", a.sample)] {
+        if let Some(v) = v
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(usage(format!("{flag} {v}: give a finite time in s, > 0")));
+        }
+    }
     let mut s = program.run;
     if let Some(v) = a.t_end {
         s.t_end = v;
@@ -77,7 +85,12 @@ fn settings(program: &Program, a: &RunArgs) -> Result<RunSettings, Failure> {
     if let Some(v) = a.sample {
         s.sample = v;
     }
-    s.validate()?;
+    // the diagram's own settings passed the same check when it was
+    // compiled, so a failure here comes from the flags
+    s.validate().map_err(|e| match e {
+        seda::engine::EngineError::Settings(m) => usage(format!("--t-end/--dt/--sample: {m}")),
+        other => other.into(),
+    })?;
     Ok(s)
 }
 

@@ -294,33 +294,12 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
     let mut pot_used = vec![false; pot_names.len()];
 
     // ---- run settings -------------------------------------------------
-    let positive = |ctx: &mut Ctx, v: f64, at: Loc, what: &str| {
-        if !(v.is_finite() && v > 0.0) {
-            ctx.error(
-                &at,
-                format!("run.{what} must be a finite number > 0, got {v}"),
-                Some(format!("set `{what}` to a positive time in seconds")),
-            );
-        }
-        v
-    };
-    let t_end = positive(ctx, run_spec.t_end, run_spec.at.t_end, "t_end");
-    let dt = positive(ctx, run_spec.dt, run_spec.at.dt, "dt");
-    let sample = run_spec
-        .sample
-        .map(|s| positive(ctx, s, run_spec.at.sample, "sample"))
-        .unwrap_or(dt);
-    let limit = run_spec
-        .limit
-        .map(|s| positive(ctx, s, run_spec.at.limit, "limit"))
-        .unwrap_or(1e9);
-    if dt > 0.0 && t_end > 0.0 && dt > t_end {
-        ctx.error(
-            &run_spec.at.dt,
-            format!("run.dt = {dt} s is longer than run.t_end = {t_end} s"),
-            Some("choose dt well below the shortest period of the system".into()),
-        );
-    }
+    let RunSettings {
+        t_end,
+        dt,
+        sample,
+        limit,
+    } = check_run(ctx, run_spec);
 
     // ---- blocks: ids ------------------------------------------------------
     // Blocks that could not be read (reported already) keep their ids, so
@@ -938,28 +917,10 @@ fn extend(
         }
     }
     if let Some(run) = &file.run {
-        let checks = [
-            (Some(run.t_end), run.at.t_end, "t_end"),
-            (Some(run.dt), run.at.dt, "dt"),
-            (run.sample, run.at.sample, "sample"),
-            (run.limit, run.at.limit, "limit"),
-        ];
-        for (v, at, what) in checks {
-            if let Some(v) = v
-                && !(v.is_finite() && v > 0.0)
-            {
-                ctx.error(
-                    &at,
-                    format!("run.{what} must be a finite number > 0, got {v}"),
-                    Some(format!("set `{what}` to a positive number")),
-                );
-            }
-        }
-        program.run.t_end = run.t_end;
-        program.run.dt = run.dt;
-        program.run.sample = run.sample.unwrap_or(run.dt);
-        if let Some(l) = run.limit {
-            program.run.limit = l;
+        let limit = program.run.limit;
+        program.run = check_run(&mut ctx, run);
+        if run.limit.is_none() {
+            program.run.limit = limit;
         }
     }
     if let Some(n) = &file.name {
@@ -1303,4 +1264,50 @@ fn retarget(op: &Op, _from: u32, to: u32) -> Op {
         Op::Loop { .. } => {}
     }
     op
+}
+
+/// The run settings a diagram file gives, checked once as a run checks
+/// them ([`RunSettings::validate`]: finite numbers > 0, `dt < t_end`, at
+/// least two samples, bounded steps and samples), each error at its
+/// position in the file. Absent `sample` is `dt`, absent `limit` 1e9.
+fn check_run(ctx: &mut Ctx, run: &crate::model::Run) -> RunSettings {
+    let fields = [
+        (Some(run.t_end), run.at.t_end, "t_end"),
+        (Some(run.dt), run.at.dt, "dt"),
+        (run.sample, run.at.sample, "sample"),
+        (run.limit, run.at.limit, "limit"),
+    ];
+    let mut ok = true;
+    for (v, at, what) in fields {
+        if let Some(v) = v
+            && !(v.is_finite() && v > 0.0)
+        {
+            ok = false;
+            ctx.error(
+                &at,
+                format!("run.{what} must be a finite number > 0, got {v}"),
+                Some(format!("set `{what}` to a positive number")),
+            );
+        }
+    }
+    let settings = RunSettings {
+        t_end: run.t_end,
+        dt: run.dt,
+        sample: run.sample.unwrap_or(run.dt),
+        limit: run.limit.unwrap_or(1e9),
+    };
+    if ok && let Err(e) = settings.validate() {
+        // the step is what the checks compare (with t_end, sample and the
+        // bounds); its position names the run settings
+        let message = match e {
+            crate::engine::EngineError::Settings(m) => format!("run settings: {m}"),
+            other => other.to_string(),
+        };
+        ctx.error(
+            &run.at.dt,
+            message,
+            Some("choose dt well below the shortest period of the system, and below t_end and sample".into()),
+        );
+    }
+    settings
 }
