@@ -380,6 +380,16 @@ fn selection(r: &RecordArgs) -> Result<seda::record::Selection, Failure> {
     })
 }
 
+/// A numeric flag that must be a finite number > 0 (`flag` names it in
+/// the error, `what` says what it is).
+fn positive(flag: &str, v: f64, what: &str) -> Result<f64, Failure> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(usage(format!("{flag} {v}: give {what}, a finite number > 0")))
+    }
+}
+
 /// A `--dt` given to a fit or diagnosis: finite and > 0.
 fn step(dt: Option<f64>) -> Result<Option<f64>, Failure> {
     match dt {

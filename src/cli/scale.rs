@@ -37,6 +37,7 @@ pub(super) fn machine_program(
     pots: &PotArgs,
     time_scale: f64,
 ) -> Result<(Program, ScaleReport, Diagram), Failure> {
+    super::positive("--time-scale", time_scale, "the computer time per real time")?;
     let program = load(diagram)?;
     let values = seda::pots::values(&program, &pots.sources(), &[])?;
     let mut file = seda::diagram::load_flat(diagram)?;

@@ -1,7 +1,7 @@
 //! `seda section`: 2-D added mass and damping of one section (Ursell–Tasai
 //! multipoles); the report is [`seda::strip::section_report::SectionReport`].
 
-use super::{Failure, frequencies, usage};
+use super::{Failure, frequencies, positive, usage};
 use clap::Args;
 use seda::output::OutputSet;
 use seda::strip::section::Mapping;
@@ -53,6 +53,24 @@ pub struct SectionArgs {
 pub fn section(a: &SectionArgs) -> Result<(), Failure> {
     let mut outputs = OutputSet::new();
     outputs.declare_all(&a.plot)?;
+    // every number by its flag, before any is used
+    for (flag, v, what) in [
+        ("--beam", a.beam, "the beam in m"),
+        ("--draft", a.draft, "the draught in m"),
+        ("--area-coefficient", a.area_coefficient, "the area coefficient S/(B T)"),
+        ("--half-breadth", a.half_breadth, "the half-breadth in m"),
+        ("--rho", Some(a.rho), "the water density in kg/m³"),
+        ("--g", Some(a.g), "gravity in m/s²"),
+    ] {
+        if let Some(v) = v {
+            positive(flag, v, what)?;
+        }
+    }
+    if let Some(c) = a.coefficients.iter().find(|c| !c.is_finite()) {
+        return Err(usage(format!(
+            "--coefficients {c}: the mapping coefficients a1,a3,… must be finite numbers"
+        )));
+    }
     let map = if a.lewis {
         let (Some(b), Some(t), Some(s)) = (a.beam, a.draft, a.area_coefficient) else {
             return Err(usage(
@@ -72,9 +90,6 @@ pub fn section(a: &SectionArgs) -> Result<(), Failure> {
             "the mapping (M = {:.5} m, a = {:?}) has loops or crosses the centre plane: it is not a ship section",
             map.m, map.a
         )));
-    }
-    if !(a.rho > 0.0 && a.g > 0.0) {
-        return Err(usage("--rho and --g must be positive".into()));
     }
     let omegas = frequencies(&a.omega, &a.sweep)?;
     let report = SectionReport::compute(&map, &omegas, a.rho, a.g, a.sway_roll)
