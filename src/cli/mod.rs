@@ -386,7 +386,9 @@ fn positive(flag: &str, v: f64, what: &str) -> Result<f64, Failure> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(usage(format!("{flag} {v}: give {what}, a finite number > 0")))
+        Err(usage(format!(
+            "{flag} {v}: give {what}, a finite number > 0"
+        )))
     }
 }
 

@@ -37,9 +37,17 @@ pub(super) fn machine_program(
     pots: &PotArgs,
     time_scale: f64,
 ) -> Result<(Program, ScaleReport, Diagram), Failure> {
-    super::positive("--time-scale", time_scale, "the computer time per real time")?;
+    super::positive(
+        "--time-scale",
+        time_scale,
+        "the computer time per real time",
+    )?;
     let program = load(diagram)?;
     let values = seda::pots::values(&program, &pots.sources(), &[])?;
+    // Bind the pots to the program read from the files first: a singular
+    // loop is then reported at its blocks' positions in those files (the
+    // machine-unit diagram below is compiled from memory, without them).
+    Machine::new(&program, values.clone())?;
     let mut file = seda::diagram::load_flat(diagram)?;
     seda::pots::apply_to_file(&mut file, &program, &values);
     Ok(seda::scale::machine_program(&file, time_scale)?)

@@ -57,7 +57,11 @@ pub fn section(a: &SectionArgs) -> Result<(), Failure> {
     for (flag, v, what) in [
         ("--beam", a.beam, "the beam in m"),
         ("--draft", a.draft, "the draught in m"),
-        ("--area-coefficient", a.area_coefficient, "the area coefficient S/(B T)"),
+        (
+            "--area-coefficient",
+            a.area_coefficient,
+            "the area coefficient S/(B T)",
+        ),
         ("--half-breadth", a.half_breadth, "the half-breadth in m"),
         ("--rho", Some(a.rho), "the water density in kg/m³"),
         ("--g", Some(a.g), "gravity in m/s²"),

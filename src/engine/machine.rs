@@ -253,7 +253,23 @@ impl<'p> Machine<'p> {
                 .filter(|(_, v)| !v.is_finite())
                 .map(|(p, v)| format!("{} = {v}", p.name))
                 .collect();
+            // blame the pot of the coefficient farthest from 1 in
+            // magnitude (a non-finite one, or a 1e-308 divided by)
+            let far = |v: f64| {
+                if v.is_finite() && v != 0.0 {
+                    v.abs().log10().abs()
+                } else {
+                    f64::INFINITY
+                }
+            };
+            let pos = program.coefs[i]
+                .vars()
+                .into_iter()
+                .filter(|&j| program.pots.get(j).is_some_and(|p| p.pos.is_some()))
+                .max_by(|&a, &b| far(pots[a]).total_cmp(&far(pots[b])))
+                .and_then(|j| program.pots[j].pos.clone());
             return Err(EngineError::BadCoefficient {
+                pos,
                 expr: program.coefs[i].display_with(&names).to_string(),
                 value: k[i],
                 detail: if bad.is_empty() {

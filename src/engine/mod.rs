@@ -22,8 +22,14 @@ use thiserror::Error;
 /// Errors while binding or running a program.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum EngineError {
-    #[error("coefficient `{expr}` evaluates to {value}{detail}")]
+    /// A coefficient (a pot expression) is not finite with these pots;
+    /// `pos` is where its most extreme pot is set.
+    #[error(
+        "{}coefficient `{expr}` evaluates to {value}{detail}",
+        pos.as_ref().map(|p| format!("{p}: ")).unwrap_or_default()
+    )]
     BadCoefficient {
+        pos: Option<crate::source::Pos>,
         expr: String,
         value: f64,
         detail: String,

@@ -277,6 +277,17 @@ impl Expr {
         out
     }
 
+    /// Every resolved pot index the expression refers to, in order.
+    pub fn vars(&self) -> Vec<usize> {
+        let mut out = Vec::new();
+        self.walk(&mut |e| {
+            if let Expr::Var(i) = e {
+                out.push(*i);
+            }
+        });
+        out
+    }
+
     fn walk<'s>(&'s self, f: &mut impl FnMut(&'s Expr)) {
         f(self);
         match self {

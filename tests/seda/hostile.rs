@@ -154,6 +154,23 @@ struct Case<'a> {
     at_fault: Option<String>,
 }
 
+/// Whether a line of `stderr` holds `name:line:column`.
+fn positioned_in(stderr: &str, name: &str) -> bool {
+    stderr.lines().any(|l| {
+        l.match_indices(name).any(|(i, _)| {
+            let rest = &l[i + name.len()..];
+            let mut parts = rest.splitn(3, ':');
+            parts.next() == Some("")
+                && parts
+                    .next()
+                    .is_some_and(|n| !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()))
+                && parts
+                    .next()
+                    .is_some_and(|n| n.chars().next().is_some_and(|c| c.is_ascii_digit()))
+        })
+    })
+}
+
 fn check(c: &Case) -> Result<Outcome, TestCaseError> {
     let before: Vec<u64> = c.inputs.iter().map(|p| hash_file(p)).collect();
     let o = seda(&c.args, c.cwd);
@@ -199,19 +216,14 @@ fn check(c: &Case) -> Result<Outcome, TestCaseError> {
     if code == 2
         && let Some(name) = &c.at_fault
     {
-        let positioned = o.stderr.lines().any(|l| {
-            l.find(name.as_str()).is_some_and(|i| {
-                let rest = &l[i + name.len()..];
-                let mut parts = rest.splitn(3, ':');
-                parts.next() == Some("")
-                    && parts
-                        .next()
-                        .is_some_and(|n| !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()))
-                    && parts
-                        .next()
-                        .is_some_and(|n| n.chars().next().is_some_and(|c| c.is_ascii_digit()))
-            })
-        });
+        // A singular algebraic loop is a property of pot values (in any of
+        // the files) and wiring together: it is positioned at its blocks,
+        // which may be in the base diagram the mutated file extends.
+        let positioned = positioned_in(&o.stderr, name)
+            || (o.stderr.contains("algebraic loop")
+                && DIAGRAMS
+                    .iter()
+                    .any(|d| positioned_in(&o.stderr, &file_name(d))));
         prop_assert!(positioned, "exit 2 without {name}:line:column: {}", what());
     }
     Ok(o)
