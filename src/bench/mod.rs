@@ -14,6 +14,8 @@
 //! χ = k_w x_a sin ωt   (surge phase, eq. 18)
 //! ```
 
+#![warn(missing_docs)]
+
 use crate::engine::{EngineError, Machine, Program, Rk4};
 use crate::error::{Classify, ErrorKind};
 use std::hint::black_box;
@@ -89,37 +91,68 @@ pub const MAX_STEPS: usize = 100_000_000;
 /// The most timed repeats of a benchmark (`seda bench --repeats`).
 pub const MAX_REPEATS: usize = 100;
 
-/// Coefficients of eq. 8 (with the forcing of eq. 16–18).
+/// Coefficients of eq. 8 (with the forcing of eq. 16–18), in kp, m, s,
+/// rad, every term on the right-hand side as the diagram's pots are: the
+/// hand-written equations `seda bench` times the engine against.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct HallbergCoefficients {
+    /// Virtual mass in heave a_z (kp s²/m): inertia of the z equation.
     pub a_z: f64,
+    /// Linear heave damping n_z1 (kp s/m), on z'.
     pub n_z1: f64,
+    /// Quadratic heave damping n_z2 (kp s²/m²), on z'|z'|.
     pub n_z2: f64,
+    /// Pitch-velocity coupling in heave q_z1 (kp s/rad), on θ'.
     pub q_z1: f64,
+    /// Pitch-acceleration coupling in heave q_z2 (kp s²/rad), on θ''.
     pub q_z2: f64,
+    /// Linear heave restoring b_z1 (kp/m), on z.
     pub b_z1: f64,
+    /// Quadratic heave restoring b_z2 (kp/m²), on z².
     pub b_z2: f64,
+    /// Cubic heave restoring b_z3 (kp/m³), on z³.
     pub b_z3: f64,
+    /// Pitch restoring in heave p_z1 (kp/rad), on θ.
     pub p_z1: f64,
+    /// Quadratic pitch restoring in heave p_z2 (kp/rad²), on θ².
     pub p_z2: f64,
+    /// Heave–pitch product in heave p_zt (kp/(m rad)), on zθ.
     pub p_zt: f64,
+    /// Exciting force amplitude F_z (kp) (eq. 16).
     pub f_z: f64,
+    /// Phase of the exciting force ε_z (rad).
     pub eps_z: f64,
+    /// Virtual moment of inertia in pitch a_θ (kp m s²/rad).
     pub a_t: f64,
+    /// Linear pitch damping n_θ1 (kp m s/rad), on θ'.
     pub n_t1: f64,
+    /// Quadratic pitch damping n_θ2 (kp m s²/rad²), on θ'|θ'|.
     pub n_t2: f64,
+    /// Heave-velocity coupling in pitch q_θ1 (kp s), on z'.
     pub q_t1: f64,
+    /// Heave-acceleration coupling in pitch q_θ2 (kp s²), on z''.
     pub q_t2: f64,
+    /// Linear pitch restoring b_θ1 (kp m/rad), on θ.
     pub b_t1: f64,
+    /// Quadratic pitch restoring b_θ2 (kp m/rad²), on θ².
     pub b_t2: f64,
+    /// Cubic pitch restoring b_θ3 (kp m/rad³), on θ³.
     pub b_t3: f64,
+    /// Heave restoring in pitch p_θ1 (kp), on z.
     pub p_t1: f64,
+    /// Quadratic heave restoring in pitch p_θ2 (kp/m), on z².
     pub p_t2: f64,
+    /// Pitch–heave product in pitch p_θz (kp/rad), on θz.
     pub p_tz: f64,
+    /// Exciting moment amplitude F_θ (kp m) (eq. 16).
     pub f_t: f64,
+    /// Phase of the exciting moment ε_θ (rad).
     pub eps_t: f64,
+    /// Wave (forcing) frequency ω (rad/s).
     pub omega: f64,
+    /// Wave number k_w (1/m) of the surge phase χ (eq. 18).
     pub k_w: f64,
+    /// Surge amplitude x_a (m) of the surge phase χ (eq. 18).
     pub x_a: f64,
 }
 
@@ -298,11 +331,17 @@ pub fn hallberg_state_indices(program: &Program) -> Result<[usize; 4], BenchErro
     Ok(out)
 }
 
-/// Figures of one benchmark run.
+/// Figures of one single-run benchmark ([`run`]): the compiled diagram
+/// against the hand-written equations, same RK4, same steps. `seda bench`
+/// prints them first (text: M steps/s and ratios; `--json`: these fields at
+/// the top level).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct BenchReport {
+    /// RK4 steps per timed run (`seda bench --steps`).
     pub steps: usize,
+    /// The RK4 step (s): the diagram's `run.dt`.
     pub dt: f64,
+    /// Speed of the compiled diagram ([`Machine`] with [`Rk4`]): RK4 steps per second of wall time, best of `repeats` (printed as M steps/s by `seda bench`).
     pub engine_steps_per_s: f64,
     /// Hand-written code that, like the engine, evaluates the forcing once
     /// per distinct stage time (the practical limit).
@@ -311,9 +350,11 @@ pub struct BenchReport {
     pub ratio: f64,
     /// A plain hand-written transcription (forcing at every stage).
     pub hand_written_plain_steps_per_s: f64,
+    /// hand-written plain speed / engine speed.
     pub ratio_plain: f64,
     /// Largest difference of the final states (same equations, same RK4).
     pub max_state_difference: f64,
+    /// Timed runs of each; the best is reported.
     pub repeats: usize,
 }
 
@@ -389,22 +430,30 @@ pub fn run(
     })
 }
 
-/// Figures of the fitting benchmark.
+/// Figures of the fitting benchmark ([`fit_benchmark`]), printed by
+/// `seda bench --fit` and as the fit line of `seda bench`.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct FitBenchReport {
+    /// The tuned pots ([`FIT_POTS`]), in the fit's order.
     pub pots: Vec<String>,
+    /// Wall time of the whole fit (s), as the fit measures it (`seda bench --fit`, and the fit line of `seda bench`).
     pub wall_time_s: f64,
     /// Runs of the diagram over both records.
     pub evaluations: usize,
+    /// Levenberg–Marquardt iterations.
     pub iterations: usize,
+    /// Whether the fit converged.
     pub converged: bool,
     /// |fitted − true| / true for each pot, and the largest.
     pub relative_errors: Vec<f64>,
     /// |fitted − true| / standard error for each pot; `None` (JSON `null`)
     /// where the standard error is 0 or undetermined.
     pub errors_in_stderr: Vec<Option<f64>>,
+    /// The largest of `relative_errors`.
     pub max_relative_error: f64,
+    /// Reduced χ² of the fit (1 when the residual is the noise).
     pub chi2_reduced: f64,
+    /// Samples fitted, over both records and channels.
     pub samples: usize,
 }
 
@@ -508,6 +557,7 @@ pub struct JacobianBenchReport {
     pub ratio: f64,
     /// Largest difference between a lane and its single run (0: bit-identical).
     pub max_difference: f64,
+    /// Timed repeats; the best is reported.
     pub repeats: usize,
 }
 
@@ -575,18 +625,25 @@ pub fn jacobian_benchmark(
     })
 }
 
-/// Figures of the diagnosis benchmark.
+/// Figures of the diagnosis benchmark ([`diagnose_benchmark`]), the last
+/// line of `seda bench`.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct DiagnoseBenchReport {
+    /// The diagnosed diagram, as given.
     pub diagram: String,
+    /// The records, as given.
     pub records: Vec<String>,
     /// Wall time of the whole diagnosis (s, best of `repeats`).
     pub wall_time_s: f64,
+    /// Fits the diagnosis ran (the diagram as given and every candidate).
     pub fits: usize,
+    /// Samples fitted per fit, over all records and channels.
     pub samples: usize,
     /// The physics accepted, as `physics (equation)`.
     pub found: Vec<String>,
+    /// Worker threads the diagnosis used.
     pub threads: usize,
+    /// Timed repeats; the best is reported.
     pub repeats: usize,
 }
 
@@ -649,6 +706,7 @@ pub const BASELINE_DIAGNOSE_S: f64 = 1.19;
 /// Everything `seda bench` measures, side by side in one run.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SuiteReport {
+    /// The timed diagram, as given to `seda bench`.
     pub diagram: String,
     /// Single run: compiled diagram against hand-written Rust (its fields
     /// at the top level of the JSON, as `seda bench --json` always wrote them).
@@ -661,7 +719,9 @@ pub struct SuiteReport {
     /// The diagnosis of the shipped concealed records (None if they are
     /// not found).
     pub diagnosis: Option<DiagnoseBenchReport>,
+    /// [`BASELINE_FIT_S`], for the speed-up `seda bench` prints.
     pub baseline_fit_s: f64,
+    /// [`BASELINE_DIAGNOSE_S`], for the speed-up `seda bench` prints.
     pub baseline_diagnose_s: f64,
 }
 

@@ -679,6 +679,7 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
         match &nodes[b] {
             Node::Lin(list) => emit(list, out, coefs),
             Node::Op(op) => retarget(op, b as u32, out),
+            // the evaluation order is built from live nodes only
             _ => unreachable!("only live nodes are ordered"),
         }
     };
@@ -1016,6 +1017,8 @@ fn fold_linear(
     }
     let splice =
         |list: &mut Vec<(u32, Expr)>, a: u32, inner: &[(u32, Expr)], uses: &mut [usize]| {
+            // Not reachable from input: both callers pick `list` as one
+            // that holds `a` (`consumer` / the `find` on the state inputs).
             let pos = list
                 .iter()
                 .position(|(s, _)| *s == a)
@@ -1242,6 +1245,8 @@ fn tear(scc: &[usize], deps: &[Vec<usize>]) -> (Vec<usize>, Vec<usize>) {
             let outs = stuck.iter().filter(|&&o| deps[o].contains(&b)).count();
             ins * outs
         };
+        // Not reachable from input: `done` ⊆ `rest` and
+        // `done.len() != rest.len()` here, so `stuck` has a block.
         let best = stuck
             .iter()
             .copied()

@@ -479,6 +479,8 @@ impl Kernel {
                     let o = out as usize * l;
                     sig[o..o + l].fill(t);
                 }
+                // `Kernel::build` refuses programs with a Newton loop, and
+                // an unbatchable program runs lane by lane (`batchable`)
                 BOp::Loop { .. } => unreachable!("programs with Newton loops are not batched"),
                 BOp::Mul { out, a, b, .. } => {
                     for bl in 0..nb {

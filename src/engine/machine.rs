@@ -431,6 +431,8 @@ impl<'p> Machine<'p> {
         let mut a = nalgebra::DMatrix::<f64>::identity(n, n);
         let mut rows: Vec<Vec<(usize, BTerm)>> = vec![Vec::new(); n];
         for (r, op) in def.body.iter().enumerate() {
+            // the compiler marks a loop linear only when its body is all
+            // `Op::Lin` (diagram/compile.rs), whatever the diagram
             let Op::Lin { first, n: nt, .. } = *op else {
                 unreachable!("a linear loop holds only linear operations")
             };
