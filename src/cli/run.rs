@@ -65,11 +65,17 @@ pub struct RunArgs {
 
 fn settings(program: &Program, a: &RunArgs) -> Result<RunSettings, Failure> {
     // each flag by its name first; the combination after
-    for (flag, v) in [("--t-end", a.t_end), ("--dt", a.dt), ("--sample", a.sample)] {
+    for (flag, name, v) in [
+        ("--t-end", "t_end", a.t_end),
+        ("--dt", "dt", a.dt),
+        ("--sample", "sample", a.sample),
+    ] {
         if let Some(v) = v
             && !(v.is_finite() && v > 0.0)
         {
-            return Err(usage(format!("{flag} {v}: give a finite time in s, > 0")));
+            return Err(usage(format!(
+                "{flag} {v}: {name} must be a finite number > 0 (a time in s)"
+            )));
         }
     }
     let mut s = program.run;
