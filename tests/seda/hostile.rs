@@ -1011,9 +1011,10 @@ fn every_numeric_flag_of_strip_section_bench_diagnose() {
     let root = inputs();
     let d = "diagrams/hallberg_simplified.yaml";
     let h = "diagrams/hulls/wigley1.yaml";
-    // diagnosis on the first 3 s of test 1, so that the values it
-    // accepts cost a second each
-    let short = shortened(&root, "data/concealed/test1.csv", 3.0, "data/short3.csv");
+    // diagnosis on the first 2 s of test 1, so that the values it
+    // accepts cost under a second each (its --set is the code of run's,
+    // fit's and scale's, tried there)
+    let short = shortened(&root, "data/concealed/test1.csv", 2.0, "data/short2.csv");
     let strip = |extra: &[&'static str]| -> Vec<&'static str> {
         ["strip", h, "--json"]
             .iter()
@@ -1030,7 +1031,7 @@ fn every_numeric_flag_of_strip_section_bench_diagnose() {
             "diagnose",
             d,
             "--record",
-            "data/short3.csv",
+            "data/short2.csv",
             "--json",
             "--out",
             "{OUT}/patched.yaml",
@@ -1141,7 +1142,6 @@ fn every_numeric_flag_of_strip_section_bench_diagnose() {
         ("--dt", diagnose(&["--dt={V}"])),
         ("--from", diagnose(&["--from={V}"])),
         ("--to", diagnose(&["--to={V}"])),
-        ("--set", diagnose(&["--set=n_z={V}"])),
     ];
     let floats: Vec<(&str, &[&str])> = floats.iter().map(|(f, a)| (*f, a.as_slice())).collect();
     let inputs = vec![root.join(d), root.join(h), short];
