@@ -14,52 +14,160 @@
 //! χ = k_w x_a sin ωt   (surge phase, eq. 18)
 //! ```
 
+#![warn(missing_docs)]
+
 use crate::engine::{EngineError, Machine, Program, Rk4};
+use crate::error::{Classify, ErrorKind};
 use std::hint::black_box;
 use std::time::Instant;
+use thiserror::Error;
 
-/// Coefficients of eq. 8 (with the forcing of eq. 16–18).
+/// Why a benchmark could not be run.
+#[derive(Debug, Error)]
+pub enum BenchError {
+    /// The diagram lacks a pot of Hallberg's complete equation (eq. 8,
+    /// 16–18) that the hand-written code needs.
+    #[error(
+        "the diagram has no pot `{0}` (the benchmark needs a diagram wired like hallberg_complete.yaml)"
+    )]
+    MissingPot(String),
+    /// The diagram lacks one of the integrators `z`, `zd`, `theta`,
+    /// `thetad`.
+    #[error(
+        "the diagram has no integrator `{0}` (the benchmark needs a diagram wired like hallberg_complete.yaml)"
+    )]
+    MissingIntegrator(String),
+    /// A number of steps or repeats out of range, or a diagram whose
+    /// figures would not be numbers (a true pot value of 0 in the fit
+    /// benchmark).
+    #[error("{0}")]
+    Settings(String),
+    /// The timed single run left the numbers (a state became NaN or
+    /// infinite within the steps asked for).
+    #[error("the benchmark run diverged within {steps} steps: its final state is not finite")]
+    Diverged {
+        /// The steps asked for.
+        steps: usize,
+    },
+    /// Binding or running the diagram failed.
+    #[error("{0}")]
+    Engine(#[from] EngineError),
+    /// A record (made by the benchmark, or the concealed records read by
+    /// the diagnosis benchmark) could not be read or selected.
+    #[error("{0}")]
+    Record(#[from] crate::record::RecordError),
+    /// The benchmark fit failed.
+    #[error("{0}")]
+    Fit(#[from] crate::fit::FitError),
+    /// The diagnosis benchmark's diagram could not be read.
+    #[error("{0}")]
+    Diagram(#[from] crate::diagram::DiagramError),
+    /// The diagnosis failed.
+    #[error("{0}")]
+    Diagnose(#[from] crate::diagnose::DiagnoseError),
+}
+
+impl Classify for BenchError {
+    /// A diagram not wired for the benchmark, or steps/repeats out of
+    /// range, is bad input; the wrapped errors keep their own kind.
+    fn kind(&self) -> ErrorKind {
+        match self {
+            BenchError::MissingPot(_)
+            | BenchError::MissingIntegrator(_)
+            | BenchError::Settings(_) => ErrorKind::Input,
+            BenchError::Diverged { .. } => ErrorKind::Failed,
+            BenchError::Engine(e) => e.kind(),
+            BenchError::Record(e) => e.kind(),
+            BenchError::Fit(e) => e.kind(),
+            BenchError::Diagram(e) => e.kind(),
+            BenchError::Diagnose(e) => e.kind(),
+        }
+    }
+}
+
+/// The most RK4 steps a timed single run may take ([`run`], `seda bench
+/// --steps`): about a minute of engine time.
+pub const MAX_STEPS: usize = 100_000_000;
+/// The most timed repeats of a benchmark (`seda bench --repeats`).
+pub const MAX_REPEATS: usize = 100;
+
+/// Coefficients of eq. 8 (with the forcing of eq. 16–18), in kp, m, s,
+/// rad, every term on the right-hand side as the diagram's pots are: the
+/// hand-written equations `seda bench` times the engine against.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct HallbergCoefficients {
+    /// Virtual mass in heave a_z (kp s²/m): inertia of the z equation.
     pub a_z: f64,
+    /// Linear heave damping n_z1 (kp s/m), on z'.
     pub n_z1: f64,
+    /// Quadratic heave damping n_z2 (kp s²/m²), on z'|z'|.
     pub n_z2: f64,
+    /// Pitch-velocity coupling in heave q_z1 (kp s/rad), on θ'.
     pub q_z1: f64,
+    /// Pitch-acceleration coupling in heave q_z2 (kp s²/rad), on θ''.
     pub q_z2: f64,
+    /// Linear heave restoring b_z1 (kp/m), on z.
     pub b_z1: f64,
+    /// Quadratic heave restoring b_z2 (kp/m²), on z².
     pub b_z2: f64,
+    /// Cubic heave restoring b_z3 (kp/m³), on z³.
     pub b_z3: f64,
+    /// Pitch restoring in heave p_z1 (kp/rad), on θ.
     pub p_z1: f64,
+    /// Quadratic pitch restoring in heave p_z2 (kp/rad²), on θ².
     pub p_z2: f64,
+    /// Heave–pitch product in heave p_zt (kp/(m rad)), on zθ.
     pub p_zt: f64,
+    /// Exciting force amplitude F_z (kp) (eq. 16).
     pub f_z: f64,
+    /// Phase of the exciting force ε_z (rad).
     pub eps_z: f64,
+    /// Virtual moment of inertia in pitch a_θ (kp m s²/rad).
     pub a_t: f64,
+    /// Linear pitch damping n_θ1 (kp m s/rad), on θ'.
     pub n_t1: f64,
+    /// Quadratic pitch damping n_θ2 (kp m s²/rad²), on θ'|θ'|.
     pub n_t2: f64,
+    /// Heave-velocity coupling in pitch q_θ1 (kp s), on z'.
     pub q_t1: f64,
+    /// Heave-acceleration coupling in pitch q_θ2 (kp s²), on z''.
     pub q_t2: f64,
+    /// Linear pitch restoring b_θ1 (kp m/rad), on θ.
     pub b_t1: f64,
+    /// Quadratic pitch restoring b_θ2 (kp m/rad²), on θ².
     pub b_t2: f64,
+    /// Cubic pitch restoring b_θ3 (kp m/rad³), on θ³.
     pub b_t3: f64,
+    /// Heave restoring in pitch p_θ1 (kp), on z.
     pub p_t1: f64,
+    /// Quadratic heave restoring in pitch p_θ2 (kp/m), on z².
     pub p_t2: f64,
+    /// Pitch–heave product in pitch p_θz (kp/rad), on θz.
     pub p_tz: f64,
+    /// Exciting moment amplitude F_θ (kp m) (eq. 16).
     pub f_t: f64,
+    /// Phase of the exciting moment ε_θ (rad).
     pub eps_t: f64,
+    /// Wave (forcing) frequency ω (rad/s).
     pub omega: f64,
+    /// Wave number k_w (1/m) of the surge phase χ (eq. 18).
     pub k_w: f64,
+    /// Surge amplitude x_a (m) of the surge phase χ (eq. 18).
     pub x_a: f64,
 }
 
 impl HallbergCoefficients {
     /// Read the coefficients from a bound Hallberg diagram's pots.
-    pub fn from_pots(program: &Program, pots: &[f64]) -> Result<Self, String> {
+    ///
+    /// # Errors
+    /// [`BenchError::MissingPot`] for the first pot of eq. 8 (16–18) the
+    /// diagram does not have, or whose value `pots` lacks.
+    pub fn from_pots(program: &Program, pots: &[f64]) -> Result<Self, BenchError> {
         let g = |n: &str| {
             program
                 .pot_index(n)
-                .map(|i| pots[i])
-                .ok_or_else(|| format!("the diagram has no pot `{n}`"))
+                .and_then(|i| pots.get(i).copied())
+                .ok_or_else(|| BenchError::MissingPot(n.to_string()))
         };
         Ok(HallbergCoefficients {
             a_z: g("a_z")?,
@@ -203,23 +311,37 @@ fn add(x: &[f64; 4], k: &[f64; 4], h: f64) -> [f64; 4] {
 
 /// Indices of z, z', θ, θ' in a Hallberg diagram's state vector, found by
 /// the integrator ids `z`, `zd`, `theta`, `thetad`.
-pub fn hallberg_state_indices(program: &Program) -> Result<[usize; 4], String> {
+///
+/// # Errors
+/// [`BenchError::MissingIntegrator`] for the first of them it lacks.
+pub fn hallberg_state_indices(program: &Program) -> Result<[usize; 4], BenchError> {
     let mut out = [0; 4];
     for (o, id) in out.iter_mut().zip(["z", "zd", "theta", "thetad"]) {
         *o = program
             .states
             .iter()
-            .position(|s| program.blocks[s.slot as usize].id == id)
-            .ok_or_else(|| format!("the diagram has no integrator `{id}`"))?;
+            .position(|s| {
+                program
+                    .blocks
+                    .get(s.slot as usize)
+                    .is_some_and(|b| b.id == id)
+            })
+            .ok_or_else(|| BenchError::MissingIntegrator(id.to_string()))?;
     }
     Ok(out)
 }
 
-/// Figures of one benchmark run.
+/// Figures of one single-run benchmark ([`run`]): the compiled diagram
+/// against the hand-written equations, same RK4, same steps. `seda bench`
+/// prints them first (text: M steps/s and ratios; `--json`: these fields at
+/// the top level).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct BenchReport {
+    /// RK4 steps per timed run (`seda bench --steps`).
     pub steps: usize,
+    /// The RK4 step (s): the diagram's `run.dt`.
     pub dt: f64,
+    /// Speed of the compiled diagram ([`Machine`] with [`Rk4`]): RK4 steps per second of wall time, best of `repeats` (printed as M steps/s by `seda bench`).
     pub engine_steps_per_s: f64,
     /// Hand-written code that, like the engine, evaluates the forcing once
     /// per distinct stage time (the practical limit).
@@ -228,9 +350,11 @@ pub struct BenchReport {
     pub ratio: f64,
     /// A plain hand-written transcription (forcing at every stage).
     pub hand_written_plain_steps_per_s: f64,
+    /// hand-written plain speed / engine speed.
     pub ratio_plain: f64,
     /// Largest difference of the final states (same equations, same RK4).
     pub max_state_difference: f64,
+    /// Timed runs of each; the best is reported.
     pub repeats: usize,
 }
 
@@ -241,11 +365,20 @@ pub fn run(
     dt: f64,
     steps: usize,
     repeats: usize,
-) -> Result<BenchReport, EngineError> {
+) -> Result<BenchReport, BenchError> {
+    if !(1..=MAX_STEPS).contains(&steps) {
+        return Err(BenchError::Settings(format!(
+            "--steps {steps}: from 1 to {MAX_STEPS} RK4 steps"
+        )));
+    }
+    if !(1..=MAX_REPEATS).contains(&repeats) {
+        return Err(BenchError::Settings(format!(
+            "--repeats {repeats}: from 1 to {MAX_REPEATS} timed runs"
+        )));
+    }
     let program = machine.program;
-    let coefs =
-        HallbergCoefficients::from_pots(program, &machine.pots).map_err(EngineError::Settings)?;
-    let idx = hallberg_state_indices(program).map_err(EngineError::Settings)?;
+    let coefs = HallbergCoefficients::from_pots(program, &machine.pots)?;
+    let idx = hallberg_state_indices(program)?;
     let x0 = machine.initial_state();
     let x0h = [x0[idx[0]], x0[idx[1]], x0[idx[2]], x0[idx[3]]];
     let mut best_engine = f64::INFINITY;
@@ -273,12 +406,17 @@ pub fn run(
         best_plain = best_plain.min(start.elapsed().as_secs_f64());
         black_box(xp);
     }
+    if !(x_engine.iter().chain(&x_hand).all(|x| x.is_finite())) {
+        return Err(BenchError::Diverged { steps });
+    }
     let diff = (0..4)
         .map(|i| (x_engine[idx[i]] - x_hand[i]).abs())
         .fold(0.0, f64::max);
-    let e = steps as f64 / best_engine;
-    let h = steps as f64 / best_hand;
-    let hp = steps as f64 / best_plain;
+    // a timer that reads 0 for a very short run would give ∞ steps/s
+    let per_s = |best: f64| steps as f64 / best.max(1e-9);
+    let e = per_s(best_engine);
+    let h = per_s(best_hand);
+    let hp = per_s(best_plain);
     Ok(BenchReport {
         steps,
         dt,
@@ -292,21 +430,30 @@ pub fn run(
     })
 }
 
-/// Figures of the fitting benchmark.
+/// Figures of the fitting benchmark ([`fit_benchmark`]), printed by
+/// `seda bench --fit` and as the fit line of `seda bench`.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct FitBenchReport {
+    /// The tuned pots ([`FIT_POTS`]), in the fit's order.
     pub pots: Vec<String>,
+    /// Wall time of the whole fit (s), as the fit measures it (`seda bench --fit`, and the fit line of `seda bench`).
     pub wall_time_s: f64,
     /// Runs of the diagram over both records.
     pub evaluations: usize,
+    /// Levenberg–Marquardt iterations.
     pub iterations: usize,
+    /// Whether the fit converged.
     pub converged: bool,
     /// |fitted − true| / true for each pot, and the largest.
     pub relative_errors: Vec<f64>,
-    /// |fitted − true| / standard error for each pot.
-    pub errors_in_stderr: Vec<f64>,
+    /// |fitted − true| / standard error for each pot; `None` (JSON `null`)
+    /// where the standard error is 0 or undetermined.
+    pub errors_in_stderr: Vec<Option<f64>>,
+    /// The largest of `relative_errors`.
     pub max_relative_error: f64,
+    /// Reduced χ² of the fit (1 when the residual is the noise).
     pub chi2_reduced: f64,
+    /// Samples fitted, over both records and channels.
     pub samples: usize,
 }
 
@@ -314,7 +461,11 @@ pub struct FitBenchReport {
 /// pots to two 8-s records (tests 1 and 2) sampled at 50 Hz with noise of
 /// 1e-4 (m or rad), integrating at dt = 0.005 s, from a start 20 % off.
 /// The records are made by the same diagram, so the truth is known.
-pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
+///
+/// # Errors
+/// [`BenchError::MissingPot`] if the diagram lacks one of [`FIT_POTS`],
+/// and the engine's or the fit's errors if its runs or the fit fail.
+pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, BenchError> {
     use crate::engine::{RunSettings, simulate};
     use crate::record::{Record, Selection};
     let names = FIT_POTS;
@@ -322,7 +473,7 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
     let idx = |n: &str| {
         program
             .pot_index(n)
-            .ok_or_else(|| format!("the diagram has no pot `{n}`"))
+            .ok_or_else(|| BenchError::MissingPot(n.to_string()))
     };
     let mut records = Vec::new();
     for (k, set) in [vec![], vec![("z0", 0.0), ("theta0", 0.03)]]
@@ -333,7 +484,7 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
         for (n, v) in set {
             ov.push((idx(n)?, *v));
         }
-        let mut m = Machine::new(program, program.pot_values(&ov)).map_err(|e| e.to_string())?;
+        let mut m = Machine::new(program, program.pot_values(&ov))?;
         let x0 = m.initial_state();
         let run = RunSettings {
             t_end: 8.0,
@@ -341,18 +492,14 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
             sample: 0.02,
             limit: 1e9,
         };
-        let mut tr = simulate(&mut m, &x0, &run).map_err(|e| e.to_string())?;
+        let mut tr = simulate(&mut m, &x0, &run)?;
         tr.add_noise(1e-4, 31 + k as u64);
         let rec = Record::parse(
             std::path::Path::new(&format!("test{}.csv", k + 1)),
             &tr.to_csv(),
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
         let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
-        records.push(
-            rec.select(&wanted, &[], &Selection::default())
-                .map_err(|e| e.to_string())?,
-        );
+        records.push(rec.select(&wanted, &[], &Selection::default())?);
     }
     let mut ov = Vec::new();
     for n in names {
@@ -366,14 +513,23 @@ pub fn fit_benchmark(program: &Program) -> Result<FitBenchReport, String> {
         dt: Some(0.005),
         ..Default::default()
     };
-    let r = crate::fit::fit(program, start, &records, &options, &mut |_, _| {})
-        .map_err(|e| e.to_string())?;
+    let r = crate::fit::fit(program, start, &records, &options, &mut |_, _| {})?;
     let mut rel = Vec::new();
     let mut in_se = Vec::new();
     for p in &r.pots {
         let (v, t) = (p.value, truth[idx(&p.name)?]);
+        if t == 0.0 {
+            return Err(BenchError::Settings(format!(
+                "pot `{}` is 0 in the diagram: the fit benchmark measures relative errors and needs it ≠ 0",
+                p.name
+            )));
+        }
         rel.push((v - t).abs() / t.abs());
-        in_se.push(p.stderr.map_or(f64::NAN, |se| (v - t).abs() / se));
+        in_se.push(
+            p.stderr
+                .filter(|se| *se > 0.0 && se.is_finite())
+                .map(|se| (v - t).abs() / se),
+        );
     }
     let worst = rel.iter().cloned().fold(0.0, f64::max);
     Ok(FitBenchReport {
@@ -406,6 +562,7 @@ pub struct JacobianBenchReport {
     pub ratio: f64,
     /// Largest difference between a lane and its single run (0: bit-identical).
     pub max_difference: f64,
+    /// Timed repeats; the best is reported.
     pub repeats: usize,
 }
 
@@ -421,14 +578,14 @@ pub const FIT_POTS: [&str; 10] = [
 pub fn jacobian_benchmark(
     program: &Program,
     repeats: usize,
-) -> Result<JacobianBenchReport, String> {
+) -> Result<JacobianBenchReport, BenchError> {
     use crate::engine::{Batch, RunSettings, simulate_at, simulate_batch};
     let truth = program.pot_values(&[]);
     let mut sets = Vec::new();
     for n in FIT_POTS {
         let i = program
             .pot_index(n)
-            .ok_or_else(|| format!("the diagram has no pot `{n}`"))?;
+            .ok_or_else(|| BenchError::MissingPot(n.to_string()))?;
         sets.push(program.pot_values(&[(i, truth[i] * (1.0 + 1e-6))]));
     }
     let run = RunSettings {
@@ -450,13 +607,13 @@ pub fn jacobian_benchmark(
         let start = Instant::now();
         let mut one = Vec::with_capacity(sets.len());
         for pots in black_box(&sets) {
-            let mut m = Machine::new(program, pots.clone()).map_err(|e| e.to_string())?;
+            let mut m = Machine::new(program, pots.clone())?;
             let x0 = m.initial_state();
-            one.push(simulate_at(&mut m, &x0, &run, &times).map_err(|e| e.to_string())?);
+            one.push(simulate_at(&mut m, &x0, &run, &times)?);
         }
         best_s = best_s.min(start.elapsed().as_secs_f64());
         for (g, o) in got.iter().zip(&one) {
-            let g = g.as_ref().map_err(|e| e.to_string())?;
+            let g = g.as_ref().map_err(|e| BenchError::Engine(e.clone()))?;
             for (a, b) in g.values.iter().flatten().zip(o.values.iter().flatten()) {
                 diff = diff.max((a - b).abs());
             }
@@ -473,18 +630,25 @@ pub fn jacobian_benchmark(
     })
 }
 
-/// Figures of the diagnosis benchmark.
+/// Figures of the diagnosis benchmark ([`diagnose_benchmark`]), the last
+/// line of `seda bench`.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct DiagnoseBenchReport {
+    /// The diagnosed diagram, as given.
     pub diagram: String,
+    /// The records, as given.
     pub records: Vec<String>,
     /// Wall time of the whole diagnosis (s, best of `repeats`).
     pub wall_time_s: f64,
+    /// Fits the diagnosis ran (the diagram as given and every candidate).
     pub fits: usize,
+    /// Samples fitted per fit, over all records and channels.
     pub samples: usize,
     /// The physics accepted, as `physics (equation)`.
     pub found: Vec<String>,
+    /// Worker threads the diagnosis used.
     pub threads: usize,
+    /// Timed repeats; the best is reported.
     pub repeats: usize,
 }
 
@@ -494,21 +658,15 @@ pub fn diagnose_benchmark(
     diagram: &std::path::Path,
     records: &[std::path::PathBuf],
     repeats: usize,
-) -> Result<DiagnoseBenchReport, String> {
+) -> Result<DiagnoseBenchReport, BenchError> {
     use crate::diagnose::{DiagnoseOptions, diagnose};
     use crate::record::{Record, Selection};
-    let program = crate::diagram::load(diagram)
-        .map_err(|e| e.to_string())?
-        .program;
-    let file = crate::diagram::load_flat(diagram).map_err(|e| e.to_string())?;
+    let program = crate::diagram::load(diagram)?.program;
+    let file = crate::diagram::load_flat(diagram)?;
     let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
     let mut recs = Vec::new();
     for path in records {
-        recs.push(
-            Record::load(path)
-                .and_then(|r| r.select(&wanted, &[], &Selection::default()))
-                .map_err(|e| e.to_string())?,
-        );
+        recs.push(Record::load(path).and_then(|r| r.select(&wanted, &[], &Selection::default()))?);
     }
     let options = DiagnoseOptions {
         dt: Some(0.005),
@@ -519,11 +677,13 @@ pub fn diagnose_benchmark(
     let mut last = None;
     for _ in 0..repeats {
         let start = Instant::now();
-        let r = diagnose(&file, &recs, &options, &|_| {}).map_err(|e| e.to_string())?;
+        let r = diagnose(&file, &recs, &options, &|_| {})?;
         best = best.min(start.elapsed().as_secs_f64());
         last = Some(r);
     }
-    let r = last.ok_or("no run")?;
+    // `repeats` is at least 1, so the loop ran and `last` is set; the
+    // error only keeps the function total.
+    let r = last.ok_or_else(|| BenchError::Settings("no diagnosis was run".into()))?;
     Ok(DiagnoseBenchReport {
         diagram: diagram.display().to_string(),
         records: records.iter().map(|p| p.display().to_string()).collect(),
@@ -551,6 +711,7 @@ pub const BASELINE_DIAGNOSE_S: f64 = 1.19;
 /// Everything `seda bench` measures, side by side in one run.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SuiteReport {
+    /// The timed diagram, as given to `seda bench`.
     pub diagram: String,
     /// Single run: compiled diagram against hand-written Rust (its fields
     /// at the top level of the JSON, as `seda bench --json` always wrote them).
@@ -563,7 +724,9 @@ pub struct SuiteReport {
     /// The diagnosis of the shipped concealed records (None if they are
     /// not found).
     pub diagnosis: Option<DiagnoseBenchReport>,
+    /// [`BASELINE_FIT_S`], for the speed-up `seda bench` prints.
     pub baseline_fit_s: f64,
+    /// [`BASELINE_DIAGNOSE_S`], for the speed-up `seda bench` prints.
     pub baseline_diagnose_s: f64,
 }
 
@@ -578,9 +741,9 @@ pub fn suite(
     repeats: usize,
     diagnose_diagram: &std::path::Path,
     records: &[std::path::PathBuf],
-) -> Result<SuiteReport, String> {
+) -> Result<SuiteReport, BenchError> {
     let program = machine.program;
-    let single = run(machine, program.run.dt, steps, repeats).map_err(|e| e.to_string())?;
+    let single = run(machine, program.run.dt, steps, repeats)?;
     let jacobian = jacobian_benchmark(program, 10 * repeats.max(1))?;
     let mut fit: Option<FitBenchReport> = None;
     for _ in 0..repeats.max(1) {
@@ -589,7 +752,8 @@ pub fn suite(
             fit = Some(r);
         }
     }
-    let fit = fit.ok_or("no fit")?;
+    // as in `diagnose_benchmark`: the loop runs at least once
+    let fit = fit.ok_or_else(|| BenchError::Settings("no fit was run".into()))?;
     let diagnosis = if records.iter().all(|p| p.exists()) && diagnose_diagram.exists() {
         Some(diagnose_benchmark(diagnose_diagram, records, 2)?)
     } else {

@@ -380,6 +380,18 @@ fn selection(r: &RecordArgs) -> Result<seda::record::Selection, Failure> {
     })
 }
 
+/// A numeric flag that must be a finite number > 0 (`flag` names it in
+/// the error, `what` says what it is).
+fn positive(flag: &str, v: f64, what: &str) -> Result<f64, Failure> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(usage(format!(
+            "{flag} {v}: give {what}, a finite number > 0"
+        )))
+    }
+}
+
 /// A `--dt` given to a fit or diagnosis: finite and > 0.
 fn step(dt: Option<f64>) -> Result<Option<f64>, Failure> {
     match dt {
@@ -431,7 +443,7 @@ fn frequencies(omega: &[f64], sweep: &Option<String>) -> Result<Vec<f64>, Failur
     }
     if let Some(w) = out.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
         return Err(usage(format!(
-            "frequency {w} rad/s: frequencies must be positive"
+            "--omega {w}: frequencies must be finite and positive (rad/s)"
         )));
     }
     Ok(out)

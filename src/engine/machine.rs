@@ -253,7 +253,23 @@ impl<'p> Machine<'p> {
                 .filter(|(_, v)| !v.is_finite())
                 .map(|(p, v)| format!("{} = {v}", p.name))
                 .collect();
+            // blame the pot of the coefficient farthest from 1 in
+            // magnitude (a non-finite one, or a 1e-308 divided by)
+            let far = |v: f64| {
+                if v.is_finite() && v != 0.0 {
+                    v.abs().log10().abs()
+                } else {
+                    f64::INFINITY
+                }
+            };
+            let pos = program.coefs[i]
+                .vars()
+                .into_iter()
+                .filter(|&j| program.pots.get(j).is_some_and(|p| p.pos.is_some()))
+                .max_by(|&a, &b| far(pots[a]).total_cmp(&far(pots[b])))
+                .and_then(|j| program.pots[j].pos.clone());
             return Err(EngineError::BadCoefficient {
+                pos,
                 expr: program.coefs[i].display_with(&names).to_string(),
                 value: k[i],
                 detail: if bad.is_empty() {
@@ -415,6 +431,8 @@ impl<'p> Machine<'p> {
         let mut a = nalgebra::DMatrix::<f64>::identity(n, n);
         let mut rows: Vec<Vec<(usize, BTerm)>> = vec![Vec::new(); n];
         for (r, op) in def.body.iter().enumerate() {
+            // the compiler marks a loop linear only when its body is all
+            // `Op::Lin` (diagram/compile.rs), whatever the diagram
             let Op::Lin { first, n: nt, .. } = *op else {
                 unreachable!("a linear loop holds only linear operations")
             };
@@ -440,6 +458,12 @@ impl<'p> Machine<'p> {
         let Some(inv) = inv else {
             return Err(EngineError::SingularLoop {
                 blocks: self.loop_names(li),
+                pos: self.program.loops[li].members.iter().find_map(|&s| {
+                    self.program
+                        .blocks
+                        .get(s as usize)
+                        .and_then(|b| b.pos.clone())
+                }),
             });
         };
         self.multis.push(Multi {

@@ -29,9 +29,15 @@ use thiserror::Error;
 /// Errors while binding or running a program.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum EngineError {
-    /// A coefficient (pot expression) that is not a finite number.
-    #[error("coefficient `{expr}` evaluates to {value}{detail}")]
+    /// A coefficient (a pot expression) is not finite with these pots;
+    /// `pos` is where its most extreme pot is set.
+    #[error(
+        "{}coefficient `{expr}` evaluates to {value}{detail}",
+        pos.as_ref().map(|p| format!("{p}: ")).unwrap_or_default()
+    )]
     BadCoefficient {
+        /// Where its most extreme pot is set.
+        pos: Option<crate::source::Pos>,
         /// The expression, with pot names.
         expr: String,
         /// Its value.
@@ -39,14 +45,19 @@ pub enum EngineError {
         /// Which pots make it so, in words (may be empty).
         detail: String,
     },
-    /// A linear algebraic loop whose system cannot be solved.
+    /// An algebraic loop whose linear system is singular (or nearly) with
+    /// these pots; `pos` is where the first loop member with a known
+    /// position is written in its diagram.
     #[error(
-        "the algebraic loop through blocks [{}] has no unique solution (its loop gain is 1, or the loop is singular)",
+        "{}the algebraic loop through blocks [{}] has no unique solution (its loop gain is 1, or the loop is singular)",
+        pos.as_ref().map(|p| format!("{p}: ")).unwrap_or_default(),
         blocks.join(", ")
     )]
     SingularLoop {
         /// The loop's blocks.
         blocks: Vec<String>,
+        /// Where the first loop member with a known position is written.
+        pos: Option<crate::source::Pos>,
     },
     /// A non-linear algebraic loop whose Newton iteration did not converge.
     #[error(
