@@ -126,9 +126,23 @@ pub(super) struct Multi {
     /// Weights: `w[t * outs.len() + r]` for term t and unknown r.
     pub w: Vec<f64>,
     acc: Vec<f64>,
+    /// For a loop of two unknowns: each term's slots with its two weights
+    /// side by side, and where each group ends (`ends[g]` terms are in
+    /// groups 0..=g); built by [`Multi::pack`] once the terms are final.
+    pairs: Vec<Pair2>,
+    ends: [u32; GROUPS],
     /// Before folding: each unknown's outside sum, and (I − A)⁻¹ row-major.
     rows: Vec<Vec<(usize, BTerm)>>,
     inverse: Vec<f64>,
+}
+
+/// One term of a solved loop of two unknowns: its signal slots and its
+/// weight in each unknown, together so that one load brings both weights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pair2 {
+    x: u32,
+    y: u32,
+    w: [f64; 2],
 }
 
 /// A non-linear algebraic loop, bound, with its Newton workspace.
@@ -162,6 +176,10 @@ pub struct Machine<'p> {
     pub(super) multis: Vec<Multi>,
     /// Operations between `bind_pre` and `finish` (empty afterwards).
     pending: Vec<BOp>,
+    /// The states' slots and their derivatives' slots, in state order
+    /// (`Program::states` without the rest of each entry).
+    state_slots: Vec<u32>,
+    deriv_slots: Vec<u32>,
 }
 
 /// Which terms of a binding are kept (not dropped as zero): by term index,
@@ -275,6 +293,8 @@ impl<'p> Machine<'p> {
             loops: Vec::new(),
             multis: Vec::new(),
             pending: Vec::new(),
+            state_slots: Vec::new(),
+            deriv_slots: Vec::new(),
         };
         let mut ops: Vec<BOp> = Vec::with_capacity(program.ops.len());
         for op in &program.ops {
@@ -341,6 +361,11 @@ impl<'p> Machine<'p> {
         self.pending = Vec::new();
         self.split_time_only(ops);
         self.verify_slots()?;
+        for m in &mut self.multis {
+            m.pack();
+        }
+        self.state_slots = self.program.states.iter().map(|s| s.slot).collect();
+        self.deriv_slots = self.program.states.iter().map(|s| s.deriv_slot).collect();
         Ok(self)
     }
 
@@ -448,6 +473,8 @@ impl<'p> Machine<'p> {
             slots: Vec::new(),
             w: Vec::new(),
             acc: vec![0.0; n],
+            pairs: Vec::new(),
+            ends: [0; GROUPS],
             rows,
             inverse: inv.transpose().as_slice().to_vec(),
         });
@@ -882,24 +909,33 @@ impl<'p> Machine<'p> {
             terms,
             loops,
             multis,
+            state_slots,
+            deriv_slots,
             ..
         } = self;
         let p: &Program = program;
         let mut slots = Slots(sig);
-        for (st, &xi) in p.states.iter().zip(x) {
-            slots.set(st.slot, xi);
+        for (&s, &xi) in state_slots.iter().zip(x) {
+            slots.set(s, xi);
         }
         let start = if t == *last_t { *n_time_ops } else { 0 };
         *last_t = t;
         for op in &ops[start..] {
             match *op {
-                BOp::Multi { index } => multis[index as usize].apply(&mut slots),
+                BOp::Multi { index } => {
+                    let m = &mut multis[index as usize];
+                    if m.outs.len() == 2 {
+                        m.apply2(&mut slots)
+                    } else {
+                        m.apply(&mut slots)
+                    }
+                }
                 BOp::Loop { index } => newton(p, &mut loops[index as usize], terms, slots.0, t)?,
                 _ => exec(op, terms, &mut slots, t),
             }
         }
-        for (st, d) in p.states.iter().zip(dx.iter_mut()) {
-            *d = slots.get(st.deriv_slot);
+        for (&s, d) in deriv_slots.iter().zip(dx.iter_mut()) {
+            *d = slots.get(s);
         }
         Ok(())
     }
@@ -921,7 +957,97 @@ impl<'p> Machine<'p> {
 }
 
 impl Multi {
-    /// All unknowns of the loop in one pass over its terms.
+    /// Lay out a loop of two unknowns for [`Multi::apply2`]: each term's
+    /// slots with both weights, and the group ends. Other loops keep
+    /// `pairs` empty.
+    fn pack(&mut self) {
+        self.pairs.clear();
+        self.ends = [0; GROUPS];
+        if self.outs.len() != 2 || self.w.len() != 2 * self.slots.len() {
+            return;
+        }
+        self.pairs = self
+            .slots
+            .iter()
+            .enumerate()
+            .map(|(t, &(x, y))| Pair2 {
+                x,
+                y,
+                w: [self.w[2 * t], self.w[2 * t + 1]],
+            })
+            .collect();
+        let mut end = 0u32;
+        for (e, &c) in self.ends.iter_mut().zip(&self.n) {
+            end += u32::from(c);
+            *e = end;
+        }
+        // The group counts add up to the number of terms (checked in
+        // `verify_slots`); `apply2` relies on the last end being the length.
+        self.ends[GROUPS - 1] = self.pairs.len() as u32;
+        for g in (0..GROUPS - 1).rev() {
+            self.ends[g] = self.ends[g].min(self.ends[g + 1]);
+        }
+    }
+
+    /// [`Multi::apply`] for a loop of two unknowns (Hallberg's z'' and θ''):
+    /// the same products and sums in the same order, from the packed terms.
+    #[inline(always)]
+    fn apply2(&self, sig: &mut Slots) {
+        let p = &self.pairs[..];
+        let [e0, e1, e2, e3, e4] = self.ends.map(|e| e as usize);
+        debug_assert!(e4 == p.len() && e0 <= e1 && e1 <= e2 && e2 <= e3 && e3 <= e4);
+        // SAFETY: `pack` makes the ends non-decreasing with the last equal
+        // to `pairs.len()`, so every index below is in bounds.
+        let term = |i: usize| unsafe { *p.get_unchecked(i) };
+        let (mut a0, mut a1) = (0.0, 0.0);
+        let mut i = 0;
+        while i < e0 {
+            let t = term(i);
+            let g = sig.get(t.x);
+            a0 += t.w[0] * g;
+            a1 += t.w[1] * g;
+            i += 1;
+        }
+        while i < e1 {
+            let t = term(i);
+            let v = sig.get(t.x);
+            let g = v * v;
+            a0 += t.w[0] * g;
+            a1 += t.w[1] * g;
+            i += 1;
+        }
+        while i < e2 {
+            let t = term(i);
+            let v = sig.get(t.x);
+            let g = v * v * v;
+            a0 += t.w[0] * g;
+            a1 += t.w[1] * g;
+            i += 1;
+        }
+        while i < e3 {
+            let t = term(i);
+            let v = sig.get(t.x);
+            let g = v * v.abs();
+            a0 += t.w[0] * g;
+            a1 += t.w[1] * g;
+            i += 1;
+        }
+        while i < e4 {
+            let t = term(i);
+            let g = sig.get(t.x) * sig.get(t.y);
+            a0 += t.w[0] * g;
+            a1 += t.w[1] * g;
+            i += 1;
+        }
+        // SAFETY: `outs` has two entries (checked by the caller), both
+        // verified slots.
+        let (o0, o1) = unsafe { (*self.outs.get_unchecked(0), *self.outs.get_unchecked(1)) };
+        sig.set(o0, a0);
+        sig.set(o1, a1);
+    }
+
+    /// All unknowns of the loop in one pass over its terms (any number of
+    /// unknowns; loops of two use [`Multi::apply2`]).
     #[inline(always)]
     fn apply(&mut self, sig: &mut Slots) {
         let [n0, n1, n2, n3, n4] = self.n.map(usize::from);
@@ -930,41 +1056,6 @@ impl Multi {
         let (cu, rest) = rest.split_at(n2);
         let (xa, pr) = rest.split_at(n3);
         debug_assert_eq!(pr.len(), n4);
-        if let &[o0, o1] = &self.outs[..] {
-            let w = &self.w;
-            debug_assert_eq!(w.len(), 2 * self.slots.len());
-            let (mut a0, mut a1) = (0.0, 0.0);
-            let mut t = 0;
-            let mut add = |g: f64| {
-                // SAFETY: `w` holds two weights per term (checked in
-                // `Machine::verify_slots`), and t counts the terms.
-                let (w0, w1) = unsafe { (*w.get_unchecked(2 * t), *w.get_unchecked(2 * t + 1)) };
-                a0 += w0 * g;
-                a1 += w1 * g;
-                t += 1;
-            };
-            for &(x, _) in lin {
-                add(sig.get(x));
-            }
-            for &(x, _) in sq {
-                let v = sig.get(x);
-                add(v * v);
-            }
-            for &(x, _) in cu {
-                let v = sig.get(x);
-                add(v * v * v);
-            }
-            for &(x, _) in xa {
-                let v = sig.get(x);
-                add(v * v.abs());
-            }
-            for &(x, y) in pr {
-                add(sig.get(x) * sig.get(y));
-            }
-            sig.set(o0, a0);
-            sig.set(o1, a1);
-            return;
-        }
         let m = self.outs.len();
         self.acc.iter_mut().for_each(|a| *a = 0.0);
         let groups = [lin, sq, cu, xa, pr];
