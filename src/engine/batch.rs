@@ -84,6 +84,10 @@ struct KMulti {
     n: [u16; super::machine::GROUPS],
     slots: Vec<(u32, u32)>,
     w: Vec<f64>,
+    /// Each term's (x, y) rows as offsets into `Kernel::sig` (`slot * l`),
+    /// precomputed so that the inner loop of a loop of two unknowns does no
+    /// multiplication or bounds check per term.
+    offs: Vec<(usize, usize)>,
 }
 
 impl<'p> Batch<'p> {
@@ -224,6 +228,11 @@ impl Kernel {
                 n: mu.n,
                 slots: mu.slots.clone(),
                 w: rows(mu.w.len(), &|m, i| m.multis[mi].w[i]),
+                offs: mu
+                    .slots
+                    .iter()
+                    .map(|&(x, y)| (x as usize * l, y as usize * l))
+                    .collect(),
             })
             .collect();
         Some(Kernel {
@@ -258,6 +267,18 @@ fn get(v: &[f64], i: u32, l: usize, b: usize) -> [f64; W] {
     let s = i as usize * l + b * W;
     debug_assert!(s + W <= v.len());
     // SAFETY: in bounds, see above; `[f64; W]` has the alignment of f64.
+    unsafe { std::ptr::read(v.as_ptr().add(s) as *const [f64; W]) }
+}
+
+/// The W values of a lane-minor array from offset `s` (a row offset
+/// `slot * l` or `term * l` plus a block offset `b * W`).
+///
+/// Unchecked, for the same reason as [`get`]: every offset the kernel
+/// computes is a verified row times `l` plus a block inside the row.
+#[inline(always)]
+fn at(v: &[f64], s: usize) -> [f64; W] {
+    debug_assert!(s + W <= v.len());
+    // SAFETY: in bounds, see above.
     unsafe { std::ptr::read(v.as_ptr().add(s) as *const [f64; W]) }
 }
 
@@ -405,35 +426,39 @@ impl Kernel {
                     let [n0, n1, n2, n3, _] = m.n.map(usize::from);
                     let (e1, e2, e3) = (n0 + n1, n0 + n1 + n2, n0 + n1 + n2 + n3);
                     if let &[o0, o1] = &m.outs[..] {
+                        let offs = &m.offs[..];
+                        debug_assert_eq!(m.w.len(), 2 * offs.len() * l);
                         for bl in 0..nb {
                             let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
+                            let off = bl * W;
+                            let sg: &[f64] = sig;
                             // One loop per term group, as the single run.
                             let mut term = |t: usize, g: [f64; W]| {
-                                let w0 = get(&m.w, (2 * t) as u32, l, bl);
-                                let w1 = get(&m.w, (2 * t + 1) as u32, l, bl);
+                                let w0 = at(&m.w, 2 * t * l + off);
+                                let w1 = at(&m.w, (2 * t + 1) * l + off);
                                 for w in 0..W {
                                     a0[w] += w0[w] * g[w];
                                     a1[w] += w1[w] * g[w];
                                 }
                             };
-                            let sl = &m.slots;
+                            let x = |t: usize| at(sg, offs[t].0 + off);
                             for t in 0..n0 {
-                                term(t, get(sig, sl[t].0, l, bl));
+                                term(t, x(t));
                             }
                             for t in n0..e1 {
-                                term(t, map1(get(sig, sl[t].0, l, bl), |v| v * v));
+                                term(t, map1(x(t), |v| v * v));
                             }
                             for t in e1..e2 {
-                                term(t, map1(get(sig, sl[t].0, l, bl), |v| v * v * v));
+                                term(t, map1(x(t), |v| v * v * v));
                             }
                             for t in e2..e3 {
-                                term(t, map1(get(sig, sl[t].0, l, bl), |v| v * v.abs()));
+                                term(t, map1(x(t), |v| v * v.abs()));
                             }
-                            for t in e3..sl.len() {
-                                let (x, y) = (get(sig, sl[t].0, l, bl), get(sig, sl[t].1, l, bl));
-                                let mut g = x;
+                            for t in e3..offs.len() {
+                                let (xv, yv) = (x(t), at(sg, offs[t].1 + off));
+                                let mut g = xv;
                                 for w in 0..W {
-                                    g[w] = x[w] * y[w];
+                                    g[w] = xv[w] * yv[w];
                                 }
                                 term(t, g);
                             }
