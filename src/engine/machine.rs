@@ -160,6 +160,7 @@ struct BoundLoop {
 /// A program with pot values bound: ready to evaluate.
 #[derive(Debug, Clone)]
 pub struct Machine<'p> {
+    /// The compiled diagram this machine evaluates.
     pub program: &'p Program,
     /// Coefficient values, by coefficient index.
     pub k: Vec<f64>,
