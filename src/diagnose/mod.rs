@@ -22,6 +22,7 @@
 //! nothing is missing.
 
 pub mod curves;
+pub mod evidence;
 pub mod library;
 pub mod signature;
 pub mod summary;
