@@ -169,12 +169,15 @@ pub fn delta_bic(current: &Evidence, candidate: &Evidence) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A deterministic standard-normal sequence (xorshift + Box–Muller).
     pub(crate) fn gauss(n: usize, seed: u64) -> Vec<f64> {
-        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407) | 1;
+        let mut s = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407)
+            | 1;
         let mut u = || {
             s ^= s << 13;
             s ^= s >> 7;

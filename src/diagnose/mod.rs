@@ -26,6 +26,7 @@ pub mod evidence;
 pub mod library;
 pub mod signature;
 pub mod summary;
+pub mod surface;
 
 use crate::error::{Classify, ErrorKind};
 use crate::fit::{FitError, FitOptions, FitReport, fit, solution_at_records};
