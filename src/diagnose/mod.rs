@@ -24,6 +24,7 @@
 pub mod curves;
 pub mod evidence;
 pub mod library;
+pub mod residual;
 pub mod signature;
 pub mod summary;
 pub mod surface;

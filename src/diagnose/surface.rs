@@ -218,7 +218,7 @@ fn term_value(term: &str, x: f64, v: f64) -> f64 {
 
 /// Least squares of f ≈ c0 + c·g: (c, explained sum of squares beyond the
 /// mean).
-fn single_fit(g: &[f64], f: &[f64]) -> (f64, f64) {
+pub(crate) fn single_fit(g: &[f64], f: &[f64]) -> (f64, f64) {
     let n = g.len() as f64;
     let mg = g.iter().sum::<f64>() / n;
     let mf = f.iter().sum::<f64>() / n;

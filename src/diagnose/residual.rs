@@ -1,0 +1,1066 @@
+//! What the final model leaves unexplained: the residual r = record −
+//! model of every record and channel, tested for structure, located in
+//! time, and read as a signature in words a test engineer reads — or, when
+//! no signature fits, said to be beyond what seda can name.
+//!
+//! Per channel ([`ChannelAnalysis`]):
+//! - **size**: RMS / σ, σ the channel's measured noise;
+//! - **whiteness** ([`Whiteness`]): the autocorrelation at lags 1..[`ACF_LAGS`]
+//!   with the Ljung–Box portmanteau Q = n(n+2) Σ ρ_k²/(n−k) against its χ²
+//!   quantile at [`ALPHA`], and the Wald–Wolfowitz runs test (runs of the
+//!   residual above and below its median: E R = 2n₊n₋/n + 1,
+//!   Var R = 2n₊n₋(2n₊n₋ − n)/(n²(n−1)), z = (R − E R)/√Var R);
+//! - **trend** ([`Trend`]): offset and linear ramp by least squares;
+//! - **spectrum** ([`SpectralLine`]): the power (a² + b²)/2 of the
+//!   least-squares sinusoid at each dof's damped modal frequency and its 2nd
+//!   and 3rd harmonics, in units of the noise power σ²; and the strongest
+//!   peak of the periodogram anywhere else;
+//! - **correlation** with the model's states: x, x′, |x′|, sign x′, x²,
+//!   x|x| of its own dof, x and x′ of the others;
+//! - **the missing force** ([`super::surface`]): the residual mapped through
+//!   the model's own operator (Masri & Caughey 1979) and compared with
+//!   single terms (x, x′, sign x′, x′|x′|, x′³, x², x|x|, x³, the other
+//!   dof's x and x′).
+//!
+//! Significance: every test at [`ALPHA`] = 0.001; the line, trend and peak
+//! tests count the residual's samples by its effective sample size
+//! ([`super::evidence::effective_size`]) after removing the fitted lines,
+//! so that a correlated rest does not make every line "significant".
+//!
+//! Rule: [`Unexplained::present`] when any channel's RMS exceeds
+//! [`RMS_LIMIT`] × σ or its residual is structured (not white, or a trend,
+//! line or peak is significant). Then the report never says that nothing is
+//! missing.
+//!
+//! Entry point: [`unexplained`].
+
+use super::evidence::effective_size;
+use super::surface::{
+    ForceSurface, SurfaceInput, SurfaceOptions, TermFit, force_surface, single_fit,
+};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// RMS / σ above which a channel's residual is more than its noise: the
+/// issue's 1.2; the RMS of n white samples has a relative standard error of
+/// 1/√(2n) (0.04 at n = 300), so 1.2 is ≥ 5 standard errors on any record
+/// seda diagnoses, and a σ estimated 10 % low still passes.
+pub const RMS_LIMIT: f64 = 1.2;
+
+/// Local RMS / σ above which a time span is reported in `where`. Over a
+/// window of w ≥ [`MIN_WINDOW`] white samples the local RMS has relative
+/// standard error ≤ 1/√50 = 0.14: 1.5 is 3.5 of them above 1.
+pub const LOCAL_LIMIT: f64 = 1.5;
+
+/// The fewest samples in the local-RMS window (one period of the slowest
+/// mode otherwise).
+pub const MIN_WINDOW: usize = 25;
+
+/// Significance level of each test (whiteness, runs, lines, trend, peak).
+/// About a dozen tests per channel and a few channels: a white residual is
+/// called structured in about 1–5 % of records.
+pub const ALPHA: f64 = 1e-3;
+
+/// Two-sided standard-normal quantile at [`ALPHA`] (runs test).
+pub const Z_TWO_SIDED: f64 = 3.291;
+
+/// Upper standard-normal quantile at [`ALPHA`] (for the χ² quantiles by
+/// Wilson–Hilferty).
+pub const Z_ONE_SIDED: f64 = 3.090;
+
+/// χ² with 1 degree of freedom at [`ALPHA`] (offset, ramp).
+pub const CHI2_1: f64 = 10.83;
+
+/// χ² with 2 degrees of freedom at [`ALPHA`] (a sinusoid's two amplitudes).
+pub const CHI2_2: f64 = 13.82;
+
+/// Lags of the autocorrelation tested (the Ljung–Box sum); fewer on short
+/// records (n/4).
+pub const ACF_LAGS: usize = 20;
+
+/// Share of the residual's mean square that offset and ramp must hold for
+/// the signature to be "a zero error" or "a drifting zero".
+pub const TREND_SHARE: f64 = 0.5;
+
+/// Share of the (detrended) residual's mean square that one sinusoid at an
+/// unnamed frequency must hold for "a narrow-band component".
+pub const NARROW_SHARE: f64 = 0.4;
+
+/// Share of the missing force's variance one term must explain for the
+/// signature to name it.
+pub const TERM_SHARE: f64 = 0.6;
+
+/// A frequency within this share of a modal frequency or harmonic (or
+/// within two Rayleigh resolutions 2π/T) is "at" it.
+pub const NAMED_TOLERANCE: f64 = 0.08;
+
+/// The model's states of one degree of freedom at the residual's times.
+#[derive(Debug, Clone, Copy)]
+pub struct DofSeries<'a> {
+    /// The dof's recorder channel (e.g. `z`, `theta`).
+    pub channel: &'a str,
+    /// Displacement x (channel unit).
+    pub x: &'a [f64],
+    /// Velocity x′ (unit/s).
+    pub v: &'a [f64],
+    /// Undamped modal frequency ω_n (rad/s; ≤ 0 if unknown).
+    pub omega_n: f64,
+    /// Linear damping ratio ζ of the model in this dof (0 if unknown).
+    pub zeta: f64,
+}
+
+/// One record channel's residual and the model's states at its times.
+#[derive(Debug, Clone, Copy)]
+pub struct ChannelResidual<'a> {
+    /// Record name (file name), for the report.
+    pub record: &'a str,
+    /// Channel name.
+    pub channel: &'a str,
+    /// Channel unit (m, rad).
+    pub unit: &'a str,
+    /// Sample times (s), increasing.
+    pub t: &'a [f64],
+    /// Residual r = record − model (channel unit).
+    pub r: &'a [f64],
+    /// The channel's noise σ (channel unit, > 0).
+    pub sigma: f64,
+    /// Every dof of the model at `t`; the one whose `channel` is this
+    /// channel is its own.
+    pub dofs: &'a [DofSeries<'a>],
+}
+
+/// Residual RMS of one record channel against its noise.
+#[derive(Debug, Clone, Serialize)]
+pub struct RmsRatio {
+    /// Record name.
+    pub record: String,
+    /// Channel.
+    pub channel: String,
+    /// RMS of the residual (channel unit).
+    pub rms: f64,
+    /// Noise σ (channel unit).
+    pub noise: f64,
+    /// rms / noise.
+    pub ratio: f64,
+}
+
+/// A time span where the local RMS exceeds [`LOCAL_LIMIT`] σ.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct Span {
+    /// Record name.
+    pub record: String,
+    /// Channel.
+    pub channel: String,
+    /// Start (s, record time).
+    pub from: f64,
+    /// End (s).
+    pub to: f64,
+    /// Largest local RMS / σ in the span.
+    pub peak_ratio: f64,
+}
+
+/// Whiteness tests of one residual.
+#[derive(Debug, Clone, Serialize)]
+pub struct Whiteness {
+    /// ρ_k at lags 1..=K.
+    pub acf: Vec<f64>,
+    /// The ±Z/√n band of a white residual's ρ_k.
+    pub band: f64,
+    /// Ljung–Box Q over the K lags.
+    pub ljung_box: f64,
+    /// Its χ²_K quantile at [`ALPHA`].
+    pub ljung_box_limit: f64,
+    /// Runs above/below the median.
+    pub runs: usize,
+    /// Runs expected of white noise.
+    pub runs_expected: f64,
+    /// (runs − expected)/sd: strongly negative = slow structure.
+    pub runs_z: f64,
+    /// Both tests pass.
+    pub white: bool,
+}
+
+/// Offset and ramp of the residual: r ≈ offset + slope (t − t_mid).
+#[derive(Debug, Clone, Serialize)]
+pub struct Trend {
+    /// Mean level (channel unit).
+    pub offset: f64,
+    /// Slope (unit/s).
+    pub slope: f64,
+    /// offset² / σ².
+    pub offset_power: f64,
+    /// Mean square of the ramp over the record / σ².
+    pub ramp_power: f64,
+    /// Share of the residual's mean square the two hold.
+    pub share: f64,
+    /// The offset is significant at [`ALPHA`].
+    pub offset_significant: bool,
+    /// The ramp is significant at [`ALPHA`].
+    pub ramp_significant: bool,
+}
+
+/// The residual's sinusoid at one frequency.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpectralLine {
+    /// What the frequency is: `z mode`, `2× z mode`, `3× theta mode`, `peak`.
+    pub label: String,
+    /// Frequency (rad/s).
+    pub omega: f64,
+    /// (a² + b²)/2 / σ².
+    pub power: f64,
+    /// Share of the residual's mean square.
+    pub share: f64,
+    /// Phase of the residual's component against the dof's x (rad, in
+    /// (−π, π]; +π/2 = leads x by a quarter period, in phase with x′).
+    pub phase: f64,
+    /// Significant at [`ALPHA`].
+    pub significant: bool,
+}
+
+/// Correlation of the residual with one function of the model's states.
+#[derive(Debug, Clone, Serialize)]
+pub struct Correlation {
+    /// The function, e.g. `z′`, `sign z′`, `theta`.
+    pub with: String,
+    /// Pearson correlation.
+    pub value: f64,
+}
+
+/// The analysis of one record channel.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelAnalysis {
+    /// Record name.
+    pub record: String,
+    /// Channel.
+    pub channel: String,
+    /// RMS / σ.
+    pub rms_ratio: f64,
+    /// Effective sample size of the residual after the fitted lines.
+    pub n_eff: f64,
+    /// Whiteness tests.
+    pub whiteness: Whiteness,
+    /// Offset and ramp.
+    pub trend: Trend,
+    /// Lines at the modal frequencies and harmonics.
+    pub spectrum: Vec<SpectralLine>,
+    /// The strongest periodogram peak not at a named frequency.
+    pub peak: Option<SpectralLine>,
+    /// Correlations with the states, largest |value| first.
+    pub correlations: Vec<Correlation>,
+    /// Single-term fits of the missing force of this channel's dof (best
+    /// first; empty without the dof's ω_n).
+    pub force_terms: Vec<TermFit>,
+    /// The residual is structured (not white, or a significant trend, line
+    /// or peak).
+    pub structured: bool,
+    /// The signature: `noise`, `broadband`, `offset`, `drift`,
+    /// `narrow_band`, `stiffness`, `damping`, `friction`,
+    /// `quadratic_damping`, `cubic_damping`, `even_restoring`,
+    /// `nonlinear_restoring`, `cubic_restoring`, `coupling`, `harmonic`,
+    /// `unnamed`.
+    pub kind: String,
+    /// The signature in words (empty for `noise`).
+    pub what: String,
+    /// What to try (empty for `noise`).
+    pub suggestion: String,
+}
+
+/// What the final model leaves unexplained (the JSON's `unexplained`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Unexplained {
+    /// Something remains: some channel's RMS > [`RMS_LIMIT`] σ or its
+    /// residual is structured.
+    pub present: bool,
+    /// Per record and channel.
+    pub rms_ratio: Vec<RmsRatio>,
+    /// Records, channels and time spans where the local RMS exceeds
+    /// [`LOCAL_LIMIT`] σ.
+    #[serde(rename = "where")]
+    pub where_: Vec<Span>,
+    /// The signatures in words, one per channel that holds one.
+    pub what: Vec<String>,
+    /// What to try, deduplicated.
+    pub suggestion: Vec<String>,
+    /// The analysis of every channel.
+    pub channels: Vec<ChannelAnalysis>,
+}
+
+/// χ² quantile with k degrees of freedom at [`ALPHA`] (Wilson–Hilferty).
+fn chi2_quantile(k: usize) -> f64 {
+    let k = k.max(1) as f64;
+    let a = 2.0 / (9.0 * k);
+    k * (1.0 - a + Z_ONE_SIDED * a.sqrt()).powi(3)
+}
+
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
+}
+
+fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len()) as f64;
+    if n < 3.0 {
+        return 0.0;
+    }
+    let ma = a.iter().sum::<f64>() / n;
+    let mb = b.iter().sum::<f64>() / n;
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma).powi(2);
+        sbb += (y - mb).powi(2);
+    }
+    if saa <= 0.0 || sbb <= 0.0 {
+        return 0.0;
+    }
+    sab / (saa * sbb).sqrt()
+}
+
+/// Whiteness tests of `r` (module docs).
+pub fn whiteness(r: &[f64]) -> Whiteness {
+    let n = r.len();
+    let k = ACF_LAGS.min(n / 4).max(1);
+    let acf = super::evidence::autocorrelation(r, k);
+    let nf = n as f64;
+    let q = nf
+        * (nf + 2.0)
+        * acf
+            .iter()
+            .enumerate()
+            .map(|(i, p)| p * p / (nf - (i + 1) as f64))
+            .sum::<f64>();
+    let limit = chi2_quantile(acf.len());
+    let mut sorted: Vec<f64> = r.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted.get(n / 2).copied().unwrap_or(0.0);
+    let signs: Vec<bool> = r.iter().filter(|&&x| x != median).map(|&x| x > median).collect();
+    let (np, nm) = (
+        signs.iter().filter(|&&s| s).count() as f64,
+        signs.iter().filter(|&&s| !s).count() as f64,
+    );
+    let runs = if signs.is_empty() {
+        0
+    } else {
+        1 + signs.windows(2).filter(|w| w[0] != w[1]).count()
+    };
+    let m = np + nm;
+    let expected = 2.0 * np * nm / m.max(1.0) + 1.0;
+    let var = 2.0 * np * nm * (2.0 * np * nm - m) / (m * m * (m - 1.0)).max(1e-300);
+    let z = if var > 0.0 {
+        (runs as f64 - expected) / var.sqrt()
+    } else {
+        0.0
+    };
+    Whiteness {
+        band: Z_TWO_SIDED / nf.max(1.0).sqrt(),
+        white: q <= limit && z.abs() <= Z_TWO_SIDED,
+        acf,
+        ljung_box: q,
+        ljung_box_limit: limit,
+        runs,
+        runs_expected: expected,
+        runs_z: z,
+    }
+}
+
+/// Least squares of `r` on the columns of `basis` (n × m, row-major):
+/// coefficients and the rest.
+fn lsq(basis: &[Vec<f64>], r: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let m = basis.first().map_or(0, |b| b.len());
+    let n = r.len();
+    let a = nalgebra::DMatrix::from_fn(n, m, |i, j| basis[i][j]);
+    let y = nalgebra::DVector::from_column_slice(r);
+    let c = a
+        .clone()
+        .svd(true, true)
+        .solve(&y, 1e-12)
+        .unwrap_or_else(|_| nalgebra::DVector::zeros(m));
+    let rest = &y - &a * &c;
+    (c.iter().copied().collect(), rest.iter().copied().collect())
+}
+
+/// A frequency the report can name: label, ω, the dof it belongs to.
+struct Named {
+    label: String,
+    omega: f64,
+    dof: usize,
+}
+
+fn named_frequencies(dofs: &[DofSeries]) -> Vec<Named> {
+    let mut out: Vec<Named> = Vec::new();
+    for (d, dof) in dofs.iter().enumerate() {
+        if dof.omega_n.is_finite() && dof.omega_n > 0.0 {
+            let wd = dof.omega_n * (1.0 - dof.zeta.clamp(0.0, 0.99).powi(2)).sqrt();
+            for k in 1..=3 {
+                let label = if k == 1 {
+                    format!("{} mode", dof.channel)
+                } else {
+                    format!("{k}× {} mode", dof.channel)
+                };
+                out.push(Named {
+                    label,
+                    omega: k as f64 * wd,
+                    dof: d,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Analyse one channel.
+fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
+    let n = c.r.len().min(c.t.len());
+    let (t, r) = (&c.t[..n], &c.r[..n]);
+    let sigma = c.sigma.max(1e-300);
+    let s2 = sigma * sigma;
+    let ms = rms(r).powi(2).max(1e-300);
+    let ratio = rms(r) / sigma;
+    let span_t = (t[n - 1] - t[0]).max(1e-12);
+    let t_mid = 0.5 * (t[0] + t[n - 1]);
+    let own = c.dofs.iter().position(|d| d.channel == c.channel);
+    // named lines, deduplicated within a resolution
+    let resolution = 2.0 * PI / span_t;
+    let mut named: Vec<Named> = Vec::new();
+    for f in named_frequencies(c.dofs) {
+        if !named
+            .iter()
+            .any(|g| (g.omega - f.omega).abs() < resolution)
+        {
+            named.push(f);
+        }
+    }
+    // joint fit: 1, (t − t_mid), cos/sin at each named frequency
+    let basis: Vec<Vec<f64>> = t
+        .iter()
+        .map(|&ti| {
+            let mut b = vec![1.0, ti - t_mid];
+            for f in &named {
+                b.push((f.omega * ti).cos());
+                b.push((f.omega * ti).sin());
+            }
+            b
+        })
+        .collect();
+    let (coef, rest) = lsq(&basis, r);
+    let n_eff = effective_size(&rest).n_eff.max(1.0);
+    let rest_var = (rms(&rest).powi(2)).max(s2);
+    let offset = coef[0];
+    let slope = coef[1];
+    let ramp_ms = slope * slope * span_t * span_t / 12.0;
+    let sum_u2: f64 = t.iter().map(|ti| (ti - t_mid).powi(2)).sum();
+    let trend = Trend {
+        offset,
+        slope,
+        offset_power: offset * offset / s2,
+        ramp_power: ramp_ms / s2,
+        share: ((offset * offset + ramp_ms) / ms).min(1.0),
+        offset_significant: offset * offset * n_eff / rest_var > CHI2_1,
+        ramp_significant: slope * slope * sum_u2 * (n_eff / n as f64) / rest_var > CHI2_1,
+    };
+    let mut spectrum = Vec::new();
+    for (j, f) in named.iter().enumerate() {
+        let (a, b) = (coef[2 + 2 * j], coef[3 + 2 * j]);
+        let p = 0.5 * (a * a + b * b);
+        // phase against the dof's x: the component a cos + b sin written
+        // as A cos(ωt − φ_r); x's own phase from its projection
+        let dof = &c.dofs[f.dof];
+        let (mut xa, mut xb) = (0.0, 0.0);
+        for (i, &ti) in t.iter().enumerate() {
+            if let Some(&x) = dof.x.get(i) {
+                xa += x * (f.omega * ti).cos();
+                xb += x * (f.omega * ti).sin();
+            }
+        }
+        let phase_r = b.atan2(a);
+        let phase_x = xb.atan2(xa);
+        let mut phase = phase_x - phase_r;
+        while phase > PI {
+            phase -= 2.0 * PI;
+        }
+        while phase <= -PI {
+            phase += 2.0 * PI;
+        }
+        spectrum.push(SpectralLine {
+            label: f.label.clone(),
+            omega: f.omega,
+            power: p / s2,
+            share: (p / ms).min(1.0),
+            phase,
+            significant: p * n_eff / rest_var > CHI2_2,
+        });
+    }
+    // the strongest peak elsewhere: periodogram of the detrended residual
+    let (_, detr) = lsq(
+        &t.iter().map(|&ti| vec![1.0, ti - t_mid]).collect::<Vec<_>>(),
+        r,
+    );
+    let dt = span_t / (n - 1).max(1) as f64;
+    let w_max_named = named.iter().map(|f| f.omega).fold(0.0, f64::max);
+    let w_hi = (0.8 * PI / dt).min(if w_max_named > 0.0 {
+        2.0 * w_max_named
+    } else {
+        0.8 * PI / dt
+    });
+    let w_lo = 1.5 * resolution;
+    let steps = (((w_hi - w_lo) / (0.25 * resolution)).ceil() as usize).clamp(1, 2000);
+    let detr_ms = rms(&detr).powi(2).max(1e-300);
+    let mut peak: Option<SpectralLine> = None;
+    let mut best = 0.0;
+    let mut best_w = 0.0;
+    for k in 0..=steps {
+        let w = w_lo + (w_hi - w_lo) * k as f64 / steps as f64;
+        let (mut a, mut b) = (0.0, 0.0);
+        for (i, &ti) in t.iter().enumerate() {
+            a += detr[i] * (w * ti).cos();
+            b += detr[i] * (w * ti).sin();
+        }
+        let p = 2.0 * (a * a + b * b) / (n as f64 * n as f64);
+        let at_named = named.iter().any(|f| {
+            (w - f.omega).abs() < (NAMED_TOLERANCE * f.omega).max(2.0 * resolution)
+        });
+        if !at_named && p > best {
+            best = p;
+            best_w = w;
+        }
+    }
+    if best > 0.0 {
+        // refine the amplitude by least squares at the peak
+        let b: Vec<Vec<f64>> = t
+            .iter()
+            .map(|&ti| vec![(best_w * ti).cos(), (best_w * ti).sin()])
+            .collect();
+        let (cf, rest_p) = lsq(&b, &detr);
+        let p = 0.5 * (cf[0] * cf[0] + cf[1] * cf[1]);
+        let ne = effective_size(&rest_p).n_eff.max(1.0);
+        let var = rms(&rest_p).powi(2).max(s2);
+        // Bonferroni over the grid: P(χ²₂ > q) = e^{−q/2} = ALPHA / M
+        let q = 2.0 * ((steps + 1) as f64 / ALPHA).ln();
+        peak = Some(SpectralLine {
+            label: "peak".into(),
+            omega: best_w,
+            power: p / s2,
+            share: (p / detr_ms).min(1.0),
+            phase: 0.0,
+            significant: p * ne / var > q,
+        });
+    }
+    // correlations with the states
+    let mut correlations = Vec::new();
+    for (d, dof) in c.dofs.iter().enumerate() {
+        let m = dof.x.len().min(dof.v.len()).min(n);
+        if m < 3 {
+            continue;
+        }
+        let (x, v) = (&dof.x[..m], &dof.v[..m]);
+        let name = dof.channel;
+        let mut push = |with: String, g: Vec<f64>| {
+            correlations.push(Correlation {
+                with,
+                value: pearson(&r[..m], &g),
+            })
+        };
+        push(name.to_string(), x.to_vec());
+        push(format!("{name}′"), v.to_vec());
+        if Some(d) == own {
+            push(format!("|{name}′|"), v.iter().map(|y| y.abs()).collect());
+            push(format!("sign {name}′"), v.iter().map(|y| y.signum()).collect());
+            push(format!("{name}²"), x.iter().map(|y| y * y).collect());
+            push(format!("{name}|{name}|"), x.iter().map(|y| y * y.abs()).collect());
+        }
+    }
+    correlations.sort_by(|a, b| b.value.abs().total_cmp(&a.value.abs()));
+    // the missing force of the own dof
+    let mut surface: Option<ForceSurface> = None;
+    let mut force_terms: Vec<TermFit> = Vec::new();
+    if let Some(o) = own {
+        let d = &c.dofs[o];
+        if d.omega_n > 0.0 && d.x.len() >= n && d.v.len() >= n {
+            let input = SurfaceInput {
+                channel: c.channel,
+                unit: c.unit,
+                t,
+                r,
+                x: &d.x[..n],
+                v: &d.v[..n],
+                omega_n: d.omega_n,
+                zeta: d.zeta,
+                inertia: None,
+            };
+            surface = force_surface(&input, sigma, &SurfaceOptions::default());
+            if let Some(s) = &surface {
+                force_terms = s.terms.clone();
+                let f: Vec<f64> = s.samples.iter().map(|q| q[2]).collect();
+                let mf = f.iter().sum::<f64>() / f.len() as f64;
+                let ss: f64 = f.iter().map(|y| (y - mf).powi(2)).sum::<f64>().max(1e-300);
+                for (k, other) in c.dofs.iter().enumerate() {
+                    if k == o || other.x.len() < n || other.v.len() < n {
+                        continue;
+                    }
+                    for (name, g) in [
+                        (other.channel.to_string(), &other.x[..n]),
+                        (format!("{}′", other.channel), &other.v[..n]),
+                    ] {
+                        let (cf, e) = single_fit(g, &f);
+                        force_terms.push(TermFit {
+                            term: name,
+                            coefficient: cf,
+                            share: (e / ss).clamp(0.0, 1.0),
+                        });
+                    }
+                }
+                force_terms.sort_by(|a, b| b.share.total_cmp(&a.share));
+            }
+        }
+    }
+    let w = whiteness(r);
+    let structured = !w.white
+        || trend.offset_significant
+        || trend.ramp_significant
+        || spectrum.iter().any(|l| l.significant)
+        || peak.as_ref().is_some_and(|p| p.significant);
+    // where: local RMS over a period of the slowest mode
+    let w_min = named
+        .iter()
+        .filter(|f| !f.label.contains('×'))
+        .map(|f| f.omega)
+        .fold(f64::INFINITY, f64::min);
+    let win = if w_min.is_finite() {
+        (2.0 * PI / w_min / dt).round() as usize
+    } else {
+        n / 20
+    }
+    .max(MIN_WINDOW)
+    .min(n);
+    let mut spans = Vec::new();
+    let mut prefix = vec![0.0; n + 1];
+    for i in 0..n {
+        prefix[i + 1] = prefix[i] + r[i] * r[i];
+    }
+    let local = |i: usize| -> f64 {
+        let a = i.saturating_sub(win / 2);
+        let b = (a + win).min(n);
+        let a = b.saturating_sub(win);
+        ((prefix[b] - prefix[a]) / (b - a) as f64).sqrt() / sigma
+    };
+    let mut open: Option<(usize, f64)> = None;
+    for i in 0..=n {
+        let l = if i < n { local(i) } else { 0.0 };
+        match (&mut open, l > LOCAL_LIMIT) {
+            (None, true) => open = Some((i, l)),
+            (Some((_, pk)), true) => *pk = pk.max(l),
+            (Some((a, pk)), false) => {
+                spans.push(Span {
+                    record: c.record.to_string(),
+                    channel: c.channel.to_string(),
+                    from: t[*a],
+                    to: t[i - 1],
+                    peak_ratio: *pk,
+                });
+                open = None;
+            }
+            (None, false) => {}
+        }
+    }
+    let mut a = ChannelAnalysis {
+        record: c.record.to_string(),
+        channel: c.channel.to_string(),
+        rms_ratio: ratio,
+        n_eff,
+        whiteness: w,
+        trend,
+        spectrum,
+        peak,
+        correlations,
+        force_terms,
+        structured,
+        kind: String::new(),
+        what: String::new(),
+        suggestion: String::new(),
+    };
+    let own_dof = own.map(|o| &c.dofs[o]);
+    let (kind, what, suggestion) = signature(&a, c.unit, own_dof, surface.as_ref());
+    a.kind = kind.into();
+    a.what = what;
+    a.suggestion = suggestion;
+    (a, spans)
+}
+
+/// The signature of one analysed channel: (kind, words, suggestion).
+fn signature(
+    a: &ChannelAnalysis,
+    unit: &str,
+    own: Option<&DofSeries>,
+    surface: Option<&ForceSurface>,
+) -> (&'static str, String, String) {
+    let head = format!("{} `{}`", a.record, a.channel);
+    let ch = &a.channel;
+    if !a.structured && a.rms_ratio <= RMS_LIMIT {
+        return ("noise", String::new(), String::new());
+    }
+    if !a.structured {
+        return (
+            "broadband",
+            format!(
+                "{head}: the residual is {:.2} × the noise but white (Ljung–Box Q {:.1} ≤ {:.1}, runs z {:+.1}): broadband, no structure a term could follow",
+                a.rms_ratio, a.whiteness.ljung_box, a.whiteness.ljung_box_limit, a.whiteness.runs_z
+            ),
+            format!(
+                "{ch}: check the noise estimate σ (it may be low) or the sensor's noise; no term of the diagram will remove a white residual"
+            ),
+        );
+    }
+    let tr = &a.trend;
+    if tr.share >= TREND_SHARE && (tr.offset_significant || tr.ramp_significant) {
+        let ramp_ms = tr.ramp_power;
+        if tr.ramp_significant && ramp_ms >= 0.25 * tr.offset_power {
+            return (
+                "drift",
+                format!(
+                    "{head}: a slow ramp: a drifting zero — the residual moves at {:.3e} {unit}/s ({:.0} % of its power), not at any frequency of the motion",
+                    tr.slope,
+                    100.0 * tr.share
+                ),
+                format!("{ch}: a transducer zero drift (linear in time) on `{ch}`"),
+            );
+        }
+        return (
+            "offset",
+            format!(
+                "{head}: a constant offset of {:.3e} {unit} ({:.1} σ, {:.0} % of the residual's power): a zero error of the transducer or a static load",
+                tr.offset,
+                tr.offset_power.sqrt(),
+                100.0 * tr.share
+            ),
+            format!("{ch}: `sensor_offset` on `{ch}` (or a constant force)"),
+        );
+    }
+    if let Some(p) = &a.peak
+        && p.significant
+        && p.share >= NARROW_SHARE
+    {
+        return (
+            "narrow_band",
+            format!(
+                "{head}: beyond what seda can name: a narrow-band component at {:.2} rad/s ({:.2} Hz, amplitude {:.1} σ, {:.0} % of the detrended residual) not at any modal frequency or harmonic",
+                p.omega,
+                p.omega / (2.0 * PI),
+                (2.0 * p.power).sqrt(),
+                100.0 * p.share
+            ),
+            format!(
+                "{ch}: an excitation or a mode the diagram does not hold (a tank seiche, carriage or rig vibration, a sloshing load); look at the record's spectrum near {:.2} rad/s",
+                p.omega
+            ),
+        );
+    }
+    let strong = surface.is_some_and(|s| s.force_rms > 2.0 * s.noise_rms);
+    if let (Some(best), true) = (a.force_terms.first(), strong)
+        && best.share >= TERM_SHARE
+    {
+        let c = best.coefficient;
+        let share = 100.0 * best.share;
+        let w = own.map_or(0.0, |d| d.omega_n);
+        let (kind, words, hint): (&'static str, String, String) = match best.term.as_str() {
+            "x" => (
+                "stiffness",
+                format!(
+                    "a missing force in phase with the displacement ({c:+.3e} × {ch} per unit inertia, {share:.0} % of it): the restoring (the natural frequency {w:.3} rad/s) is off"
+                ),
+                format!("{ch}: tune the restoring / inertia pots of `{ch}`"),
+            ),
+            "x′" => (
+                "damping",
+                format!(
+                    "power at the {ch} frequency with a phase lead on {ch} of a quarter period: a missing damping-like term ({c:+.3e} × {ch}′ per unit inertia, {share:.0} %{})",
+                    if c > 0.0 { "; it feeds energy in" } else { "" }
+                ),
+                format!("{ch}: tune the linear damping of `{ch}`, or a damping the library lacks (frequency-dependent, memory)"),
+            ),
+            "sign x′" => (
+                "friction",
+                format!(
+                    "residual odd in velocity, constant size: friction-like (a force {c:+.3e} sign {ch}′ per unit inertia, {share:.0} %)"
+                ),
+                format!("{ch}: `coulomb_friction` in the `{ch}` equation (or static friction, a stick band)"),
+            ),
+            "x′|x′|" => (
+                "quadratic_damping",
+                format!(
+                    "a force ∝ {ch}′|{ch}′| that does not change with {ch}: quadratic (eddy-making, viscous) damping ({c:+.3e}, {share:.0} %)"
+                ),
+                format!("{ch}: `quadratic_damping` in the `{ch}` equation"),
+            ),
+            "x′³" => (
+                "cubic_damping",
+                format!("a force ∝ {ch}′³ that does not change with {ch}: cubic damping ({c:+.3e}, {share:.0} %)"),
+                format!("{ch}: `cubic_damping` in the `{ch}` equation"),
+            ),
+            "x²" => (
+                "even_restoring",
+                format!(
+                    "a force even in {ch} (∝ {ch}², {c:+.3e}, {share:.0} %): an asymmetric restoring — the hull's flare, or a shifted equilibrium"
+                ),
+                format!("{ch}: `nonlinear_restoring_quadratic` in the `{ch}` equation"),
+            ),
+            "x|x|" => (
+                "nonlinear_restoring",
+                format!(
+                    "a force ∝ {ch}|{ch}| ({c:+.3e}, {share:.0} %): a restoring that {} with amplitude",
+                    if c < 0.0 { "hardens" } else { "softens" }
+                ),
+                format!("{ch}: a non-linear restoring in `{ch}` (`nonlinear_restoring_cubic`, or fifth order)"),
+            ),
+            "x³" => (
+                "cubic_restoring",
+                format!(
+                    "a force ∝ {ch}³ that does not change with velocity: a {} cubic restoring ({c:+.3e}, {share:.0} %)",
+                    if c < 0.0 { "hardening" } else { "softening" }
+                ),
+                format!("{ch}: `nonlinear_restoring_cubic` in the `{ch}` equation"),
+            ),
+            other => (
+                "coupling",
+                format!(
+                    "a missing force in the other degree of freedom's {} ({c:+.3e}, {share:.0} %): a coupling",
+                    other
+                ),
+                format!(
+                    "{ch}: `hydrostatic_coupling` / `hydrodynamic_coupling` to {other} in the `{ch}` equation"
+                ),
+            ),
+        };
+        return (kind, format!("{head}: {words}"), hint);
+    }
+    // lines without a single term
+    let lines: Vec<&SpectralLine> = a.spectrum.iter().filter(|l| l.significant).collect();
+    let strongest = lines.iter().max_by(|x, y| x.power.total_cmp(&y.power));
+    if let Some(l) = strongest {
+        let harmonic = l.label.contains('×');
+        return (
+            if harmonic { "harmonic" } else { "unnamed" },
+            format!(
+                "{head}: structured, but no single term explains the missing force: power at the {} ({:.2} rad/s, {:.1} σ², {:.0} % of the residual, phase {:+.0}° on the displacement){}",
+                l.label,
+                l.omega,
+                l.power,
+                100.0 * l.share,
+                l.phase.to_degrees(),
+                if harmonic {
+                    " — a non-linear term the library may not hold"
+                } else {
+                    " — beyond what seda can name (a frequency-dependent or memory term, a time shift or a gain error can look like this)"
+                }
+            ),
+            format!(
+                "{ch}: look at the restoring-force surface of `{ch}`; try a radiation-memory state, a sensor lag or a time shift"
+            ),
+        );
+    }
+    (
+        "unnamed",
+        format!(
+            "{head}: beyond what seda can name: the residual ({:.2} × the noise) is structured (lag-1 autocorrelation {:+.2}, runs z {:+.1}) but holds no trend, line or single term",
+            a.rms_ratio,
+            a.whiteness.acf.first().copied().unwrap_or(0.0),
+            a.whiteness.runs_z
+        ),
+        format!("{ch}: look at the restoring-force surface and the residual lanes of `{ch}`"),
+    )
+}
+
+/// Analyse the final residual of every record channel (module docs).
+pub fn unexplained(channels: &[ChannelResidual]) -> Unexplained {
+    let mut out = Unexplained {
+        present: false,
+        rms_ratio: Vec::new(),
+        where_: Vec::new(),
+        what: Vec::new(),
+        suggestion: Vec::new(),
+        channels: Vec::new(),
+    };
+    for c in channels {
+        if c.r.len().min(c.t.len()) < 8 {
+            continue;
+        }
+        let (a, spans) = analyse_channel(c);
+        out.rms_ratio.push(RmsRatio {
+            record: c.record.to_string(),
+            channel: c.channel.to_string(),
+            rms: rms(c.r),
+            noise: c.sigma,
+            ratio: a.rms_ratio,
+        });
+        out.present |= a.rms_ratio > RMS_LIMIT || a.structured;
+        out.where_.extend(spans);
+        if !a.what.is_empty() {
+            out.what.push(a.what.clone());
+        }
+        if !a.suggestion.is_empty() && !out.suggestion.contains(&a.suggestion) {
+            out.suggestion.push(a.suggestion.clone());
+        }
+        out.channels.push(a);
+    }
+    out
+}
+
+/// The restoring-force surface of one channel's missing force (for the
+/// picture): [`force_surface`] of the channel's own dof, per unit inertia.
+pub fn surface_of(c: &ChannelResidual) -> Option<ForceSurface> {
+    let d = c.dofs.iter().find(|d| d.channel == c.channel)?;
+    let input = SurfaceInput {
+        channel: c.channel,
+        unit: c.unit,
+        t: c.t,
+        r: c.r,
+        x: d.x,
+        v: d.v,
+        omega_n: d.omega_n,
+        zeta: d.zeta,
+        inertia: None,
+    };
+    force_surface(&input, c.sigma, &SurfaceOptions::default())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diagnose::evidence::tests::gauss;
+    use crate::diagnose::surface::tests::case;
+
+    const SIGMA: f64 = 1e-4;
+
+    /// Analyse one synthetic channel `z` (ω_n 5.4, ζ 0.05).
+    fn run(t: &[f64], r: &[f64], x: &[f64], v: &[f64]) -> Unexplained {
+        let dofs = [DofSeries {
+            channel: "z",
+            x,
+            v,
+            omega_n: 5.4,
+            zeta: 0.05,
+        }];
+        unexplained(&[ChannelResidual {
+            record: "test1.csv",
+            channel: "z",
+            unit: "m",
+            t,
+            r,
+            sigma: SIGMA,
+            dofs: &dofs,
+        }])
+    }
+
+    /// Record with the missing term `g` against the linear model.
+    fn physical(g: &dyn Fn(f64, f64) -> f64, seed: u64) -> Unexplained {
+        let (t, r, x, v) = case(g, SIGMA, seed);
+        run(&t, &r, &x, &v)
+    }
+
+    /// The model alone, with `extra(t)` + noise as residual.
+    fn additive(extra: &dyn Fn(f64) -> f64, scale: f64, seed: u64) -> Unexplained {
+        let (t, _, x, v) = case(&|_, _| 0.0, 0.0, seed);
+        let e = gauss(t.len(), seed);
+        let r: Vec<f64> = t
+            .iter()
+            .zip(&e)
+            .map(|(&ti, n)| extra(ti) + scale * SIGMA * n)
+            .collect();
+        run(&t, &r, &x, &v)
+    }
+
+    #[test]
+    fn white_noise_is_nothing() {
+        for seed in 1..6 {
+            let u = additive(&|_| 0.0, 1.0, seed);
+            let c = &u.channels[0];
+            assert!(!u.present, "seed {seed}: {:?}", c);
+            assert_eq!(c.kind, "noise");
+            assert!(u.what.is_empty() && u.where_.is_empty());
+        }
+    }
+
+    #[test]
+    fn white_but_larger_than_the_noise_is_present_and_broadband() {
+        let u = additive(&|_| 0.0, 1.3, 2);
+        assert!(u.present);
+        assert_eq!(u.channels[0].kind, "broadband", "{}", u.channels[0].what);
+        assert!((u.channels[0].rms_ratio - 1.3).abs() < 0.1);
+    }
+
+    #[test]
+    fn a_ramp_is_a_drifting_zero() {
+        // 1.5 σ over the 12-s record: RMS ≈ 1.4 σ with the noise
+        let u = additive(&|t| SIGMA * (-0.75 + 1.5 * t / 12.0), 1.0, 3);
+        let c = &u.channels[0];
+        assert!(u.present);
+        assert_eq!(c.kind, "drift", "{}", c.what);
+        assert!(c.what.contains("a slow ramp: a drifting zero"));
+    }
+
+    #[test]
+    fn an_offset_is_a_zero_error() {
+        let u = additive(&|_| 1.2 * SIGMA, 1.0, 4);
+        let c = &u.channels[0];
+        assert!(u.present);
+        assert_eq!(c.kind, "offset", "{}", c.what);
+    }
+
+    #[test]
+    fn an_unnamed_frequency_is_beyond_what_seda_can_name() {
+        let u = additive(&|t| 2.0 * SIGMA * (2.43 * t).sin(), 1.0, 5);
+        let c = &u.channels[0];
+        assert!(u.present);
+        assert_eq!(c.kind, "narrow_band", "{}", c.what);
+        assert!(c.what.contains("beyond what seda can name"));
+        assert!(c.what.contains("2.43 rad/s"), "{}", c.what);
+    }
+
+    #[test]
+    fn missing_physics_is_named_by_its_force() {
+        let cases: [(&str, &dyn Fn(f64, f64) -> f64); 5] = [
+            ("friction", &|_, v| -0.004 * v.signum()),
+            ("quadratic_damping", &|_, v| -1.0 * v * v.abs()),
+            ("cubic_restoring", &|x, _| -1000.0 * x * x * x),
+            ("damping", &|_, v| -0.05 * v),
+            ("even_restoring", &|x, _| -20.0 * x * x),
+        ];
+        for (kind, g) in cases {
+            let u = physical(g, 6);
+            let c = &u.channels[0];
+            assert!(u.present, "{kind}");
+            assert_eq!(c.kind, kind, "{}; terms {:?}", c.what, &c.force_terms[..3]);
+        }
+    }
+
+    #[test]
+    fn a_burst_is_located_in_time() {
+        let u = additive(
+            &|t| {
+                if (6.0..7.5).contains(&t) {
+                    4.0 * SIGMA * (20.0 * t).sin()
+                } else {
+                    0.0
+                }
+            },
+            1.0,
+            7,
+        );
+        assert!(u.present);
+        let s = &u.where_;
+        assert_eq!(s.len(), 1, "{s:?}");
+        assert!(s[0].from > 5.0 && s[0].from < 6.5 && s[0].to > 7.0 && s[0].to < 8.5, "{s:?}");
+    }
+
+    #[test]
+    fn runs_test_counts_as_wald_wolfowitz() {
+        // + + − − + + − − …: n = 40, 20 runs, E = 21, strongly structured
+        // only with many more samples; here check the count and expectation
+        let r: Vec<f64> = (0..40).map(|i| if (i / 2) % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let w = whiteness(&r);
+        assert_eq!(w.runs, 20);
+        assert!((w.runs_expected - 21.0).abs() < 1e-12);
+        // a slow sine has very few runs
+        let s: Vec<f64> = (0..400).map(|i| (i as f64 * 0.02).sin()).collect();
+        let w = whiteness(&s);
+        assert!(w.runs < 10 && w.runs_z < -15.0 && !w.white, "{w:?}");
+    }
+}
