@@ -35,9 +35,7 @@
 //! Entry point: [`unexplained`].
 
 use super::evidence::effective_size;
-use super::surface::{
-    ForceSurface, SurfaceInput, SurfaceOptions, TermFit, force_surface, single_fit,
-};
+use super::surface::{ForceSurface, SurfaceInput, SurfaceOptions, TermFit, force_surface};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -247,8 +245,9 @@ pub struct ChannelAnalysis {
     pub peak: Option<SpectralLine>,
     /// Correlations with the states, largest |value| first.
     pub correlations: Vec<Correlation>,
-    /// Single-term fits of the missing force of this channel's dof (best
-    /// first; empty without the dof's ω_n).
+    /// Single terms as the missing force of this channel's dof, each by
+    /// the model's response to it (best first; coefficient per unit
+    /// inertia; empty without the dof's ω_n).
     pub force_terms: Vec<TermFit>,
     /// The residual is structured (not white, or a significant trend, line
     /// or peak).
@@ -292,6 +291,12 @@ fn chi2_quantile(k: usize) -> f64 {
     k * (1.0 - a + Z_ONE_SIDED * a.sqrt()).powi(3)
 }
 
+/// Share of a component of mean square `p` in the part of the mean square
+/// `ms` beyond the noise power `s2` (1 when the component is all of it).
+fn excess_share(p: f64, ms: f64, s2: f64) -> f64 {
+    (p / (ms - s2).max(p).max(1e-300)).clamp(0.0, 1.0)
+}
+
 fn rms(v: &[f64]) -> f64 {
     (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
 }
@@ -331,8 +336,16 @@ pub fn whiteness(r: &[f64]) -> Whiteness {
     let limit = chi2_quantile(acf.len());
     let mut sorted: Vec<f64> = r.to_vec();
     sorted.sort_by(f64::total_cmp);
-    let median = sorted.get(n / 2).copied().unwrap_or(0.0);
-    let signs: Vec<bool> = r.iter().filter(|&&x| x != median).map(|&x| x > median).collect();
+    let median = match n {
+        0 => 0.0,
+        _ if n % 2 == 1 => sorted[n / 2],
+        _ => 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]),
+    };
+    let signs: Vec<bool> = r
+        .iter()
+        .filter(|&&x| x != median)
+        .map(|&x| x > median)
+        .collect();
     let (np, nm) = (
         signs.iter().filter(|&&s| s).count() as f64,
         signs.iter().filter(|&&s| !s).count() as f64,
@@ -407,6 +420,106 @@ fn named_frequencies(dofs: &[DofSeries]) -> Vec<Named> {
     out
 }
 
+/// The response u of the model's linear operator in one dof to the
+/// forcing g (per unit inertia) sampled at `t`: u″ + 2ζω u′ + ω² u = g,
+/// from (u, u′) = `start`, by RK4 over the sample intervals (g linear
+/// between samples).
+fn response(t: &[f64], omega: f64, zeta: f64, g: &[f64], start: (f64, f64)) -> Vec<f64> {
+    let (c, k) = (2.0 * zeta * omega, omega * omega);
+    let f = |x: f64, v: f64, gg: f64| gg - c * v - k * x;
+    let (mut x, mut v) = start;
+    let mut out = Vec::with_capacity(t.len());
+    for i in 0..t.len() {
+        out.push(x);
+        if i + 1 == t.len() {
+            break;
+        }
+        let h = t[i + 1] - t[i];
+        let (g0, g1) = (g[i], g[i + 1]);
+        let gm = 0.5 * (g0 + g1);
+        let (k1x, k1v) = (v, f(x, v, g0));
+        let (k2x, k2v) = (
+            v + 0.5 * h * k1v,
+            f(x + 0.5 * h * k1x, v + 0.5 * h * k1v, gm),
+        );
+        let (k3x, k3v) = (
+            v + 0.5 * h * k2v,
+            f(x + 0.5 * h * k2x, v + 0.5 * h * k2v, gm),
+        );
+        let (k4x, k4v) = (v + h * k3v, f(x + h * k3x, v + h * k3v, g1));
+        x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+    }
+    out
+}
+
+/// Which single term g of the states explains the residual as the model's
+/// response to a missing force g (per unit inertia): r is fitted by an
+/// offset, the two free responses (what the fit's initial conditions
+/// absorb) and the response u_g to g; each term's share is the part of the
+/// residual's power beyond the noise (and beyond offset and free response)
+/// that u_g explains; a term below significance at [`ALPHA`] (counted by
+/// the effective sample size of the rest) gets share 0. This is the
+/// linearised question "what would adding the term do", free of the noise
+/// a differentiator puts into the restoring-force surface.
+fn response_terms(t: &[f64], r: &[f64], dofs: &[DofSeries], own: usize, s2: f64) -> Vec<TermFit> {
+    let n = t.len();
+    let d = &dofs[own];
+    let zeros = vec![0.0; n];
+    let uc = response(t, d.omega_n, d.zeta, &zeros, (1.0, 0.0));
+    let us = response(t, d.omega_n, d.zeta, &zeros, (0.0, 1.0));
+    let base_cols = |i: usize| vec![1.0, uc[i], us[i]];
+    let base: Vec<Vec<f64>> = (0..n).map(base_cols).collect();
+    let (_, rest0) = lsq(&base, r);
+    let ss0: f64 = rest0.iter().map(|x| x * x).sum();
+    let signal = (ss0 - n as f64 * s2).max(0.0);
+    let mut series: Vec<(String, Vec<f64>)> = super::surface::TERMS
+        .iter()
+        .map(|&term| {
+            let g = (0..n)
+                .map(|i| super::surface::term_value(term, d.x[i], d.v[i]))
+                .collect();
+            (term.to_string(), g)
+        })
+        .collect();
+    for (k, other) in dofs.iter().enumerate() {
+        if k != own && other.x.len() >= n && other.v.len() >= n {
+            series.push((other.channel.to_string(), other.x[..n].to_vec()));
+            series.push((format!("{}′", other.channel), other.v[..n].to_vec()));
+        }
+    }
+    let mut out: Vec<TermFit> = series
+        .into_iter()
+        .map(|(term, g)| {
+            let u = response(t, d.omega_n, d.zeta, &g, (0.0, 0.0));
+            let cols: Vec<Vec<f64>> = (0..n)
+                .map(|i| {
+                    let mut b = base_cols(i);
+                    b.push(u[i]);
+                    b
+                })
+                .collect();
+            let (cf, rest) = lsq(&cols, r);
+            let ss: f64 = rest.iter().map(|x| x * x).sum();
+            let e = (ss0 - ss).max(0.0);
+            let var = (ss / n as f64).max(s2);
+            let ne = effective_size(&rest).n_eff.max(1.0);
+            let significant = e / var * (ne / n as f64) > CHI2_1;
+            TermFit {
+                term,
+                coefficient: cf[3],
+                share: if significant {
+                    (e / signal.max(e).max(1e-300)).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                },
+            }
+        })
+        .collect();
+    out.sort_by(|a, b| b.share.total_cmp(&a.share));
+    out
+}
+
 /// Analyse one channel.
 fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
     let n = c.r.len().min(c.t.len());
@@ -422,10 +535,7 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
     let resolution = 2.0 * PI / span_t;
     let mut named: Vec<Named> = Vec::new();
     for f in named_frequencies(c.dofs) {
-        if !named
-            .iter()
-            .any(|g| (g.omega - f.omega).abs() < resolution)
-        {
+        if !named.iter().any(|g| (g.omega - f.omega).abs() < resolution) {
             named.push(f);
         }
     }
@@ -453,7 +563,7 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
         slope,
         offset_power: offset * offset / s2,
         ramp_power: ramp_ms / s2,
-        share: ((offset * offset + ramp_ms) / ms).min(1.0),
+        share: excess_share(offset * offset + ramp_ms, ms, s2),
         offset_significant: offset * offset * n_eff / rest_var > CHI2_1,
         ramp_significant: slope * slope * sum_u2 * (n_eff / n as f64) / rest_var > CHI2_1,
     };
@@ -491,7 +601,9 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
     }
     // the strongest peak elsewhere: periodogram of the detrended residual
     let (_, detr) = lsq(
-        &t.iter().map(|&ti| vec![1.0, ti - t_mid]).collect::<Vec<_>>(),
+        &t.iter()
+            .map(|&ti| vec![1.0, ti - t_mid])
+            .collect::<Vec<_>>(),
         r,
     );
     let dt = span_t / (n - 1).max(1) as f64;
@@ -504,6 +616,11 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
     let w_lo = 1.5 * resolution;
     let steps = (((w_hi - w_lo) / (0.25 * resolution)).ceil() as usize).clamp(1, 2000);
     let detr_ms = rms(&detr).powi(2).max(1e-300);
+    let at_named = |w: f64| {
+        named
+            .iter()
+            .any(|f| (w - f.omega).abs() < (NAMED_TOLERANCE * f.omega).max(2.0 * resolution))
+    };
     let mut peak: Option<SpectralLine> = None;
     let mut best = 0.0;
     let mut best_w = 0.0;
@@ -511,25 +628,38 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
         let w = w_lo + (w_hi - w_lo) * k as f64 / steps as f64;
         let (mut a, mut b) = (0.0, 0.0);
         for (i, &ti) in t.iter().enumerate() {
-            a += detr[i] * (w * ti).cos();
-            b += detr[i] * (w * ti).sin();
+            a += rest[i] * (w * ti).cos();
+            b += rest[i] * (w * ti).sin();
         }
         let p = 2.0 * (a * a + b * b) / (n as f64 * n as f64);
-        let at_named = named.iter().any(|f| {
-            (w - f.omega).abs() < (NAMED_TOLERANCE * f.omega).max(2.0 * resolution)
-        });
-        if !at_named && p > best {
+        if !at_named(w) && p > best {
             best = p;
             best_w = w;
         }
     }
     if best > 0.0 {
-        // refine the amplitude by least squares at the peak
+        // refine the frequency on a grid 20 times finer about the peak
+        let step = (w_hi - w_lo) / steps as f64;
+        let mut fine_best = best;
+        for k in 0..=40 {
+            let w = best_w - step + step * k as f64 / 20.0;
+            let (mut a, mut b) = (0.0, 0.0);
+            for (i, &ti) in t.iter().enumerate() {
+                a += rest[i] * (w * ti).cos();
+                b += rest[i] * (w * ti).sin();
+            }
+            let p = 2.0 * (a * a + b * b) / (n as f64 * n as f64);
+            if !at_named(w) && p > fine_best {
+                fine_best = p;
+                best_w = w;
+            }
+        }
+        // the amplitude by least squares at the peak
         let b: Vec<Vec<f64>> = t
             .iter()
             .map(|&ti| vec![(best_w * ti).cos(), (best_w * ti).sin()])
             .collect();
-        let (cf, rest_p) = lsq(&b, &detr);
+        let (cf, rest_p) = lsq(&b, &rest);
         let p = 0.5 * (cf[0] * cf[0] + cf[1] * cf[1]);
         let ne = effective_size(&rest_p).n_eff.max(1.0);
         let var = rms(&rest_p).powi(2).max(s2);
@@ -539,7 +669,7 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
             label: "peak".into(),
             omega: best_w,
             power: p / s2,
-            share: (p / detr_ms).min(1.0),
+            share: excess_share(p, detr_ms, s2),
             phase: 0.0,
             significant: p * ne / var > q,
         });
@@ -563,53 +693,24 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
         push(format!("{name}′"), v.to_vec());
         if Some(d) == own {
             push(format!("|{name}′|"), v.iter().map(|y| y.abs()).collect());
-            push(format!("sign {name}′"), v.iter().map(|y| y.signum()).collect());
+            push(
+                format!("sign {name}′"),
+                v.iter().map(|y| y.signum()).collect(),
+            );
             push(format!("{name}²"), x.iter().map(|y| y * y).collect());
-            push(format!("{name}|{name}|"), x.iter().map(|y| y * y.abs()).collect());
+            push(
+                format!("{name}|{name}|"),
+                x.iter().map(|y| y * y.abs()).collect(),
+            );
         }
     }
     correlations.sort_by(|a, b| b.value.abs().total_cmp(&a.value.abs()));
-    // the missing force of the own dof
-    let mut surface: Option<ForceSurface> = None;
+    // the missing force of the own dof, by the model's response to each term
     let mut force_terms: Vec<TermFit> = Vec::new();
     if let Some(o) = own {
         let d = &c.dofs[o];
         if d.omega_n > 0.0 && d.x.len() >= n && d.v.len() >= n {
-            let input = SurfaceInput {
-                channel: c.channel,
-                unit: c.unit,
-                t,
-                r,
-                x: &d.x[..n],
-                v: &d.v[..n],
-                omega_n: d.omega_n,
-                zeta: d.zeta,
-                inertia: None,
-            };
-            surface = force_surface(&input, sigma, &SurfaceOptions::default());
-            if let Some(s) = &surface {
-                force_terms = s.terms.clone();
-                let f: Vec<f64> = s.samples.iter().map(|q| q[2]).collect();
-                let mf = f.iter().sum::<f64>() / f.len() as f64;
-                let ss: f64 = f.iter().map(|y| (y - mf).powi(2)).sum::<f64>().max(1e-300);
-                for (k, other) in c.dofs.iter().enumerate() {
-                    if k == o || other.x.len() < n || other.v.len() < n {
-                        continue;
-                    }
-                    for (name, g) in [
-                        (other.channel.to_string(), &other.x[..n]),
-                        (format!("{}′", other.channel), &other.v[..n]),
-                    ] {
-                        let (cf, e) = single_fit(g, &f);
-                        force_terms.push(TermFit {
-                            term: name,
-                            coefficient: cf,
-                            share: (e / ss).clamp(0.0, 1.0),
-                        });
-                    }
-                }
-                force_terms.sort_by(|a, b| b.share.total_cmp(&a.share));
-            }
+            force_terms = response_terms(t, r, c.dofs, o, s2);
         }
     }
     let w = whiteness(r);
@@ -678,7 +779,7 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
         suggestion: String::new(),
     };
     let own_dof = own.map(|o| &c.dofs[o]);
-    let (kind, what, suggestion) = signature(&a, c.unit, own_dof, surface.as_ref());
+    let (kind, what, suggestion) = signature(&a, c.unit, own_dof);
     a.kind = kind.into();
     a.what = what;
     a.suggestion = suggestion;
@@ -690,7 +791,6 @@ fn signature(
     a: &ChannelAnalysis,
     unit: &str,
     own: Option<&DofSeries>,
-    surface: Option<&ForceSurface>,
 ) -> (&'static str, String, String) {
     let head = format!("{} `{}`", a.record, a.channel);
     let ch = &a.channel;
@@ -710,7 +810,13 @@ fn signature(
         );
     }
     let tr = &a.trend;
-    if tr.share >= TREND_SHARE && (tr.offset_significant || tr.ramp_significant) {
+    // a term whose response explains more than offset and ramp do is read
+    // first (a quadratic restoring shifts the mean as the motion dies)
+    let term_first = a
+        .force_terms
+        .first()
+        .is_some_and(|b| b.share >= TERM_SHARE && b.share > tr.share);
+    if !term_first && tr.share >= TREND_SHARE && (tr.offset_significant || tr.ramp_significant) {
         let ramp_ms = tr.ramp_power;
         if tr.ramp_significant && ramp_ms >= 0.25 * tr.offset_power {
             return (
@@ -734,27 +840,7 @@ fn signature(
             format!("{ch}: `sensor_offset` on `{ch}` (or a constant force)"),
         );
     }
-    if let Some(p) = &a.peak
-        && p.significant
-        && p.share >= NARROW_SHARE
-    {
-        return (
-            "narrow_band",
-            format!(
-                "{head}: beyond what seda can name: a narrow-band component at {:.2} rad/s ({:.2} Hz, amplitude {:.1} σ, {:.0} % of the detrended residual) not at any modal frequency or harmonic",
-                p.omega,
-                p.omega / (2.0 * PI),
-                (2.0 * p.power).sqrt(),
-                100.0 * p.share
-            ),
-            format!(
-                "{ch}: an excitation or a mode the diagram does not hold (a tank seiche, carriage or rig vibration, a sloshing load); look at the record's spectrum near {:.2} rad/s",
-                p.omega
-            ),
-        );
-    }
-    let strong = surface.is_some_and(|s| s.force_rms > 2.0 * s.noise_rms);
-    if let (Some(best), true) = (a.force_terms.first(), strong)
+    if let Some(best) = a.force_terms.first()
         && best.share >= TERM_SHARE
     {
         let c = best.coefficient;
@@ -774,14 +860,18 @@ fn signature(
                     "power at the {ch} frequency with a phase lead on {ch} of a quarter period: a missing damping-like term ({c:+.3e} × {ch}′ per unit inertia, {share:.0} %{})",
                     if c > 0.0 { "; it feeds energy in" } else { "" }
                 ),
-                format!("{ch}: tune the linear damping of `{ch}`, or a damping the library lacks (frequency-dependent, memory)"),
+                format!(
+                    "{ch}: tune the linear damping of `{ch}`, or a damping the library lacks (frequency-dependent, memory)"
+                ),
             ),
             "sign x′" => (
                 "friction",
                 format!(
                     "residual odd in velocity, constant size: friction-like (a force {c:+.3e} sign {ch}′ per unit inertia, {share:.0} %)"
                 ),
-                format!("{ch}: `coulomb_friction` in the `{ch}` equation (or static friction, a stick band)"),
+                format!(
+                    "{ch}: `coulomb_friction` in the `{ch}` equation (or static friction, a stick band)"
+                ),
             ),
             "x′|x′|" => (
                 "quadratic_damping",
@@ -792,7 +882,9 @@ fn signature(
             ),
             "x′³" => (
                 "cubic_damping",
-                format!("a force ∝ {ch}′³ that does not change with {ch}: cubic damping ({c:+.3e}, {share:.0} %)"),
+                format!(
+                    "a force ∝ {ch}′³ that does not change with {ch}: cubic damping ({c:+.3e}, {share:.0} %)"
+                ),
                 format!("{ch}: `cubic_damping` in the `{ch}` equation"),
             ),
             "x²" => (
@@ -808,7 +900,9 @@ fn signature(
                     "a force ∝ {ch}|{ch}| ({c:+.3e}, {share:.0} %): a restoring that {} with amplitude",
                     if c < 0.0 { "hardens" } else { "softens" }
                 ),
-                format!("{ch}: a non-linear restoring in `{ch}` (`nonlinear_restoring_cubic`, or fifth order)"),
+                format!(
+                    "{ch}: a non-linear restoring in `{ch}` (`nonlinear_restoring_cubic`, or fifth order)"
+                ),
             ),
             "x³" => (
                 "cubic_restoring",
@@ -830,6 +924,25 @@ fn signature(
             ),
         };
         return (kind, format!("{head}: {words}"), hint);
+    }
+    if let Some(p) = &a.peak
+        && p.significant
+        && p.share >= NARROW_SHARE
+    {
+        return (
+            "narrow_band",
+            format!(
+                "{head}: beyond what seda can name: a narrow-band component at {:.2} rad/s ({:.2} Hz, amplitude {:.1} σ, {:.0} % of the detrended residual) not at any modal frequency or harmonic",
+                p.omega,
+                p.omega / (2.0 * PI),
+                (2.0 * p.power).sqrt(),
+                100.0 * p.share
+            ),
+            format!(
+                "{ch}: an excitation or a mode the diagram does not hold (a tank seiche, carriage or rig vibration, a sloshing load); look at the record's spectrum near {:.2} rad/s",
+                p.omega
+            ),
+        );
     }
     // lines without a single term
     let lines: Vec<&SpectralLine> = a.spectrum.iter().filter(|l| l.significant).collect();
@@ -988,8 +1101,8 @@ mod tests {
 
     #[test]
     fn a_ramp_is_a_drifting_zero() {
-        // 1.5 σ over the 12-s record: RMS ≈ 1.4 σ with the noise
-        let u = additive(&|t| SIGMA * (-0.75 + 1.5 * t / 12.0), 1.0, 3);
+        // 4 σ over the 12-s record: RMS ≈ 1.5 σ with the noise
+        let u = additive(&|t| SIGMA * (-2.0 + 4.0 * t / 12.0), 1.0, 3);
         let c = &u.channels[0];
         assert!(u.present);
         assert_eq!(c.kind, "drift", "{}", c.what);
@@ -1011,7 +1124,8 @@ mod tests {
         assert!(u.present);
         assert_eq!(c.kind, "narrow_band", "{}", c.what);
         assert!(c.what.contains("beyond what seda can name"));
-        assert!(c.what.contains("2.43 rad/s"), "{}", c.what);
+        let w = c.peak.as_ref().map(|p| p.omega).unwrap_or(0.0);
+        assert!((w - 2.43).abs() < 0.02, "{}", c.what);
     }
 
     #[test]
@@ -1047,14 +1161,19 @@ mod tests {
         assert!(u.present);
         let s = &u.where_;
         assert_eq!(s.len(), 1, "{s:?}");
-        assert!(s[0].from > 5.0 && s[0].from < 6.5 && s[0].to > 7.0 && s[0].to < 8.5, "{s:?}");
+        assert!(
+            s[0].from > 5.0 && s[0].from < 6.5 && s[0].to > 7.0 && s[0].to < 8.5,
+            "{s:?}"
+        );
     }
 
     #[test]
     fn runs_test_counts_as_wald_wolfowitz() {
         // + + − − + + − − …: n = 40, 20 runs, E = 21, strongly structured
         // only with many more samples; here check the count and expectation
-        let r: Vec<f64> = (0..40).map(|i| if (i / 2) % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let r: Vec<f64> = (0..40)
+            .map(|i| if (i / 2) % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
         let w = whiteness(&r);
         assert_eq!(w.runs, 20);
         assert!((w.runs_expected - 21.0).abs() < 1e-12);

@@ -202,7 +202,8 @@ fn differentiate(t: &[f64], r: &[f64], h: usize, c: f64, k: f64) -> (Vec<[f64; 3
 /// The terms a surface is compared with, by name and value at (x, v).
 pub const TERMS: [&str; 8] = ["x", "x′", "sign x′", "x′|x′|", "x′³", "x²", "x|x|", "x³"];
 
-fn term_value(term: &str, x: f64, v: f64) -> f64 {
+/// The value of one of [`TERMS`] at displacement x and velocity v.
+pub fn term_value(term: &str, x: f64, v: f64) -> f64 {
     match term {
         "x" => x,
         "x′" => v,
