@@ -7,18 +7,21 @@
 //! Owns the recorder chart ([`RecorderChart`], [`Lane`]) and the other
 //! pictures: the command charts in [`charts`], coefficients against
 //! frequency (Hallberg Figs. 11–14, Beukelman Figs. 2–11), the decay curve
-//! Δ/x_m against x_m (Hallberg Fig. 10, ITTC §3.3 eq. 3.12) and the wiring
-//! diagram (Hallberg Figs. 30–31). Pictures only: no equation is solved here.
+//! Δ/x_m against x_m (Hallberg Fig. 10, ITTC §3.3 eq. 3.12), the
+//! restoring-force surface of a missing force (Masri & Caughey) and the
+//! wiring diagram (Hallberg Figs. 30–31). Pictures only: no equation is solved here.
 
 pub mod charts;
 mod coefficients;
 mod decay;
+mod surface;
 mod wiring;
 
 pub use coefficients::{CoefficientPanel, coefficients_svg, coefficients_svg_string};
 pub use decay::{
     DecayPanel, decay_compare_svg, decay_compare_svg_string, decay_svg, decay_svg_string,
 };
+pub use surface::surface_svg;
 pub use wiring::wiring_svg;
 
 use crate::source::write_atomic;
