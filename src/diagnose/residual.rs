@@ -1130,9 +1130,10 @@ mod tests {
 
     #[test]
     fn missing_physics_is_named_by_its_force() {
-        let cases: [(&str, &dyn Fn(f64, f64) -> f64); 5] = [
+        type Term<'a> = &'a dyn Fn(f64, f64) -> f64;
+        let cases: [(&str, Term); 5] = [
             ("friction", &|_, v| -0.004 * v.signum()),
-            ("quadratic_damping", &|_, v| -1.0 * v * v.abs()),
+            ("quadratic_damping", &|_, v| -v * v.abs()),
             ("cubic_restoring", &|x, _| -1000.0 * x * x * x),
             ("damping", &|_, v| -0.05 * v),
             ("even_restoring", &|x, _| -20.0 * x * x),
@@ -1143,6 +1144,78 @@ mod tests {
             assert!(u.present, "{kind}");
             assert_eq!(c.kind, kind, "{}; terms {:?}", c.what, &c.force_terms[..3]);
         }
+    }
+
+    #[test]
+    fn a_coupling_is_named_by_the_other_dof() {
+        // the other dof: a decaying pitch at 6.5 rad/s; the record's heave
+        // feels p·θ that the model leaves out (the residual of a linear
+        // model is exactly the operator's response to it)
+        let (t, _, x, v) = case(&|_, _| 0.0, 0.0, 1);
+        let th: Vec<f64> = t
+            .iter()
+            .map(|&s| 0.02 * (-0.1 * s).exp() * (6.5 * s).cos())
+            .collect();
+        let thv: Vec<f64> = t
+            .iter()
+            .map(|&s| 0.02 * (-0.1 * s).exp() * (-0.1 * (6.5 * s).cos() - 6.5 * (6.5 * s).sin()))
+            .collect();
+        let g: Vec<f64> = th.iter().map(|q| -0.5 * q).collect();
+        let e = gauss(t.len(), 9);
+        let r: Vec<f64> = response(&t, 5.4, 0.05, &g, (0.0, 0.0))
+            .iter()
+            .zip(&e)
+            .map(|(a, n)| a + SIGMA * n)
+            .collect();
+        let dofs = [
+            DofSeries {
+                channel: "z",
+                x: &x,
+                v: &v,
+                omega_n: 5.4,
+                zeta: 0.05,
+            },
+            DofSeries {
+                channel: "theta",
+                x: &th,
+                v: &thv,
+                omega_n: 6.5,
+                zeta: 0.015,
+            },
+        ];
+        let u = unexplained(&[ChannelResidual {
+            record: "test2.csv",
+            channel: "z",
+            unit: "m",
+            t: &t,
+            r: &r,
+            sigma: SIGMA,
+            dofs: &dofs,
+        }]);
+        let c = &u.channels[0];
+        assert!(u.present);
+        assert_eq!(c.kind, "coupling", "{}: {:?}", c.what, &c.force_terms[..3]);
+        assert_eq!(c.force_terms[0].term, "theta");
+        assert!((c.force_terms[0].coefficient / -0.5 - 1.0).abs() < 0.05);
+    }
+
+    #[test]
+    fn slow_structure_without_a_signature_is_beyond_what_seda_can_name() {
+        // a random walk–like AR(1) residual (φ = 0.97) of about 3 σ
+        let e = gauss(1200, 21);
+        let mut a = vec![0.0; e.len()];
+        for i in 1..e.len() {
+            a[i] = 0.97 * a[i - 1] + 0.75 * SIGMA * e[i];
+        }
+        let u = additive(&|t| a[((t / 0.01).round() as usize).min(1199)], 1.0, 22);
+        let c = &u.channels[0];
+        assert!(u.present, "{c:?}");
+        assert!(c.structured);
+        assert!(
+            c.what.contains("beyond what seda can name") || c.kind == "drift" || c.kind == "offset",
+            "{}",
+            c.what
+        );
     }
 
     #[test]

@@ -289,11 +289,14 @@ pub fn force_surface(
     let (c, k) = (2.0 * input.zeta * input.omega_n, input.omega_n.powi(2));
     let (d, gain) = differentiate(input.t, input.r, h, c, k);
     let scale = input.inertia.map(|(a, _)| a).unwrap_or(1.0);
-    let mut samples = Vec::with_capacity(n);
-    for i in 0..n {
-        let f = scale * (d[i][2] + c * d[i][1] + k * d[i][0]);
-        samples.push([input.x[i] + input.r[i], input.v[i] + d[i][1], f]);
-    }
+    let samples: Vec<[f64; 3]> = d
+        .iter()
+        .enumerate()
+        .map(|(i, di)| {
+            let f = scale * (di[2] + c * di[1] + k * di[0]);
+            [input.x[i] + input.r[i], input.v[i] + di[1], f]
+        })
+        .collect();
     let noise_rms = scale * sigma * (gain.iter().map(|g| g * g).sum::<f64>() / n as f64).sqrt();
     let force_rms = (samples.iter().map(|s| s[2] * s[2]).sum::<f64>() / n as f64).sqrt();
     let (nx, nv) = (options.bins.0.max(1), options.bins.1.max(1));
