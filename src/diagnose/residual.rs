@@ -142,7 +142,9 @@ pub struct RmsRatio {
     pub ratio: f64,
 }
 
-/// A time span where the local RMS exceeds [`LOCAL_LIMIT`] σ.
+/// A time span where the local RMS (over one period of the slowest mode,
+/// at least [`MIN_WINDOW`] samples) exceeds [`LOCAL_LIMIT`] σ; spans less
+/// than a window apart are one.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Span {
     /// Record name.
@@ -743,24 +745,29 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
         let a = b.saturating_sub(win);
         ((prefix[b] - prefix[a]) / (b - a) as f64).sqrt() / sigma
     };
-    let mut open: Option<(usize, f64)> = None;
-    for i in 0..=n {
-        let l = if i < n { local(i) } else { 0.0 };
-        match (&mut open, l > LOCAL_LIMIT) {
-            (None, true) => open = Some((i, l)),
-            (Some((_, pk)), true) => *pk = pk.max(l),
-            (Some((a, pk)), false) => {
-                spans.push(Span {
-                    record: c.record.to_string(),
-                    channel: c.channel.to_string(),
-                    from: t[*a],
-                    to: t[i - 1],
-                    peak_ratio: *pk,
-                });
-                open = None;
-            }
-            (None, false) => {}
+    // runs of samples above the limit; gaps shorter than a window merged
+    let mut runs: Vec<(usize, usize, f64)> = Vec::new();
+    for i in 0..n {
+        let l = local(i);
+        if l <= LOCAL_LIMIT {
+            continue;
         }
+        match runs.last_mut() {
+            Some((_, b, pk)) if i - *b <= win => {
+                *b = i;
+                *pk = pk.max(l);
+            }
+            _ => runs.push((i, i, l)),
+        }
+    }
+    for (a, b, pk) in runs {
+        spans.push(Span {
+            record: c.record.to_string(),
+            channel: c.channel.to_string(),
+            from: t[a],
+            to: t[b],
+            peak_ratio: pk,
+        });
     }
     let mut a = ChannelAnalysis {
         record: c.record.to_string(),

@@ -98,6 +98,8 @@ pub struct ForceSurface {
     pub v_unit: String,
     /// Force unit: the given one, or `unit/s²` per unit inertia.
     pub force_unit: String,
+    /// What is binned: `ΔF` (given the inertia) or `ΔF/a` (per unit inertia).
+    pub quantity: String,
     /// Bin edges along displacement (nx + 1, increasing).
     pub x_edges: Vec<f64>,
     /// Bin edges along velocity (nv + 1, increasing).
@@ -341,6 +343,12 @@ pub fn force_surface(
         x_unit: input.unit.to_string(),
         v_unit: format!("{}/s", input.unit),
         force_unit,
+        quantity: if input.inertia.is_some() {
+            "ΔF"
+        } else {
+            "ΔF/a"
+        }
+        .to_string(),
         x_edges,
         v_edges,
         mean,

@@ -82,7 +82,8 @@ pub fn surface_svg(s: &ForceSurface, title: &str) -> String {
     );
     let _ = writeln!(
         o,
-        r##"<text x="{LEFT}" y="42" font-size="11" fill="#3c281e">missing force ΔF in the `{}` equation, binned mean over {} × {} bins; grey: the samples' trajectory</text>"##,
+        r##"<text x="{LEFT}" y="42" font-size="11" fill="#3c281e">missing force {} in the `{}` equation, binned mean over {} × {} bins; grey: the samples' trajectory</text>"##,
+        esc(&s.quantity),
         esc(&s.channel),
         nx,
         nv
@@ -194,9 +195,10 @@ pub fn surface_svg(s: &ForceSurface, title: &str) -> String {
     }
     let _ = writeln!(
         o,
-        r##"<text transform="translate({},{}) rotate(-90)" text-anchor="middle">ΔF ({})</text>"##,
+        r##"<text transform="translate({},{}) rotate(-90)" text-anchor="middle">{} ({})</text>"##,
         cx + 90.0,
         TOP + PH / 2.0,
+        esc(&s.quantity),
         esc(&s.force_unit)
     );
     let _ = writeln!(
