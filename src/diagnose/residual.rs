@@ -191,7 +191,8 @@ pub struct Trend {
     pub offset_power: f64,
     /// Mean square of the ramp over the record / σ².
     pub ramp_power: f64,
-    /// Share of the residual's mean square the two hold.
+    /// Share of the residual's mean square beyond the noise power that the
+    /// two hold.
     pub share: f64,
     /// The offset is significant at [`ALPHA`].
     pub offset_significant: bool,
@@ -208,7 +209,8 @@ pub struct SpectralLine {
     pub omega: f64,
     /// (a² + b²)/2 / σ².
     pub power: f64,
-    /// Share of the residual's mean square.
+    /// Share of the residual's mean square (for `peak`: of the detrended
+    /// residual's mean square beyond the noise power).
     pub share: f64,
     /// Phase of the residual's component against the dof's x (rad, in
     /// (−π, π]; +π/2 = leads x by a quarter period, in phase with x′).
@@ -294,9 +296,11 @@ fn chi2_quantile(k: usize) -> f64 {
 }
 
 /// Share of a component of mean square `p` in the part of the mean square
-/// `ms` beyond the noise power `s2` (1 when the component is all of it).
+/// `ms` beyond the noise power `s2` (1 when the component is all of it);
+/// the excess is taken as at least a tenth of `ms`, so that on a residual
+/// at the noise a small component does not count as all of its excess.
 fn excess_share(p: f64, ms: f64, s2: f64) -> f64 {
-    (p / (ms - s2).max(p).max(1e-300)).clamp(0.0, 1.0)
+    (p / (ms - s2).max(p).max(0.1 * ms).max(1e-300)).clamp(0.0, 1.0)
 }
 
 fn rms(v: &[f64]) -> f64 {
@@ -1041,6 +1045,141 @@ pub fn surface_of(c: &ChannelResidual) -> Option<ForceSurface> {
     force_surface(&input, c.sigma, &SurfaceOptions::default())
 }
 
+/// Velocity of a noise-free model trace by central differences (one-sided
+/// at the ends); the error at frequency ω is (ωΔt)²/6 of the velocity.
+fn velocity(t: &[f64], x: &[f64]) -> Vec<f64> {
+    let n = x.len().min(t.len());
+    (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            if b > a && t[b] > t[a] {
+                (x[b] - x[a]) / (t[b] - t[a])
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// The equivalent linear modal frequency ω_n and damping ratio ζ of a
+/// model trace: ω_d from its equilibrium crossings
+/// ([`crate::engine::crossing_period`]), ζ from the logarithmic decrement
+/// of its positive maxima above 5 % of the largest excursion, ω_n =
+/// ω_d/√(1 − ζ²). (0, 0) when the trace does not oscillate.
+pub fn modal_estimate(t: &[f64], x: &[f64]) -> (f64, f64) {
+    let (period, _) = crate::engine::crossing_period(t, x);
+    let Some(p) = period.filter(|p| *p > 0.0) else {
+        return (0.0, 0.0);
+    };
+    let big = x.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let peaks: Vec<f64> = (1..x.len().saturating_sub(1))
+        .filter(|&i| x[i] > x[i - 1] && x[i] >= x[i + 1] && x[i] > 0.05 * big)
+        .map(|i| x[i])
+        .collect();
+    let zeta = if peaks.len() >= 2 {
+        let delta = (peaks[0] / peaks[peaks.len() - 1]).ln() / (peaks.len() - 1) as f64;
+        (delta / (4.0 * PI * PI + delta * delta).sqrt()).clamp(0.0, 0.99)
+    } else {
+        0.0
+    };
+    let wd = 2.0 * PI / p;
+    (wd / (1.0 - zeta * zeta).sqrt(), zeta)
+}
+
+/// [`unexplained`] from a fitted model's traces at the records' samples:
+/// `channels` are the model's recorder channels (name, unit) and
+/// `model[r][c]` channel c of record r at that record's sample times (what
+/// [`crate::fit::solution_at_records`] returns); `dof_channels` name the
+/// channels that are degrees of freedom (displacements). Each dof's
+/// velocity is the model trace's central difference, its ω_n and ζ the
+/// trace's equivalent linear ones ([`modal_estimate`]). Record channels the
+/// model does not record are skipped.
+pub fn from_traces(
+    records: &[crate::record::Trimmed],
+    channels: &[(&str, &str)],
+    model: &[Vec<Vec<f64>>],
+    dof_channels: &[&str],
+) -> Unexplained {
+    struct Owned {
+        channel: String,
+        x: Vec<f64>,
+        v: Vec<f64>,
+        omega_n: f64,
+        zeta: f64,
+    }
+    let index = |name: &str| channels.iter().position(|c| c.0 == name);
+    let mut per_record: Vec<(String, Vec<Owned>)> = Vec::new();
+    for (r, rec) in records.iter().enumerate() {
+        let stem = rec
+            .path
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let mut dofs = Vec::new();
+        for &d in dof_channels {
+            let (Some(ci), Some(ch)) = (index(d), rec.channels.iter().find(|c| c.name == d)) else {
+                continue;
+            };
+            let Some(x) = model.get(r).and_then(|m| m.get(ci)) else {
+                continue;
+            };
+            let (omega_n, zeta) = modal_estimate(&ch.t, x);
+            dofs.push(Owned {
+                channel: d.to_string(),
+                v: velocity(&ch.t, x),
+                x: x.clone(),
+                omega_n,
+                zeta,
+            });
+        }
+        per_record.push((stem, dofs));
+    }
+    let mut residuals: Vec<Vec<f64>> = Vec::new();
+    let mut keys: Vec<(usize, usize, usize)> = Vec::new(); // record, record channel, model channel
+    for (r, rec) in records.iter().enumerate() {
+        for (k, ch) in rec.channels.iter().enumerate() {
+            let Some(ci) = index(&ch.name) else { continue };
+            let Some(m) = model.get(r).and_then(|m| m.get(ci)) else {
+                continue;
+            };
+            residuals.push(ch.v.iter().zip(m).map(|(d, s)| d - s).collect());
+            keys.push((r, k, ci));
+        }
+    }
+    let series: Vec<Vec<DofSeries>> = per_record
+        .iter()
+        .map(|(_, ds)| {
+            ds.iter()
+                .map(|d| DofSeries {
+                    channel: &d.channel,
+                    x: &d.x,
+                    v: &d.v,
+                    omega_n: d.omega_n,
+                    zeta: d.zeta,
+                })
+                .collect()
+        })
+        .collect();
+    let inputs: Vec<ChannelResidual> = keys
+        .iter()
+        .zip(&residuals)
+        .map(|(&(r, k, ci), res)| {
+            let ch = &records[r].channels[k];
+            let n = res.len().min(ch.t.len());
+            ChannelResidual {
+                record: &per_record[r].0,
+                channel: &ch.name,
+                unit: channels[ci].1,
+                t: &ch.t[..n],
+                r: &res[..n],
+                sigma: ch.noise,
+                dofs: &series[r],
+            }
+        })
+        .collect();
+    unexplained(&inputs)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1223,6 +1362,29 @@ mod tests {
             "{}",
             c.what
         );
+    }
+
+    #[test]
+    fn from_traces_reads_the_modes_off_the_model() {
+        let (t, r, x, _) = case(&|_, v| -0.004 * v.signum(), SIGMA, 6);
+        let (w, z) = modal_estimate(&t, &x);
+        assert!((w / 5.4 - 1.0).abs() < 0.01 && (z / 0.05 - 1.0).abs() < 0.05, "{w} {z}");
+        let record = crate::record::Trimmed {
+            path: "dir/test1.csv".into(),
+            t0: 0.0,
+            channels: vec![crate::record::Channel {
+                name: "z".into(),
+                column: "z".into(),
+                t: t.clone(),
+                v: x.iter().zip(&r).map(|(a, b)| a + b).collect(),
+                noise: SIGMA,
+                quantum: 0.0,
+            }],
+        };
+        let u = from_traces(&[record], &[("z", "m")], &[vec![x]], &["z"]);
+        assert!(u.present);
+        assert_eq!(u.channels[0].kind, "friction", "{}", u.channels[0].what);
+        assert_eq!(u.channels[0].record, "test1.csv");
     }
 
     #[test]
