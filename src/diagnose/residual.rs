@@ -1368,7 +1368,10 @@ mod tests {
     fn from_traces_reads_the_modes_off_the_model() {
         let (t, r, x, _) = case(&|_, v| -0.004 * v.signum(), SIGMA, 6);
         let (w, z) = modal_estimate(&t, &x);
-        assert!((w / 5.4 - 1.0).abs() < 0.01 && (z / 0.05 - 1.0).abs() < 0.05, "{w} {z}");
+        assert!(
+            (w / 5.4 - 1.0).abs() < 0.01 && (z / 0.05 - 1.0).abs() < 0.05,
+            "{w} {z}"
+        );
         let record = crate::record::Trimmed {
             path: "dir/test1.csv".into(),
             t0: 0.0,
