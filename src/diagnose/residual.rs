@@ -462,10 +462,14 @@ fn response(t: &[f64], omega: f64, zeta: f64, g: &[f64], start: (f64, f64)) -> V
 /// Which single term g of the states explains the residual as the model's
 /// response to a missing force g (per unit inertia): r is fitted by an
 /// offset, the two free responses (what the fit's initial conditions
-/// absorb) and the response u_g to g; each term's share is the part of the
-/// residual's power beyond the noise (and beyond offset and free response)
-/// that u_g explains; a term below significance at [`ALPHA`] (counted by
-/// the effective sample size of the rest) gets share 0. This is the
+/// absorb) and the response u_g to g — for a term other than x and x′ with
+/// the responses to x and x′ as well (what the fit's restoring and damping
+/// pots absorb). A linear term's share is the part of the residual's power
+/// beyond the noise (and beyond offset and free response) that it
+/// explains, a non-linear term's the part of what the linear ones leave
+/// (beyond the noise) that it explains; a non-linear term with share ≥
+/// [`TERM_SHARE`] is put first. A term whose own increment is below significance at
+/// [`ALPHA`] (counted by the effective sample size of the rest) gets share 0. This is the
 /// linearised question "what would adding the term do", free of the noise
 /// a differentiator puts into the restoring-force surface.
 fn response_terms(t: &[f64], r: &[f64], dofs: &[DofSeries], own: usize, s2: f64) -> Vec<TermFit> {
@@ -494,35 +498,59 @@ fn response_terms(t: &[f64], r: &[f64], dofs: &[DofSeries], own: usize, s2: f64)
             series.push((format!("{}′", other.channel), other.v[..n].to_vec()));
         }
     }
+    // the responses to x and x′: what a fit that tunes the dof's restoring
+    // and damping has already taken out of the residual; a non-linear term
+    // is judged by what it adds to them
+    let ux = response(t, d.omega_n, d.zeta, &d.x[..n], (0.0, 0.0));
+    let uv = response(t, d.omega_n, d.zeta, &d.v[..n], (0.0, 0.0));
+    let fit_with = |extra: &[&[f64]]| -> (Vec<f64>, f64, Vec<f64>) {
+        let cols: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                let mut b = base_cols(i);
+                b.extend(extra.iter().map(|u| u[i]));
+                b
+            })
+            .collect();
+        let (cf, rest) = lsq(&cols, r);
+        let ss: f64 = rest.iter().map(|x| x * x).sum();
+        (cf, ss, rest)
+    };
+    let significant = |gain: f64, ss: f64, rest: &[f64]| -> bool {
+        let var = (ss / n as f64).max(s2);
+        let ne = effective_size(rest).n_eff.max(1.0);
+        gain / var * (ne / n as f64) > CHI2_1
+    };
+    let (_, ss_lin, _) = fit_with(&[&ux, &uv]);
+    let signal_lin = (ss_lin - n as f64 * s2).max(0.1 * ss_lin);
     let mut out: Vec<TermFit> = series
         .into_iter()
         .map(|(term, g)| {
             let u = response(t, d.omega_n, d.zeta, &g, (0.0, 0.0));
-            let cols: Vec<Vec<f64>> = (0..n)
-                .map(|i| {
-                    let mut b = base_cols(i);
-                    b.push(u[i]);
-                    b
-                })
-                .collect();
-            let (cf, rest) = lsq(&cols, r);
-            let ss: f64 = rest.iter().map(|x| x * x).sum();
-            let e = (ss0 - ss).max(0.0);
-            let var = (ss / n as f64).max(s2);
-            let ne = effective_size(&rest).n_eff.max(1.0);
-            let significant = e / var * (ne / n as f64) > CHI2_1;
+            let linear = term == "x" || term == "x′";
+            let (cf, ss, rest, gain) = if linear {
+                let (cf, ss, rest) = fit_with(&[&u]);
+                (cf[3], ss, rest, ss0 - ss)
+            } else {
+                let (cf, ss, rest) = fit_with(&[&ux, &uv, &u]);
+                (cf[5], ss, rest, ss_lin - ss)
+            };
+            let gain = gain.max(0.0);
+            let of = if linear { signal } else { signal_lin };
             TermFit {
                 term,
-                coefficient: cf[3],
-                share: if significant {
-                    (e / signal.max(e).max(1e-300)).clamp(0.0, 1.0)
+                coefficient: cf,
+                share: if significant(gain, ss, &rest) {
+                    (gain / of.max(gain).max(1e-300)).clamp(0.0, 1.0)
                 } else {
                     0.0
                 },
             }
         })
         .collect();
-    out.sort_by(|a, b| b.share.total_cmp(&a.share));
+    // a non-linear term that explains most of what the linear ones leave
+    // comes first: the linear part is what the fit's own pots can take
+    let strong = |t: &TermFit| t.term != "x" && t.term != "x′" && t.share >= TERM_SHARE;
+    out.sort_by(|a, b| strong(b).cmp(&strong(a)).then(b.share.total_cmp(&a.share)));
     out
 }
 
@@ -869,7 +897,11 @@ fn signature(
                 "damping",
                 format!(
                     "power at the {ch} frequency with a phase lead on {ch} of a quarter period: a missing damping-like term ({c:+.3e} × {ch}′ per unit inertia, {share:.0} %{})",
-                    if c > 0.0 { "; it feeds energy in" } else { "" }
+                    if c > 0.0 {
+                        "; it feeds energy in: more likely the other degree of freedom's missing term coupled in, or a time shift"
+                    } else {
+                        ""
+                    }
                 ),
                 format!(
                     "{ch}: tune the linear damping of `{ch}`, or a damping the library lacks (frequency-dependent, memory)"
@@ -878,7 +910,12 @@ fn signature(
             "sign x′" => (
                 "friction",
                 format!(
-                    "residual odd in velocity, constant size: friction-like (a force {c:+.3e} sign {ch}′ per unit inertia, {share:.0} %)"
+                    "residual odd in velocity, constant size: friction-like (a force {c:+.3e} sign {ch}′ per unit inertia, {share:.0} %{})",
+                    if c > 0.0 {
+                        "; it feeds energy in, so it is not friction in this equation: more likely the other degree of freedom's missing term coupled in"
+                    } else {
+                        ""
+                    }
                 ),
                 format!(
                     "{ch}: `coulomb_friction` in the `{ch}` equation (or static friction, a stick band)"
@@ -1090,15 +1127,20 @@ pub fn modal_estimate(t: &[f64], x: &[f64]) -> (f64, f64) {
 /// `channels` are the model's recorder channels (name, unit) and
 /// `model[r][c]` channel c of record r at that record's sample times (what
 /// [`crate::fit::solution_at_records`] returns); `dof_channels` name the
-/// channels that are degrees of freedom (displacements). Each dof's
-/// velocity is the model trace's central difference, its ω_n and ζ the
-/// trace's equivalent linear ones ([`modal_estimate`]). Record channels the
-/// model does not record are skipped.
+/// channels that are degrees of freedom (displacements) and `modes` their
+/// (ω_n, ζ) from the model's pots where known (for Hallberg's equation
+/// a x″ = n x′ + b x + …: ω_n = √(−b/a), ζ = −n/(2 a ω_n)); `None` (or a
+/// shorter slice) takes the trace's equivalent linear ones
+/// ([`modal_estimate`]) — right for a dof that decays freely, wrong for one
+/// driven by the other (it then oscillates at the other's frequency). Each
+/// dof's velocity is the model trace's central difference. Record channels
+/// the model does not record are skipped.
 pub fn from_traces(
     records: &[crate::record::Trimmed],
     channels: &[(&str, &str)],
     model: &[Vec<Vec<f64>>],
     dof_channels: &[&str],
+    modes: &[Option<(f64, f64)>],
 ) -> Unexplained {
     struct Owned {
         channel: String,
@@ -1116,14 +1158,18 @@ pub fn from_traces(
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
         let mut dofs = Vec::new();
-        for &d in dof_channels {
+        for (j, &d) in dof_channels.iter().enumerate() {
             let (Some(ci), Some(ch)) = (index(d), rec.channels.iter().find(|c| c.name == d)) else {
                 continue;
             };
             let Some(x) = model.get(r).and_then(|m| m.get(ci)) else {
                 continue;
             };
-            let (omega_n, zeta) = modal_estimate(&ch.t, x);
+            let (omega_n, zeta) = modes
+                .get(j)
+                .copied()
+                .flatten()
+                .unwrap_or_else(|| modal_estimate(&ch.t, x));
             dofs.push(Owned {
                 channel: d.to_string(),
                 v: velocity(&ch.t, x),
@@ -1384,7 +1430,7 @@ mod tests {
                 quantum: 0.0,
             }],
         };
-        let u = from_traces(&[record], &[("z", "m")], &[vec![x]], &["z"]);
+        let u = from_traces(&[record], &[("z", "m")], &[vec![x]], &["z"], &[]);
         assert!(u.present);
         assert_eq!(u.channels[0].kind, "friction", "{}", u.channels[0].what);
         assert_eq!(u.channels[0].record, "test1.csv");
