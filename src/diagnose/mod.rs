@@ -29,9 +29,12 @@
 //! Jacobian scaled by χ²_red).
 
 pub mod curves;
+pub mod evidence;
 pub mod library;
+pub mod residual;
 pub mod signature;
 pub mod summary;
+pub mod surface;
 
 use crate::error::{Classify, ErrorKind};
 use crate::fit::{FitError, FitOptions, FitReport, FittedPot, fit, solution_at_records};
