@@ -191,8 +191,14 @@ pub struct DiagnoseReport {
     /// The final model (baseline with the accepted findings), fitted.
     #[serde(rename = "final")]
     pub final_fit: ModelFit,
-    /// Whether no candidate was accepted.
+    /// True only when no candidate was accepted *and* the final model's
+    /// residual is at the noise and unstructured ([`Self::unexplained`]).
     pub nothing_missing: bool,
+    /// What the final model leaves unexplained: its residual tested for
+    /// size, whiteness, trends, spectral lines and correlation with the
+    /// states ([`residual::unexplained`]); `None` when the final model could
+    /// not be run on the records.
+    pub unexplained: Option<residual::Unexplained>,
     /// n: samples over all records and channels.
     pub samples: usize,
     /// Fits made (each candidate is fitted twice: whole and halves).
@@ -721,11 +727,28 @@ pub fn diagnose(
     let baseline_report = fit_model(file, &tune, records, options.dt, vec![1.0])
         .ok()
         .map(|f| f.report);
+    // The final residual, analysed (issue 11 item 1): modal frequencies
+    // and damping estimated from the model's own traces.
+    let dt = options.dt.unwrap_or(current.program.run.dt);
+    let unexplained = solution_at_records(&current.program, &current.report, records, dt)
+        .ok()
+        .map(|sol| {
+            let ch: Vec<(&str, &str)> = current
+                .program
+                .channels
+                .iter()
+                .map(|c| (c.name.as_str(), c.unit.as_str()))
+                .collect();
+            let dof_ch: Vec<&str> = dofs.iter().map(|d| d.channel.as_str()).collect();
+            residual::from_traces(records, &ch, &sol, &dof_ch, &[])
+        });
+    let remains = unexplained.as_ref().is_some_and(|u| u.present);
     Ok(DiagnoseReport {
         noise,
         baseline: baseline_fit,
         signatures,
-        nothing_missing: accepted.is_empty(),
+        nothing_missing: accepted.is_empty() && !remains,
+        unexplained,
         findings: acc,
         final_fit,
         samples: n,

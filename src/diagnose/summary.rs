@@ -32,8 +32,12 @@ pub struct DiagnoseSummary {
     pub fits: usize,
     /// Noise per record channel.
     pub noise: Vec<NoiseSummary>,
-    /// Whether nothing was found missing.
+    /// Whether nothing was found missing: no finding, and the final
+    /// residual at the noise and unstructured.
     pub nothing_missing: bool,
+    /// What the final model leaves unexplained (size, whiteness, trend,
+    /// lines, state correlations; where, what, suggestion).
+    pub unexplained: Option<super::residual::Unexplained>,
     /// Where the baseline misses the records, in words.
     pub signatures: Vec<String>,
     /// Wall time (s).
@@ -68,6 +72,7 @@ impl DiagnoseSummary {
                 })
                 .collect(),
             nothing_missing: r.nothing_missing,
+            unexplained: r.unexplained.clone(),
             signatures: r.signatures.clone(),
             wall_time_s: r.wall_time_s,
             diagram_name: name.to_string(),
@@ -112,10 +117,15 @@ impl fmt::Display for DiagnoseSummary {
             writeln!(out, "  - {s}")?;
         }
         let accepted: Vec<_> = r.findings.iter().filter(|f| f.accepted).collect();
-        if accepted.is_empty() {
+        if r.nothing_missing {
             writeln!(
                 out,
-                "Nothing is missing: no candidate improves the fit beyond what its extra pots explain and also predicts the held-out halves better."
+                "Nothing is missing: no candidate improves the fit beyond what its extra pots explain and also predicts the held-out halves better, and the final residual is at the noise and unstructured."
+            )?;
+        } else if accepted.is_empty() {
+            writeln!(
+                out,
+                "No candidate of the library is accepted, but the residual is not explained (below): what is missing is not in seda's vocabulary, or not separable from the noise."
             )?;
         }
         for (k, f) in accepted.iter().enumerate() {
@@ -165,6 +175,24 @@ impl fmt::Display for DiagnoseSummary {
                 "  {:<30} {:<6} round {}: {}",
                 f.physics, f.equation, f.round, f.verdict
             )?;
+        }
+        if let Some(u) = &r.unexplained
+            && u.present
+        {
+            writeln!(out, "What the final model leaves unexplained:")?;
+            for w in &u.what {
+                writeln!(out, "  - {w}")?;
+            }
+            for s in &u.where_ {
+                writeln!(
+                    out,
+                    "  at {} {} from {:.2} s to {:.2} s (local RMS up to {:.2}× the noise)",
+                    s.record, s.channel, s.from, s.to, s.peak_ratio
+                )?;
+            }
+            for s in &u.suggestion {
+                writeln!(out, "  try: {s}")?;
+            }
         }
         write!(
             out,
