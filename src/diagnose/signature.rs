@@ -11,21 +11,7 @@ use crate::fit::decay::{DecayOptions, analyse};
 use crate::fit::{FitReport, solution_at_records};
 use crate::record::Trimmed;
 
-fn corr(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len()) as f64;
-    if n < 3.0 {
-        return 0.0;
-    }
-    let ma = a.iter().sum::<f64>() / n;
-    let mb = b.iter().sum::<f64>() / n;
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma).powi(2);
-        sbb += (y - mb).powi(2);
-    }
-    sab / (saa * sbb).sqrt().max(1e-300)
-}
+use super::residual::pearson as corr;
 
 fn derivative(t: &[f64], v: &[f64]) -> Vec<f64> {
     let n = v.len();
