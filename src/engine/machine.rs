@@ -940,8 +940,18 @@ impl<'p> Machine<'p> {
         } = self;
         let p: &Program = program;
         let mut slots = Slots(sig);
-        for (&s, &xi) in state_slots.iter().zip(x) {
-            slots.set(s, xi);
+        // With one entry per state (always, from the steppers) the copy
+        // loops run for the length of `x`, a constant where the stepper's
+        // is ([`super::Rk4`] for a few states), so they unroll; otherwise
+        // the shorter of the two decides, as `zip` does.
+        if state_slots.len() == x.len() {
+            for (&s, &xi) in state_slots[..x.len()].iter().zip(x) {
+                slots.set(s, xi);
+            }
+        } else {
+            for (&s, &xi) in state_slots.iter().zip(x) {
+                slots.set(s, xi);
+            }
         }
         let start = if t == *last_t { *n_time_ops } else { 0 };
         *last_t = t;
@@ -959,8 +969,14 @@ impl<'p> Machine<'p> {
                 _ => exec(op, terms, &mut slots, t),
             }
         }
-        for (&s, d) in deriv_slots.iter().zip(dx.iter_mut()) {
-            *d = slots.get(s);
+        if deriv_slots.len() == dx.len() {
+            for (&s, d) in deriv_slots[..dx.len()].iter().zip(dx.iter_mut()) {
+                *d = slots.get(s);
+            }
+        } else {
+            for (&s, d) in deriv_slots.iter().zip(dx.iter_mut()) {
+                *d = slots.get(s);
+            }
         }
         Ok(())
     }

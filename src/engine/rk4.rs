@@ -14,6 +14,11 @@
 
 use super::EngineError;
 
+/// Most states for which [`Rk4::step_from_k1`] takes the fixed-size path
+/// (`Rk4::step_fixed`, one instance per size up to this); larger systems
+/// take the general one (`Rk4::step_any`).
+const MAX_FIXED: usize = 8;
+
 /// A first-order ODE system x' = f(t, x).
 pub trait System {
     /// The derivatives x' = f(t, x) into `dx` (same length as `x`); an
@@ -67,8 +72,68 @@ impl Rk4 {
     /// evaluated by the caller (who records the signals at t from it).
     /// The last stage is evaluated at exactly `t_next`, the time at which
     /// the next step's first stage will be evaluated.
+    ///
+    /// Systems of up to eight states take a path with the stages in arrays
+    /// of a size known when compiling (kept in registers, the stage loops
+    /// unrolled), chosen by the number of states; larger ones the general
+    /// path over the heap buffers. Both do the same operations in the same
+    /// order, so the results are the same to the bit.
     #[inline]
     pub fn step_from_k1<S: System>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        t_next: f64,
+        x: &mut [f64],
+    ) -> Result<(), EngineError> {
+        if x.len() != self.k1.len() || x.len() > MAX_FIXED {
+            return self.step_any(sys, t, t_next, x);
+        }
+        match x.len() {
+            1 => self.step_fixed::<1, S>(sys, t, t_next, x),
+            2 => self.step_fixed::<2, S>(sys, t, t_next, x),
+            3 => self.step_fixed::<3, S>(sys, t, t_next, x),
+            4 => self.step_fixed::<4, S>(sys, t, t_next, x),
+            5 => self.step_fixed::<5, S>(sys, t, t_next, x),
+            6 => self.step_fixed::<6, S>(sys, t, t_next, x),
+            7 => self.step_fixed::<7, S>(sys, t, t_next, x),
+            8 => self.step_fixed::<8, S>(sys, t, t_next, x),
+            _ => self.step_any(sys, t, t_next, x),
+        }
+    }
+
+    /// [`Rk4::step_from_k1`] for exactly `N` states (`x` and `self.k1` of
+    /// length `N`; panics otherwise): the stages live in local arrays, so
+    /// the stage loops are unrolled and need no vectorisation preamble.
+    #[inline(always)]
+    fn step_fixed<const N: usize, S: System>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        t_next: f64,
+        x: &mut [f64],
+    ) -> Result<(), EngineError> {
+        let x: &mut [f64; N] = x.try_into().expect("N states");
+        let k1: [f64; N] = self.k1[..].try_into().expect("N stage values");
+        let h = t_next - t;
+        let half = 0.5 * h;
+        let stage = |k: &[f64; N], c: f64| -> [f64; N] { std::array::from_fn(|i| x[i] + c * k[i]) };
+        let mut k2 = [0.0; N];
+        sys.derivatives(t + half, &stage(&k1, half), &mut k2)?;
+        let mut k3 = [0.0; N];
+        sys.derivatives(t + half, &stage(&k2, half), &mut k3)?;
+        let mut k4 = [0.0; N];
+        sys.derivatives(t_next, &stage(&k3, h), &mut k4)?;
+        let sixth = h / 6.0;
+        for i in 0..N {
+            x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        Ok(())
+    }
+
+    /// [`Rk4::step_from_k1`] for any number of states, with the stages in
+    /// the heap buffers.
+    fn step_any<S: System>(
         &mut self,
         sys: &mut S,
         t: f64,
