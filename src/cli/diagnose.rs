@@ -42,7 +42,9 @@ pub struct DiagnoseArgs {
     /// Write the patched diagram (runs with `seda run`, fitted pots included).
     #[arg(long, value_name = "FILE.yaml")]
     out: Option<PathBuf>,
-    /// Write the records against the diagram as given and as patched, with residual lanes (SVG).
+    /// Write the records against the diagram as given and as patched, with residual lanes (SVG);
+    /// beside it FILE_decay.svg (decay curves) and FILE_surface.svg (the restoring-force surface
+    /// of the force the final model misses, for the degree of freedom it misses most).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
     #[arg(long)]
@@ -54,6 +56,15 @@ pub struct DiagnoseArgs {
 enum VocabularyArg {
     Classic,
     Extended,
+}
+
+/// Where `--plot FILE.svg` puts the restoring-force surface: `FILE_surface.svg`.
+fn surface_path(plot: &Path) -> PathBuf {
+    let stem = plot
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    plot.with_file_name(format!("{stem}_surface.svg"))
 }
 
 /// Where `--plot FILE.svg` puts the decay curves: `FILE_decay.svg`.
@@ -74,6 +85,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     outputs.declare_all(a.out.iter().chain(&a.plot))?;
     if let Some(plot) = &a.plot {
         outputs.declare(&decay_path(plot))?;
+        outputs.declare(&surface_path(plot))?;
     }
     let dt = super::step(a.dt)?;
     if let Some(t) = a.threads
@@ -152,6 +164,19 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         outputs.stage(plot, pictures.chart.as_bytes())?;
         if let Some(d) = &pictures.decay {
             outputs.stage(&decay_path(plot), d.as_bytes())?;
+        }
+        // the surface of the degree of freedom the final model misses most
+        if let Some(s) = r
+            .surfaces
+            .iter()
+            .max_by(|x, y| x.rms_ratio.total_cmp(&y.rms_ratio))
+        {
+            let title = format!(
+                "{}: the force the final model misses, {} in {} (residual {:.2}× the noise)",
+                program.name, s.channel, s.record, s.rms_ratio
+            );
+            let svg = seda::plot::surface_svg(&s.surface, &title);
+            outputs.stage(&surface_path(plot), svg.as_bytes())?;
         }
     }
     outputs.commit()?;

@@ -199,6 +199,11 @@ pub struct DiagnoseReport {
     /// states ([`residual::unexplained`]); `None` when the final model could
     /// not be run on the records.
     pub unexplained: Option<residual::Unexplained>,
+    /// The restoring-force surface of the final model's missing force, per
+    /// record and recorded degree of freedom (Masri & Caughey; per unit
+    /// inertia; see [`surface`]); for pictures, not in the JSON.
+    #[serde(skip)]
+    pub surfaces: Vec<residual::NamedSurface>,
     /// n: samples over all records and channels.
     pub samples: usize,
     /// Fits made (each candidate is fitted twice: whole and halves).
@@ -730,7 +735,7 @@ pub fn diagnose(
     // The final residual, analysed (issue 11 item 1): modal frequencies
     // and damping estimated from the model's own traces.
     let dt = options.dt.unwrap_or(current.program.run.dt);
-    let unexplained = solution_at_records(&current.program, &current.report, records, dt)
+    let analysis = solution_at_records(&current.program, &current.report, records, dt)
         .ok()
         .map(|sol| {
             let ch: Vec<(&str, &str)> = current
@@ -740,8 +745,12 @@ pub fn diagnose(
                 .map(|c| (c.name.as_str(), c.unit.as_str()))
                 .collect();
             let dof_ch: Vec<&str> = dofs.iter().map(|d| d.channel.as_str()).collect();
-            residual::from_traces(records, &ch, &sol, &dof_ch, &[])
+            residual::from_traces_with_surfaces(records, &ch, &sol, &dof_ch, &[])
         });
+    let (unexplained, surfaces) = match analysis {
+        Some((u, s)) => (Some(u), s),
+        None => (None, Vec::new()),
+    };
     let remains = unexplained.as_ref().is_some_and(|u| u.present);
     Ok(DiagnoseReport {
         noise,
@@ -749,6 +758,7 @@ pub fn diagnose(
         signatures,
         nothing_missing: accepted.is_empty() && !remains,
         unexplained,
+        surfaces,
         findings: acc,
         final_fit,
         samples: n,

@@ -1144,6 +1144,42 @@ pub fn from_traces(
     dof_channels: &[&str],
     modes: &[Option<(f64, f64)>],
 ) -> Unexplained {
+    analyse_traces(records, channels, model, dof_channels, modes, false).0
+}
+
+/// A restoring-force surface of one record's degree of freedom.
+#[derive(Debug, Clone)]
+pub struct NamedSurface {
+    /// The record (file name).
+    pub record: String,
+    /// The degree of freedom's channel.
+    pub channel: String,
+    /// Its residual's RMS over the noise.
+    pub rms_ratio: f64,
+    /// The surface.
+    pub surface: ForceSurface,
+}
+
+/// As [`from_traces`], and the restoring-force surface ([`surface_of`]) of
+/// every recorded degree of freedom (per unit inertia).
+pub fn from_traces_with_surfaces(
+    records: &[crate::record::Trimmed],
+    channels: &[(&str, &str)],
+    model: &[Vec<Vec<f64>>],
+    dof_channels: &[&str],
+    modes: &[Option<(f64, f64)>],
+) -> (Unexplained, Vec<NamedSurface>) {
+    analyse_traces(records, channels, model, dof_channels, modes, true)
+}
+
+fn analyse_traces(
+    records: &[crate::record::Trimmed],
+    channels: &[(&str, &str)],
+    model: &[Vec<Vec<f64>>],
+    dof_channels: &[&str],
+    modes: &[Option<(f64, f64)>],
+    surfaces: bool,
+) -> (Unexplained, Vec<NamedSurface>) {
     struct Owned {
         channel: String,
         x: Vec<f64>,
@@ -1225,7 +1261,23 @@ pub fn from_traces(
             }
         })
         .collect();
-    unexplained(&inputs)
+    let named: Vec<NamedSurface> = if surfaces {
+        inputs
+            .iter()
+            .filter_map(|c| {
+                let surface = surface_of(c)?;
+                Some(NamedSurface {
+                    record: c.record.to_string(),
+                    channel: c.channel.to_string(),
+                    rms_ratio: rms(c.r) / c.sigma.max(1e-300),
+                    surface,
+                })
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    (unexplained(&inputs), named)
 }
 
 #[cfg(test)]

@@ -34,11 +34,14 @@ fn colour(v: f64) -> String {
 
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     let step = super::nice_step(hi - lo, 5.0);
-    let mut v = (lo / step).ceil() * step;
+    let first = (lo / step).ceil();
     let mut out = Vec::new();
-    while v <= hi + 1e-9 * step && out.len() < 20 {
-        out.push(v);
-        v += step;
+    // each tick as a whole multiple of the step (no accumulated round-off,
+    // so the tick at zero is exactly 0)
+    let mut k = 0.0;
+    while (first + k) * step <= hi + 1e-9 * step && out.len() < 20 {
+        out.push((first + k) * step);
+        k += 1.0;
     }
     out
 }

@@ -283,4 +283,11 @@ fn diagnose_reports_in_json_and_writes_a_runnable_patched_diagram() {
         "dashed: the diagram as given",
     ]);
     assert!(decay.circles > 0);
+    // and the restoring-force surface of the force the final model misses
+    let surface = Svg::read(&svg.with_file_name("diagnosed_surface.svg"));
+    surface.assert_texts(&[
+        "the force the final model misses",
+        "the samples' trajectory",
+    ]);
+    assert!(surface.has_text("ΔF"), "{:?}", surface.texts);
 }
