@@ -58,22 +58,14 @@ enum VocabularyArg {
     Extended,
 }
 
-/// Where `--plot FILE.svg` puts the restoring-force surface: `FILE_surface.svg`.
-fn surface_path(plot: &Path) -> PathBuf {
+/// A picture beside `--plot FILE.svg`: `FILE_<suffix>.svg` (`decay`: the
+/// decay curves; `surface`: the restoring-force surface).
+fn beside(plot: &Path, suffix: &str) -> PathBuf {
     let stem = plot
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    plot.with_file_name(format!("{stem}_surface.svg"))
-}
-
-/// Where `--plot FILE.svg` puts the decay curves: `FILE_decay.svg`.
-fn decay_path(plot: &Path) -> PathBuf {
-    let stem = plot
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    plot.with_file_name(format!("{stem}_decay.svg"))
+    plot.with_file_name(format!("{stem}_{suffix}.svg"))
 }
 
 pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
@@ -84,8 +76,8 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         .inputs(&a.pots.pots);
     outputs.declare_all(a.out.iter().chain(&a.plot))?;
     if let Some(plot) = &a.plot {
-        outputs.declare(&decay_path(plot))?;
-        outputs.declare(&surface_path(plot))?;
+        outputs.declare(&beside(plot, "decay"))?;
+        outputs.declare(&beside(plot, "surface"))?;
     }
     let dt = super::step(a.dt)?;
     if let Some(t) = a.threads
@@ -163,7 +155,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         )?;
         outputs.stage(plot, pictures.chart.as_bytes())?;
         if let Some(d) = &pictures.decay {
-            outputs.stage(&decay_path(plot), d.as_bytes())?;
+            outputs.stage(&beside(plot, "decay"), d.as_bytes())?;
         }
         // the surface of the degree of freedom the final model misses most
         if let Some(s) = r
@@ -176,7 +168,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
                 program.name, s.channel, s.record, s.rms_ratio
             );
             let svg = seda::plot::surface_svg(&s.surface, &title);
-            outputs.stage(&surface_path(plot), svg.as_bytes())?;
+            outputs.stage(&beside(plot, "surface"), svg.as_bytes())?;
         }
     }
     outputs.commit()?;

@@ -751,11 +751,7 @@ fn run_kernel(
             break;
         }
         taken += 1;
-        let t_next = if step + 1 == steps {
-            run.t_end
-        } else {
-            (step + 1) as f64 * run.dt
-        };
+        let t_next = run.step_end(step, steps);
         let h = t_next - t;
         // The step's start is kept only if a sample falls inside the step.
         let interpolate = sample_time(next_sample) < t_next - 1e-9 * run.dt;

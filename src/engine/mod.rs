@@ -188,6 +188,17 @@ impl RunSettings {
         (self.t_end / self.dt - 1e-9).ceil().max(1.0) as usize
     }
 
+    /// End time of step `step` (0-based) of `steps` ([`Self::steps`]):
+    /// (step + 1)·dt, and exactly `t_end` for the last step (no time
+    /// accumulated by repeated addition).
+    pub fn step_end(&self, step: usize, steps: usize) -> f64 {
+        if step + 1 == steps {
+            self.t_end
+        } else {
+            (step + 1) as f64 * self.dt
+        }
+    }
+
     /// The sample times of a run that records every `sample`, from 0 to
     /// `t_end` (the last sample at most `t_end`).
     pub fn sample_times(&self) -> Vec<f64> {
@@ -275,11 +286,7 @@ pub fn simulate_at(
             break;
         }
         taken += 1;
-        let t_next = if step + 1 == steps {
-            run.t_end
-        } else {
-            (step + 1) as f64 * run.dt
-        };
+        let t_next = run.step_end(step, steps);
         let h = t_next - t;
         // The step's start is kept only if a sample falls inside the step.
         if sample_time(next_sample) < t_next - 1e-9 * run.dt {

@@ -164,11 +164,7 @@ fn for_each_step(
         if step == steps {
             break;
         }
-        let t_next = if step + 1 == steps {
-            run.t_end
-        } else {
-            (step + 1) as f64 * run.dt
-        };
+        let t_next = run.step_end(step, steps);
         rk.step_from_k1(&mut m, t, t_next, &mut x)?;
         t = t_next;
     }
