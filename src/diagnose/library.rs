@@ -786,3 +786,85 @@ pub fn apply(base: &Diagram, patches: &[&Patch], values: &dyn Fn(&str) -> Option
     f.set_pot_values(values);
     f
 }
+
+/// A non-linear term the diagram already holds with a non-zero pot (item 4
+/// of issue 11: the baseline is questioned): its physics, equation and the
+/// pots of its coefficient.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExistingTerm {
+    /// One of [`NAMES`].
+    pub physics: &'static str,
+    /// The equation (channel).
+    pub equation: String,
+    /// The pots its coefficient is made of.
+    pub pots: Vec<String>,
+}
+
+/// The library's non-linear terms that the diagram holds already with a
+/// pot not at zero (damping in x'|x'|, x'³, sign x'; restoring in x², x³),
+/// found the way [`candidates`] finds them.
+pub fn existing_terms(file: &Diagram, dofs: &[Dof]) -> Vec<ExistingTerm> {
+    let nonzero = |name: &str| {
+        file.pot(name)
+            .is_some_and(|p| !matches!(p.value, Value::Number(x) if x == 0.0))
+    };
+    let mut out = Vec::new();
+    for d in dofs {
+        for (physics, f, of) in [
+            ("quadratic_damping", Function::XAbs, &d.vel),
+            ("cubic_damping", Function::Cube, &d.vel),
+            ("coulomb_friction", Function::Sign, &d.vel),
+            ("nonlinear_restoring_quadratic", Function::Square, &d.pos),
+            ("nonlinear_restoring_cubic", Function::Cube, &d.pos),
+        ] {
+            if let Some(pots) = term_pots(file, &d.summer, Some(f), of) {
+                let pots: Vec<String> = pots.into_iter().filter(|p| nonzero(p)).collect();
+                if !pots.is_empty() {
+                    out.push(ExistingTerm {
+                        physics,
+                        equation: d.channel.clone(),
+                        pots,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The coefficient of the plain term `signal` in `summer` (Σ over the pot
+/// blocks on `signal` that feed the summer, a negated input counted
+/// negative), with the pots' values from `value`; `None` when the summer
+/// has no such term or a value is unknown.
+pub fn term_value(
+    file: &Diagram,
+    summer: &str,
+    signal: &str,
+    value: &dyn Fn(&str) -> Option<f64>,
+) -> Option<f64> {
+    let s = file.block(summer)?;
+    let mut total = None;
+    for input in s.kind.inputs() {
+        let Some(b) = file.block(&input.block) else {
+            continue;
+        };
+        let Kind::Pot {
+            input: inner,
+            coefficient,
+        } = &b.kind
+        else {
+            continue;
+        };
+        if inner.block != signal {
+            continue;
+        }
+        let c = coefficient_value(&coefficient.value, value)?;
+        let sign = if input.negated != inner.negated {
+            -1.0
+        } else {
+            1.0
+        };
+        total = Some(total.unwrap_or(0.0) + sign * c);
+    }
+    total
+}

@@ -31,6 +31,7 @@
 pub mod curves;
 pub mod evidence;
 pub mod library;
+pub mod physics;
 pub mod residual;
 pub mod signature;
 pub mod summary;
@@ -92,17 +93,62 @@ pub struct ChannelRms {
     pub noise: f64,
 }
 
-/// The hold-out test of a candidate: baseline and candidate fitted to the
-/// first half of every record predict the second halves.
+/// The out-of-sample test of a candidate ([`physics`]): with its value
+/// from the other records (or blocks), does it predict a held-out one
+/// better? Where no record is informative, baseline and candidate fitted
+/// to the first half of every record predict the second halves.
 #[derive(Debug, Clone, Serialize)]
 pub struct Validation {
-    /// χ² of the second halves predicted from fits to the first halves,
-    /// without the candidate.
+    /// `leave-one-record-out`, `leave-one-block-out` or `second-halves`.
+    pub method: String,
+    /// χ² of the held-out data (the informative units, or the second
+    /// halves) without the candidate.
     pub chi2_without: f64,
-    /// The same with the candidate.
+    /// The same with the candidate (its value from the other units, or the
+    /// first halves).
     pub chi2_with: f64,
-    /// Whether the candidate predicts better (`chi2_with < chi2_without`).
+    /// Whether the candidate predicts better.
     pub passed: bool,
+}
+
+/// Another candidate that explains the records as well as a finding does.
+#[derive(Debug, Clone, Serialize)]
+pub struct Equivalent {
+    /// Its physics, one of [`library::NAMES`].
+    pub physics: String,
+    /// Its equation (channel).
+    pub equation: String,
+    /// Its ΔBIC against the same model.
+    pub delta_bic: f64,
+}
+
+/// A non-linear term the diagram already holds, tested for removal.
+#[derive(Debug, Clone, Serialize)]
+pub struct BaselineTerm {
+    /// What the term is, one of [`library::NAMES`].
+    pub physics: String,
+    /// Its equation (channel).
+    pub equation: String,
+    /// Its pots (tuned, non-zero in the diagram).
+    pub pots: Vec<String>,
+    /// BIC of the final model with the term's pots at zero minus BIC of the
+    /// final model (positive: the term is needed); NaN when the model
+    /// without it could not be fitted.
+    pub delta_bic_removed: f64,
+    /// Whether the evidence demands the term (ΔBIC of removal above the
+    /// threshold).
+    pub needed: bool,
+}
+
+/// A pot of the final model that ended on one of its bounds.
+#[derive(Debug, Clone, Serialize)]
+pub struct OnBound {
+    /// The pot.
+    pub pot: String,
+    /// Its value (= the bound).
+    pub value: f64,
+    /// `min` or `max`.
+    pub bound: String,
 }
 
 /// A candidate's new pots as fitted. Serialised as two columns in the
@@ -152,10 +198,24 @@ pub struct Finding {
     /// BIC with the candidate minus BIC without (negative: better; NaN
     /// when it could not be fitted).
     pub delta_bic: f64,
-    /// The hold-out test, when both halves could be fitted.
+    /// The out-of-sample test, when it could be made.
     pub validation: Option<Validation>,
     /// Whether the evidence demands it.
     pub accepted: bool,
+    /// `physical` (one value for all records, and it predicts held-out
+    /// records) or `effective` (a stand-in: its value differs between
+    /// records beyond its uncertainty, or it helps only in-sample); `None`
+    /// for a candidate not tested ([`physics`]).
+    pub kind: Option<String>,
+    /// Why it is of that kind, in words.
+    pub kind_reason: String,
+    /// The candidate fitted to each record (or block) alone.
+    pub consistency: Option<physics::Consistency>,
+    /// The leave-one-out transfer test.
+    pub transfer: Option<physics::Transfer>,
+    /// Other candidates that explain the records as well (ΔBIC within
+    /// [`EQUIVALENT_BIC`]).
+    pub equivalents: Vec<Equivalent>,
     /// Why it was not accepted (empty when accepted).
     pub verdict: String,
     /// What the term stands for physically, in a sentence.
@@ -171,7 +231,10 @@ pub struct ModelFit {
     pub rms: Vec<ChannelRms>,
     /// χ² = Σ((model − record)/σ)² over all records and channels.
     pub chi2: f64,
-    /// BIC = n ln(χ²/n) + k ln n.
+    /// Effective samples of the residual (Σ over channels of n / (1 + 2 Σ
+    /// ρ_k), [`evidence`]).
+    pub n_eff: f64,
+    /// BIC = n_eff ln(χ²/n) + k ln n_eff ([`evidence::evidence`]).
     pub bic: f64,
     /// k: tuned pots and fitted initial conditions.
     pub parameters: usize,
@@ -194,10 +257,24 @@ pub struct DiagnoseReport {
     /// True only when no candidate was accepted *and* the final model's
     /// residual is at the noise and unstructured ([`Self::unexplained`]).
     pub nothing_missing: bool,
+    /// How the records were split for the physics tests ([`physics`]).
+    pub split: physics::Split,
+    /// When effective terms were accepted: the model with only the
+    /// physical findings, whose residual [`Self::unexplained`] analyses.
+    pub physical_fit: Option<ModelFit>,
+    /// The non-linear terms the diagram already holds, tested for removal.
+    pub baseline_terms: Vec<BaselineTerm>,
+    /// Pots of the final model on a bound.
+    pub on_bound: Vec<OnBound>,
+    /// Cautions: cross terms far from reciprocal, baseline terms the
+    /// records do not demand, pots on bounds.
+    pub warnings: Vec<String>,
     /// What the final model leaves unexplained: its residual tested for
     /// size, whiteness, trends, spectral lines and correlation with the
-    /// states ([`residual::unexplained`]); `None` when the final model could
-    /// not be run on the records.
+    /// states ([`residual::unexplained`]); where effective terms were
+    /// accepted, the residual of the physical findings alone
+    /// ([`Self::physical_fit`]). `None` when the model could not be run on
+    /// the records.
     pub unexplained: Option<residual::Unexplained>,
     /// The restoring-force surface of the final model's missing force, per
     /// record and recorded degree of freedom (Masri & Caughey; per unit
@@ -305,13 +382,56 @@ impl Classify for DiagnoseError {
     }
 }
 
+/// Two candidates explain the records equally when their ΔBIC differ by
+/// less than this (2: "not worth more than a bare mention" on the
+/// Kass–Raftery scale).
+pub const EQUIVALENT_BIC: f64 = 2.0;
+
+/// Candidates that pass the evidence and are put to the physics tests in a
+/// round at most, best first (each test is two fits per record).
+pub const PHYSICS_TESTS: usize = 3;
+
 /// A model: the diagram with some patches, fitted.
+#[derive(Clone)]
 struct Fitted {
     report: FitReport,
     chi2: f64,
     rms: Vec<ChannelRms>,
     params: usize,
     program: crate::engine::Program,
+    /// Residual (model − record) and noise of every channel of every
+    /// record: `resid[record][channel]`, in the records' channel order.
+    resid: Vec<Vec<(Vec<f64>, f64)>>,
+    evidence: evidence::Evidence,
+}
+
+impl Fitted {
+    /// The model's fit summary for the report.
+    fn summary(&self) -> ModelFit {
+        ModelFit {
+            rms: self.rms.clone(),
+            chi2: self.chi2,
+            n_eff: self.evidence.n_eff,
+            bic: self.evidence.bic,
+            parameters: self.params,
+        }
+    }
+
+    /// The evidence of the model on one unit (a record, or a block of one).
+    fn on_unit(&self, u: &physics::Unit, parameters: usize) -> evidence::Evidence {
+        let Some(rec) = self.resid.get(u.record) else {
+            return evidence::evidence(&[], parameters);
+        };
+        let ch: Vec<(&[f64], f64)> = rec
+            .iter()
+            .map(|(r, s)| {
+                let hi = u.range.end.min(r.len());
+                let lo = u.range.start.min(hi);
+                (&r[lo..hi], *s)
+            })
+            .collect();
+        evidence::evidence(&ch, parameters)
+    }
 }
 
 fn fit_model(
@@ -334,32 +454,46 @@ fn fit_model(
     };
     let start = program.pot_values(&[]);
     let report = fit(&program, start, records, &options, &mut |_, _| {})?;
-    let (chi2, rms) = chi2_of(&program, &report, records, dt, 0.0)?;
+    let (chi2, rms, resid) = chi2_of(&program, &report, records, dt, 0.0)?;
     let params = report.pots.len() + report.initial.len();
+    let channels: Vec<(&[f64], f64)> = resid
+        .iter()
+        .flatten()
+        .map(|(r, s)| (r.as_slice(), *s))
+        .collect();
+    let evidence = evidence::evidence(&channels, params);
     Ok(Fitted {
         report,
         chi2,
         rms,
         params,
         program,
+        resid,
+        evidence,
     })
 }
 
-/// χ² (and RMS per channel) of a fitted model on `full` records, counting
-/// only samples at t ≥ `from_fraction` of each record's duration (the
-/// report's initial conditions are those of the same records' starts).
+/// Residuals per record and channel: (model − record, noise σ).
+type Residuals = Vec<Vec<(Vec<f64>, f64)>>;
+
+/// χ² (and RMS per channel, and the residuals) of a fitted model on `full`
+/// records, counting only samples at t ≥ `from_fraction` of each record's
+/// duration (the report's initial conditions are those of the same
+/// records' starts).
 fn chi2_of(
     program: &crate::engine::Program,
     report: &FitReport,
     full: &[Trimmed],
     dt: Option<f64>,
     from_fraction: f64,
-) -> Result<(f64, Vec<ChannelRms>), ModelError> {
+) -> Result<(f64, Vec<ChannelRms>, Residuals), ModelError> {
     let dt = dt.unwrap_or(program.run.dt);
     let sol = solution_at_records(program, report, full, dt)?;
     let mut chi2 = 0.0;
     let mut rms = Vec::new();
+    let mut resid = Vec::new();
     for (r, rec) in full.iter().enumerate() {
+        let mut per = Vec::new();
         for ch in &rec.channels {
             let tc = program
                 .channels
@@ -370,6 +504,7 @@ fn chi2_of(
             let sigma = ch.noise.max(1e-300);
             let mut ss = 0.0;
             let mut n = 0;
+            let mut res = Vec::new();
             for (i, (&t, &d)) in ch.t.iter().zip(&ch.v).enumerate() {
                 if t >= from_fraction * t_end {
                     let Some(&s) = sol.get(r).and_then(|x| x.get(tc)).and_then(|x| x.get(i)) else {
@@ -379,6 +514,7 @@ fn chi2_of(
                     chi2 += (e / sigma).powi(2);
                     ss += e * e;
                     n += 1;
+                    res.push(e);
                 }
             }
             rms.push(ChannelRms {
@@ -387,9 +523,11 @@ fn chi2_of(
                 rms: (ss / n.max(1) as f64).sqrt(),
                 noise: ch.noise,
             });
+            per.push((res, sigma));
         }
+        resid.push(per);
     }
-    Ok((chi2, rms))
+    Ok((chi2, rms, resid))
 }
 
 fn first_half(records: &[Trimmed]) -> Vec<Trimmed> {
@@ -417,18 +555,55 @@ fn validate(
     let half = first_half(records);
     let f = fit_model(file, tune, &half, dt, vec![1.0])?;
     // The report's initial conditions are those of the halves: same starts.
-    let (chi2, _) = chi2_of(&f.program, &f.report, records, dt, 0.5)?;
+    let (chi2, _, _) = chi2_of(&f.program, &f.report, records, dt, 0.5)?;
     Ok(chi2)
 }
 
-/// BIC with the measured noise: n ln(χ²/n) + k ln n. Where the model fits
-/// to the noise (χ²/n ≈ 1) a change is Δχ² + Δk ln n, the textbook form
-/// with known σ; where it misses by far more than the noise, the log form
-/// judges a term by the share of the misfit it explains, not by a χ² that
-/// any extra parameter lowers by thousands.
-fn bic(chi2: f64, params: usize, n: usize) -> f64 {
-    let n = n as f64;
-    n * (chi2 / n).ln() + params as f64 * n.ln()
+/// Whether every record's second half still moves (RMS about its final
+/// mean above [`physics::MOVING`] × the noise in some channel): only then
+/// can a fit to the first halves be judged on the second.
+fn second_halves_move(records: &[Trimmed]) -> bool {
+    records.iter().all(|r| {
+        r.channels.iter().any(|c| {
+            let h = &c.v[c.v.len() / 2..];
+            let m = physics::final_mean(&c.v);
+            let n = h.len().max(1) as f64;
+            let rms = (h.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt();
+            rms > physics::MOVING * c.noise
+        })
+    })
+}
+
+/// Run `f` on every item, on up to `threads` threads; results in order.
+fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: &(dyn Fn(&T) -> R + Sync)) -> Vec<Option<R>> {
+    let threads = threads.max(1).min(items.len().max(1));
+    let mut out: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();
+    if threads == 1 {
+        for (o, it) in out.iter_mut().zip(items) {
+            *o = Some(f(it));
+        }
+        return out;
+    }
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|k| {
+                s.spawn(move || {
+                    items
+                        .iter()
+                        .enumerate()
+                        .filter(|(i, _)| i % threads == k)
+                        .map(|(i, it)| (i, f(it)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for h in handles {
+            for (i, r) in h.join().unwrap_or_default() {
+                out[i] = Some(r);
+            }
+        }
+    });
+    out
 }
 
 /// Diagnose `file` (parsed, `extends` resolved) against `records`.
@@ -489,12 +664,7 @@ pub fn diagnose(
     let baseline = fit_model(file, &tune, records, options.dt, vec![0.3, 0.6, 1.0])
         .map_err(DiagnoseError::Baseline)?;
     fits += 1;
-    let baseline_fit = ModelFit {
-        rms: baseline.rms.clone(),
-        chi2: baseline.chi2,
-        bic: bic(baseline.chi2, baseline.params, n),
-        parameters: baseline.params,
-    };
+    let baseline_fit = baseline.summary();
     let signatures = signature::signatures(
         &baseline.program,
         &baseline.report,
@@ -502,13 +672,20 @@ pub fn diagnose(
         &dofs,
         options.dt,
     );
+    let time_dependent = file
+        .blocks
+        .iter()
+        .any(|b| matches!(b.kind, crate::model::Kind::Time));
+    let (units, split) = physics::units(records, time_dependent);
     let mut all = library::candidates(file, &dofs);
     all.retain(|c| options.vocabulary.includes(c.physics));
     let mut accepted: Vec<usize> = Vec::new();
     let mut findings: Vec<Finding> = Vec::new();
     let mut current = baseline;
     let mut current_tune = tune.clone();
-    let mut current_val: Option<f64> = None;
+    // the model with the physical findings only, kept when the first
+    // effective term is accepted
+    let mut physical_model: Option<Fitted> = None;
     let mut round = 0;
     loop {
         round += 1;
@@ -519,15 +696,11 @@ pub fn diagnose(
             accepted.iter().map(|&i| &all[i].patch).collect();
         let fitted_values = fitted_lookup(&current);
         let current_file = library::apply(file, &patched_now, &fitted_values);
-        if current_val.is_none() {
-            current_val = validate(&current_file, &current_tune, records, options.dt).ok();
-            fits += 1;
-        }
         let tried: Vec<usize> = (0..all.len()).filter(|i| !accepted.contains(i)).collect();
         progress(&format!("round {round}: trying {} candidates", tried.len()));
         let results = try_all(&all, &tried, &current_file, &current_tune, records, options);
-        fits += 2 * tried.len();
-        let mut best: Option<(usize, f64, Fitted, Finding)> = None;
+        fits += tried.len();
+        let mut round_findings: Vec<(usize, Finding, Option<Fitted>)> = Vec::new();
         for (ci, res) in tried.iter().zip(results) {
             let cand = &all[*ci];
             let mut f = Finding {
@@ -541,14 +714,20 @@ pub fn diagnose(
                 validation: None,
                 accepted: false,
                 verdict: String::new(),
+                kind: None,
+                kind_reason: String::new(),
+                consistency: None,
+                transfer: None,
+                equivalents: Vec::new(),
                 explanation: cand.explanation.clone(),
                 round,
             };
-            match res {
+            let fitted = match res {
                 Err(e) => {
                     f.verdict = format!("could not be fitted: {e}");
+                    None
                 }
-                Ok((fitted, val)) => {
+                Ok(fitted) => {
                     f.fitted = FittedPots(
                         f.pots
                             .iter()
@@ -556,68 +735,136 @@ pub fn diagnose(
                             .collect(),
                     );
                     f.rms_after = fitted.rms.clone();
-                    f.delta_bic =
-                        bic(fitted.chi2, fitted.params, n) - bic(current.chi2, current.params, n);
+                    f.delta_bic = evidence::delta_bic(&current.evidence, &fitted.evidence);
                     let on_bound = cand
                         .dissipative
                         .iter()
                         .any(|p| fitted.report.pot(p).is_some_and(|p| p.value == 0.0));
-                    f.validation = match (current_val, val) {
-                        (Some(w), Some(v)) => Some(Validation {
-                            chi2_without: w,
-                            chi2_with: v,
-                            passed: v < w,
-                        }),
-                        _ => None,
-                    };
-                    let val_ok = f.validation.as_ref().is_some_and(|v| v.passed);
                     f.verdict = if on_bound {
                         "rejected: the fit wants it to feed energy in (it ends on its dissipative bound)".into()
-                    } else if f.delta_bic > -options.bic_threshold {
+                    } else if f.delta_bic.is_nan() || f.delta_bic > -options.bic_threshold {
                         format!(
                             "not needed: ΔBIC = {:+.1} (accepting needs < −{})",
                             f.delta_bic, options.bic_threshold
                         )
-                    } else if !val_ok {
-                        "rejected: it does not predict the second halves of the records better"
-                            .into()
                     } else {
                         String::new()
                     };
-                    if f.verdict.is_empty() && best.as_ref().is_none_or(|b| f.delta_bic < b.1) {
-                        let d = f.delta_bic;
-                        if let Some((_, _, _, mut prev)) = best.take() {
-                            prev.verdict = format!(
-                                "passed (ΔBIC {:+.1}) but another candidate explained more",
-                                prev.delta_bic
-                            );
-                            findings.push(prev);
-                        }
-                        best = Some((*ci, d, fitted, f));
-                        continue;
-                    } else if f.verdict.is_empty() {
-                        f.verdict = format!(
-                            "passed (ΔBIC {:+.1}) but another candidate explained more",
-                            f.delta_bic
-                        );
-                    }
+                    Some(fitted)
                 }
+            };
+            round_findings.push((*ci, f, fitted));
+        }
+        // the candidates that pass the evidence, best first
+        let mut passing: Vec<usize> = (0..round_findings.len())
+            .filter(|&k| round_findings[k].1.verdict.is_empty())
+            .collect();
+        passing.sort_by(|&a, &b| {
+            round_findings[a]
+                .1
+                .delta_bic
+                .total_cmp(&round_findings[b].1.delta_bic)
+        });
+        let mut ctx = Round {
+            file: &current_file,
+            tune: &current_tune,
+            records,
+            units: &units,
+            split: &split,
+            dt: options.dt,
+            threads: options.threads,
+            threshold: options.bic_threshold,
+            current: &current,
+            base_units: None,
+            halves_without: None,
+            fits: 0,
+        };
+        let mut chosen: Option<usize> = None;
+        let mut first_effective: Option<usize> = None;
+        for &k in passing.iter().take(PHYSICS_TESTS) {
+            let (ci, _, fitted) = &round_findings[k];
+            let Some(fitted) = fitted else { continue };
+            progress(&format!(
+                "testing {} in the {} equation on each {}",
+                all[*ci].physics,
+                all[*ci].equation,
+                if split.by == "blocks" {
+                    "block"
+                } else {
+                    "record"
+                }
+            ));
+            let t = test_physics(&mut ctx, &all[*ci], fitted);
+            let f = &mut round_findings[k].1;
+            f.kind = Some(t.kind.to_string());
+            f.kind_reason = t.reason;
+            f.consistency = t.consistency;
+            f.transfer = t.transfer;
+            f.validation = t.validation;
+            if t.kind == PHYSICAL {
+                chosen = Some(k);
+                break;
+            }
+            if first_effective.is_none() {
+                first_effective = Some(k);
+            }
+        }
+        fits += ctx.fits;
+        let Some(chosen) = chosen.or(first_effective) else {
+            for (_, f, _) in round_findings {
+                findings.push(f);
+            }
+            break;
+        };
+        let best_bic = round_findings[chosen].1.delta_bic;
+        let equivalents: Vec<Equivalent> = round_findings
+            .iter()
+            .enumerate()
+            .filter(|(k, (_, f, _))| {
+                *k != chosen
+                    && f.delta_bic < -options.bic_threshold
+                    && (f.delta_bic - best_bic).abs() <= EQUIVALENT_BIC
+            })
+            .map(|(_, (_, f, _))| Equivalent {
+                physics: f.physics.clone(),
+                equation: f.equation.clone(),
+                delta_bic: f.delta_bic,
+            })
+            .collect();
+        let chosen_effective = round_findings[chosen].1.kind.as_deref() == Some(EFFECTIVE);
+        let mut accepted_fit = None;
+        for (k, (ci, mut f, fitted)) in round_findings.into_iter().enumerate() {
+            if k == chosen {
+                f.accepted = true;
+                f.equivalents = equivalents.clone();
+                accepted.push(ci);
+                accepted_fit = fitted;
+                progress(&format!(
+                    "accepted {} in the {} equation",
+                    f.physics, f.equation
+                ));
+            } else if f.verdict.is_empty() {
+                f.verdict = if f.kind.as_deref() == Some(EFFECTIVE) {
+                    format!(
+                        "passed (ΔBIC {:+.1}) but is an effective term: {}",
+                        f.delta_bic, f.kind_reason
+                    )
+                } else {
+                    format!(
+                        "passed (ΔBIC {:+.1}) but another candidate explained more",
+                        f.delta_bic
+                    )
+                };
             }
             findings.push(f);
         }
-        let Some((ci, _, fitted, mut f)) = best else {
-            break;
-        };
-        f.accepted = true;
-        progress(&format!(
-            "accepted {} in the {} equation",
-            f.physics, f.equation
-        ));
-        accepted.push(ci);
+        let Some(fitted) = accepted_fit else { break };
+        if chosen_effective && physical_model.is_none() {
+            physical_model = Some(current.clone());
+        }
+        let ci = *accepted.last().unwrap_or(&0);
         current_tune.extend(all[ci].pots());
-        current_val = f.validation.as_ref().map(|v| v.chi2_with);
         current = fitted;
-        findings.push(f);
         // Re-test the earlier choices: drop one if the model is as good without it.
         if accepted.len() > 1 {
             for k in 0..accepted.len() - 1 {
@@ -647,8 +894,7 @@ pub fn diagnose(
                     .collect();
                 fits += 1;
                 if let Ok(m) = fit_model(&f_without, &tune_without, records, options.dt, vec![1.0])
-                    && bic(m.chi2, m.params, n)
-                        < bic(current.chi2, current.params, n) + options.bic_threshold
+                    && evidence::delta_bic(&current.evidence, &m.evidence) < options.bic_threshold
                 {
                     let dropped = accepted.remove(k);
                     if let Some(f) = findings.iter_mut().find(|f| {
@@ -663,7 +909,6 @@ pub fn diagnose(
                     }
                     current_tune = tune_without;
                     current = m;
-                    current_val = None;
                     break;
                 }
             }
@@ -677,6 +922,10 @@ pub fn diagnose(
         }) {
             acc.push(findings.remove(pos));
         }
+    }
+    let any_effective = acc.iter().any(|f| f.kind.as_deref() == Some(EFFECTIVE));
+    if !any_effective {
+        physical_model = None;
     }
     // a total order (a candidate whose fit failed has ΔBIC NaN: it sorts last)
     let key = |f: &Finding| {
@@ -694,11 +943,21 @@ pub fn diagnose(
     let mut notes = Vec::new();
     for &i in &accepted {
         let c = &all[i];
+        let kind = acc
+            .iter()
+            .find(|f| f.accepted && f.physics == c.physics && f.equation == c.equation)
+            .and_then(|f| f.kind.clone())
+            .unwrap_or_default();
+        let tag = if kind == EFFECTIVE {
+            " (an effective term, not physics)"
+        } else {
+            ""
+        };
         for b in c.patch.new_blocks() {
             notes.push((
                 b.id.clone(),
                 format!(
-                    "seda diagnose: {} in the {} equation — {}",
+                    "seda diagnose: {} in the {} equation{tag} — {}",
                     c.physics, c.equation, c.explanation
                 ),
             ));
@@ -707,18 +966,66 @@ pub fn diagnose(
             notes.push((
                 p,
                 format!(
-                    "seda diagnose: {} in the {} equation",
+                    "seda diagnose: {} in the {} equation{tag}",
                     c.physics, c.equation
                 ),
             ));
         }
     }
-    let final_fit = ModelFit {
-        rms: current.rms.clone(),
-        chi2: current.chi2,
-        bic: bic(current.chi2, current.params, n),
-        parameters: current.params,
-    };
+    // Question the baseline: every non-linear term the diagram holds,
+    // removed from the final model.
+    let mut warnings = Vec::new();
+    let mut baseline_terms = Vec::new();
+    for term in library::existing_terms(file, &dofs) {
+        if !term.pots.iter().all(|p| current_tune.contains(p)) {
+            continue;
+        }
+        let zero = |n: &str| {
+            if term.pots.iter().any(|p| p == n) {
+                Some(0.0)
+            } else {
+                fv(n)
+            }
+        };
+        let without = library::apply(file, &patches, &zero);
+        let tune_without: Vec<String> = current_tune
+            .iter()
+            .filter(|p| !term.pots.contains(p))
+            .cloned()
+            .collect();
+        fits += 1;
+        let d = match fit_model(&without, &tune_without, records, options.dt, vec![1.0]) {
+            Ok(m) => evidence::delta_bic(&current.evidence, &m.evidence),
+            Err(_) => f64::NAN,
+        };
+        let needed = d.is_nan() || d > options.bic_threshold;
+        if !needed {
+            warnings.push(format!(
+                "the records do not demand the diagram's {} in the {} equation ({}): without it the final model is as good (ΔBIC of removal {:+.1}, needed > +{}); consider removing it",
+                term.physics,
+                term.equation,
+                term.pots.join(", "),
+                d,
+                options.bic_threshold
+            ));
+        }
+        baseline_terms.push(BaselineTerm {
+            physics: term.physics.to_string(),
+            equation: term.equation,
+            pots: term.pots,
+            delta_bic_removed: d,
+            needed,
+        });
+    }
+    let on_bound = pots_on_bounds(&current);
+    for b in &on_bound {
+        warnings.push(format!(
+            "pot `{}` ended on its {} bound ({}): the records push it beyond what the diagram allows; the model may be missing what it stands in for",
+            b.pot, b.bound, b.value
+        ));
+    }
+    warnings.extend(reciprocity(&patched, &dofs, &current));
+    let final_fit = current.summary();
     let noise = baseline_fit
         .rms
         .iter()
@@ -732,13 +1039,15 @@ pub fn diagnose(
     let baseline_report = fit_model(file, &tune, records, options.dt, vec![1.0])
         .ok()
         .map(|f| f.report);
-    // The final residual, analysed (issue 11 item 1): modal frequencies
-    // and damping estimated from the model's own traces.
-    let dt = options.dt.unwrap_or(current.program.run.dt);
-    let analysis = solution_at_records(&current.program, &current.report, records, dt)
+    // The residual analysed (issue 11 item 1): of the final model, or of
+    // the physical findings alone where effective terms were accepted;
+    // modal frequencies and damping estimated from the model's own traces.
+    let analysed = physical_model.as_ref().unwrap_or(&current);
+    let dt = options.dt.unwrap_or(analysed.program.run.dt);
+    let analysis = solution_at_records(&analysed.program, &analysed.report, records, dt)
         .ok()
         .map(|sol| {
-            let ch: Vec<(&str, &str)> = current
+            let ch: Vec<(&str, &str)> = analysed
                 .program
                 .channels
                 .iter()
@@ -757,6 +1066,11 @@ pub fn diagnose(
         baseline: baseline_fit,
         signatures,
         nothing_missing: accepted.is_empty() && !remains,
+        split,
+        physical_fit: physical_model.as_ref().map(|m| m.summary()),
+        baseline_terms,
+        on_bound,
+        warnings,
         unexplained,
         surfaces,
         findings: acc,
@@ -777,6 +1091,326 @@ pub fn diagnose(
     })
 }
 
+/// [`Finding::kind`] of a term that passes the physics tests.
+pub const PHYSICAL: &str = "physical";
+/// [`Finding::kind`] of a stand-in.
+pub const EFFECTIVE: &str = "effective";
+
+/// What the physics tests of one round share: the current model, its fits
+/// to each unit alone (made when first needed), its second-half χ².
+struct Round<'a> {
+    file: &'a Diagram,
+    tune: &'a [String],
+    records: &'a [Trimmed],
+    units: &'a [physics::Unit],
+    split: &'a physics::Split,
+    dt: Option<f64>,
+    threads: usize,
+    threshold: f64,
+    current: &'a Fitted,
+    base_units: Option<Vec<Option<Fitted>>>,
+    halves_without: Option<Option<f64>>,
+    fits: usize,
+}
+
+/// The outcome of [`test_physics`].
+struct Tested {
+    kind: &'static str,
+    reason: String,
+    consistency: Option<physics::Consistency>,
+    transfer: Option<physics::Transfer>,
+    validation: Option<Validation>,
+}
+
+/// Physics or stand-in ([`physics`]): fit the candidate to each unit
+/// alone (consistency), transfer its value to each held-out unit, or
+/// predict the second halves where no unit is informative.
+fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
+    let pots = cand.pots();
+    let lookup = fitted_lookup(fc);
+    let cand_file = library::apply(ctx.file, &[&cand.patch], &lookup);
+    let mut tune_c = ctx.tune.to_vec();
+    tune_c.extend(pots.iter().cloned());
+    let dt = ctx.dt;
+    let unit_word = if ctx.split.by == "blocks" {
+        "blocks of the record"
+    } else {
+        "records"
+    };
+    let labels: Vec<String> = ctx.units.iter().map(|u| u.label.clone()).collect();
+    // consistency: the candidate fitted to each unit alone
+    let per_unit = par_map(ctx.units, ctx.threads, &|u: &physics::Unit| {
+        fit_model(&cand_file, &tune_c, std::slice::from_ref(&u.data), dt, vec![1.0]).ok()
+    });
+    ctx.fits += ctx.units.len();
+    let values: Vec<Vec<Option<(f64, Option<f64>)>>> = per_unit
+        .iter()
+        .map(|f| {
+            pots.iter()
+                .map(|p| {
+                    f.as_ref()
+                        .and_then(|f| f.as_ref())
+                        .and_then(|f| f.report.pot(p))
+                        .map(|p| (p.value, p.stderr))
+                })
+                .collect()
+        })
+        .collect();
+    let consistency = (!ctx.units.is_empty()).then(|| physics::Consistency::of(&pots, &values));
+    // transfer: the current model fitted to each unit alone (once a round)
+    if ctx.base_units.is_none() && !ctx.units.is_empty() {
+        let (file, tune) = (ctx.file, ctx.tune);
+        let b = par_map(ctx.units, ctx.threads, &|u: &physics::Unit| {
+            fit_model(file, tune, std::slice::from_ref(&u.data), dt, vec![1.0]).ok()
+        });
+        ctx.fits += ctx.units.len();
+        ctx.base_units = Some(b.into_iter().map(|x| x.flatten()).collect());
+    }
+    let mut transfer = None;
+    if let (Some(c), Some(base)) = (&consistency, &ctx.base_units) {
+        let mut jobs = Vec::new();
+        let mut rows = Vec::new();
+        for (k, u) in ctx.units.iter().enumerate() {
+            let cur = ctx.current.on_unit(u, 0);
+            let with = fc.on_unit(u, pots.len());
+            let d_in = evidence::delta_bic(&cur, &with);
+            // the term must matter on the unit fitted alone (the diagram's
+            // pots free there too): a term that only reconciles the records'
+            // shared pots tells nothing by transfer
+            let d_alone = match (base.get(k), per_unit.get(k)) {
+                (Some(Some(b)), Some(Some(Some(w)))) => {
+                    evidence::delta_bic(&b.evidence, &w.evidence)
+                }
+                _ => f64::NAN,
+            };
+            let others: Vec<Option<(f64, f64)>> = (0..pots.len()).map(|j| c.others(j, k)).collect();
+            // the other units must know every pot nearly as well as all
+            // units together (or, without a joint error, tell it from 0)
+            let determined = others.iter().zip(&pots).all(|(o, p)| {
+                o.is_some_and(|(v, e)| {
+                    match fc.report.pot(p).and_then(|p| p.stderr) {
+                        Some(e_all) => e <= physics::DETERMINED_RATIO * e_all,
+                        None => v.abs() >= physics::DETERMINED * e,
+                    }
+                })
+            });
+            let informative = d_alone < -ctx.threshold
+                && determined
+                && others.iter().all(|o| o.is_some())
+                && base.get(k).is_some_and(|b| b.is_some());
+            if informative {
+                let vals: Vec<f64> = others.iter().map(|o| o.map_or(0.0, |o| o.0)).collect();
+                jobs.push((k, vals));
+            }
+            rows.push(physics::UnitTransfer {
+                unit: u.label.clone(),
+                delta_bic_in: d_in,
+                delta_bic_alone: d_alone,
+                delta_bic_out: None,
+                informative,
+            });
+        }
+        let (file, tune) = (ctx.file, ctx.tune);
+        let units = ctx.units;
+        let out = par_map(&jobs, ctx.threads, &|(k, vals): &(usize, Vec<f64>)| {
+            let given = |n: &str| {
+                pots.iter()
+                    .position(|p| p == n)
+                    .map(|j| vals[j])
+                    .or_else(|| lookup(n))
+            };
+            let tf = library::apply(file, &[&cand.patch], &given);
+            fit_model(&tf, tune, std::slice::from_ref(&units[*k].data), dt, vec![1.0]).ok()
+        });
+        ctx.fits += jobs.len();
+        let (mut sum, mut c_without, mut c_with, mut tested) = (0.0, 0.0, 0.0, false);
+        for ((k, _), ft) in jobs.iter().zip(out) {
+            let (Some(Some(ft)), Some(Some(b))) = (ft, base.get(*k)) else {
+                rows[*k].informative = false;
+                continue;
+            };
+            let d = b.evidence.n_eff.max(1.0) * (ft.chi2.max(1e-300) / b.chi2.max(1e-300)).ln();
+            rows[*k].delta_bic_out = Some(d);
+            sum += d;
+            c_without += b.chi2;
+            c_with += ft.chi2;
+            tested = true;
+        }
+        let t = physics::Transfer {
+            units: rows,
+            delta_bic_out: sum,
+            tested,
+            generalises: tested && sum < 0.0,
+        };
+        let validation = tested.then(|| Validation {
+            method: if ctx.split.by == "blocks" {
+                "leave-one-block-out".into()
+            } else {
+                "leave-one-record-out".into()
+            },
+            chi2_without: c_without,
+            chi2_with: c_with,
+            passed: sum < 0.0,
+        });
+        transfer = Some((t, validation));
+    }
+    let (transfer, mut validation) = match transfer {
+        Some((t, v)) => (Some(t), v),
+        None => (None, None),
+    };
+    let transfer_tested = transfer.as_ref().is_some_and(|t| t.tested);
+    if !transfer_tested && second_halves_move(ctx.records) {
+        if ctx.halves_without.is_none() {
+            ctx.halves_without = Some(validate(ctx.file, ctx.tune, ctx.records, dt).ok());
+            ctx.fits += 1;
+        }
+        let with = validate(&cand_file, &tune_c, ctx.records, dt).ok();
+        ctx.fits += 1;
+        if let (Some(Some(w)), Some(v)) = (ctx.halves_without, with) {
+            validation = Some(Validation {
+                method: "second-halves".into(),
+                chi2_without: w,
+                chi2_with: v,
+                passed: v < w,
+            });
+        }
+    }
+    let (kind, reason) = if let Some(c) = consistency.as_ref().filter(|c| c.tested() && !c.consistent)
+    {
+        (
+            EFFECTIVE,
+            format!(
+                "its value differs between the {unit_word} beyond its uncertainty — {}",
+                c.describe(&labels)
+            ),
+        )
+    } else if let Some(t) = transfer.as_ref().filter(|t| t.tested && !t.generalises) {
+        let worse: Vec<&str> = t
+            .units
+            .iter()
+            .filter(|u| u.delta_bic_out.is_some_and(|d| d >= 0.0))
+            .map(|u| u.unit.as_str())
+            .collect();
+        (
+            EFFECTIVE,
+            format!(
+                "it helps only in-sample: with its value fitted on the other {unit_word} it does not predict {} better (ΔBIC out of sample {:+.1})",
+                worse.join(", "),
+                t.delta_bic_out
+            ),
+        )
+    } else if let Some(v) = validation
+        .as_ref()
+        .filter(|v| v.method == "second-halves" && !v.passed)
+    {
+        (
+            EFFECTIVE,
+            format!(
+                "it helps only in-sample: fitted to the first halves it predicts the second halves worse (χ² {:.1} → {:.1})",
+                v.chi2_without, v.chi2_with
+            ),
+        )
+    } else {
+        let mut why = Vec::new();
+        match &consistency {
+            Some(c) if c.tested() => why.push(format!("one value for all {unit_word}")),
+            Some(_) => why.push(format!(
+                "its value is not determined by two {unit_word} alone, so its consistency is untested"
+            )),
+            None => why.push(format!("consistency untested: {}", ctx.split.why_not)),
+        }
+        match (&transfer, &validation) {
+            (Some(t), _) if t.tested => why.push(format!(
+                "with its value from the other {unit_word} it predicts the held-out ones better (ΔBIC out of sample {:+.1})",
+                t.delta_bic_out
+            )),
+            (_, Some(v)) if v.passed => why.push(format!(
+                "fitted to the first halves it predicts the second halves better (χ² {:.1} → {:.1})",
+                v.chi2_without, v.chi2_with
+            )),
+            _ => why.push(
+                "no out-of-sample test could be made (no held-out record it matters on, and the second halves no longer move)"
+                    .into(),
+            ),
+        }
+        (PHYSICAL, why.join("; "))
+    };
+    Tested {
+        kind,
+        reason,
+        consistency,
+        transfer,
+        validation,
+    }
+}
+
+/// Pots of the fitted model on one of their declared bounds.
+fn pots_on_bounds(f: &Fitted) -> Vec<OnBound> {
+    let mut out = Vec::new();
+    for p in &f.report.pots {
+        let Some(i) = f.program.pot_index(&p.name) else {
+            continue;
+        };
+        let d = &f.program.pots[i];
+        for (b, word) in [(d.min, "min"), (d.max, "max")] {
+            // a dissipative pot of a candidate sits on 0 when rejected; the
+            // final model's pots on a bound are what the report flags
+            if b.is_some_and(|b| p.value == b) && p.start != p.value {
+                out.push(OnBound {
+                    pot: p.name.clone(),
+                    value: p.value,
+                    bound: word.into(),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Cross terms of two degrees of freedom whose equations are force
+/// balances (each acceleration a pot 1/a of its summer): at zero speed the
+/// coefficient of y in x's equation equals that of x in y's (A_35 = A_53,
+/// B_35 = B_53, C_35 = C_53; Hallberg's p_z = p_θ, eq. 33). Warns where
+/// the fitted pair differs by more than a third of the larger.
+fn reciprocity(file: &Diagram, dofs: &[Dof], f: &Fitted) -> Vec<String> {
+    let value = |n: &str| {
+        f.report
+            .pot(n)
+            .map(|p| p.value)
+            .or_else(|| f.program.pot_index(n).map(|i| f.report.pot_values[i]))
+    };
+    let mut out = Vec::new();
+    let force = |d: &Dof| {
+        file.block(&d.acc)
+            .is_some_and(|b| matches!(b.kind, crate::model::Kind::Pot { .. }))
+    };
+    for (i, x) in dofs.iter().enumerate() {
+        for y in dofs.iter().skip(i + 1) {
+            if !force(x) || !force(y) {
+                continue;
+            }
+            for (order, sx, sy) in [
+                ("restoring", &y.pos, &x.pos),
+                ("damping", &y.vel, &x.vel),
+                ("added-mass", &y.acc, &x.acc),
+            ] {
+                let cx = library::term_value(file, &x.summer, sx, &value);
+                let cy = library::term_value(file, &y.summer, sy, &value);
+                if let (Some(a), Some(b)) = (cx, cy) {
+                    let big = a.abs().max(b.abs());
+                    if big > 0.0 && (a - b).abs() > big / 3.0 {
+                        out.push(format!(
+                            "the {order} cross terms are far from reciprocal: {} in the {} equation is {a:.4e}, {} in the {} equation is {b:.4e}; at zero speed they should be equal (A_35 = A_53, B_35 = B_53, C_35 = C_53) — at forward speed the speed terms make them differ; otherwise suspect a stand-in (a time shift, a gain error)",
+                            sx, x.channel, sy, y.channel
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The fitted pot values of a model, for writing them into a diagram.
 fn fitted_lookup(f: &Fitted) -> impl Fn(&str) -> Option<f64> + use<> {
     let vals: Vec<(String, f64)> = f
@@ -788,9 +1422,9 @@ fn fitted_lookup(f: &Fitted) -> impl Fn(&str) -> Option<f64> + use<> {
     move |n: &str| vals.iter().find(|(k, _)| k == n).map(|(_, v)| *v)
 }
 
-type Tried = Result<(Fitted, Option<f64>), ModelError>;
+type Tried = Result<Fitted, ModelError>;
 
-/// Fit every candidate (and its half-record validation), on several threads.
+/// Fit every candidate to all records, on several threads.
 fn try_all(
     all: &[Candidate],
     tried: &[usize],
@@ -799,47 +1433,15 @@ fn try_all(
     records: &[Trimmed],
     options: &DiagnoseOptions,
 ) -> Vec<Tried> {
-    let one = |ci: usize| -> Tried {
-        let cand = &all[ci];
+    let one = |ci: &usize| -> Tried {
+        let cand = &all[*ci];
         let file = library::apply(current, &[&cand.patch], &|_| None);
         let mut t = tune.to_vec();
         t.extend(cand.pots());
-        let f = fit_model(&file, &t, records, options.dt, vec![1.0])?;
-        let val = validate(&file, &t, records, options.dt).ok();
-        Ok((f, val))
+        fit_model(&file, &t, records, options.dt, vec![1.0])
     };
-    let threads = options.threads.max(1);
-    let mut out: Vec<Option<Tried>> = (0..tried.len()).map(|_| None).collect();
-    std::thread::scope(|s| {
-        let chunks: Vec<Vec<(usize, usize)>> = (0..threads)
-            .map(|k| {
-                tried
-                    .iter()
-                    .copied()
-                    .enumerate()
-                    .filter(|(i, _)| i % threads == k)
-                    .collect()
-            })
-            .collect();
-        let handles: Vec<_> = chunks
-            .into_iter()
-            .map(|chunk| {
-                let one = &one;
-                s.spawn(move || {
-                    chunk
-                        .into_iter()
-                        .map(|(i, ci)| (i, one(ci)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        for h in handles {
-            for (i, r) in h.join().unwrap_or_default() {
-                out[i] = Some(r);
-            }
-        }
-    });
-    out.into_iter()
+    par_map(tried, options.threads, &one)
+        .into_iter()
         .map(|r| r.unwrap_or(Err(ModelError::WorkerFailed)))
         .collect()
 }

@@ -138,6 +138,13 @@ fn concealed_within(diagram: &str, physics: &str, equation: &str, values: &[f64]
                 "{physics} seed {seed}: {v} ± {e:?} against {truth}"
             );
         }
+        // one value for all records, and it predicts what it was not fitted on
+        assert_eq!(
+            first.kind.as_deref(),
+            Some("physical"),
+            "{physics} seed {seed}: {}",
+            first.kind_reason
+        );
         assert!(first.delta_bic < -10.0 && first.validation.as_ref().is_some_and(|v| v.passed));
     }
 }
