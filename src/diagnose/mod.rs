@@ -391,6 +391,10 @@ pub const EQUIVALENT_BIC: f64 = 2.0;
 /// round at most, best first (each test is two fits per record).
 pub const PHYSICS_TESTS: usize = 3;
 
+/// Record-length continuation of every candidate's fit (fractions of the
+/// records; [`crate::fit::FitOptions::stages`]).
+pub const CANDIDATE_STAGES: [f64; 3] = [0.3, 0.6, 1.0];
+
 /// A model: the diagram with some patches, fitted.
 #[derive(Clone)]
 struct Fitted {
@@ -1138,9 +1142,11 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
         "records"
     };
     let labels: Vec<String> = ctx.units.iter().map(|u| u.label.clone()).collect();
-    // consistency: the candidate fitted to each unit alone
+    // consistency: the candidate's pots (and the initial conditions)
+    // fitted to each unit alone, the diagram's pots held at the values all
+    // units share
     let per_unit = par_map(ctx.units, ctx.threads, &|u: &physics::Unit| {
-        fit_model(&cand_file, &tune_c, std::slice::from_ref(&u.data), dt, vec![1.0]).ok()
+        fit_model(&cand_file, &pots, std::slice::from_ref(&u.data), dt, vec![1.0]).ok()
     });
     ctx.fits += ctx.units.len();
     let values: Vec<Vec<Option<(f64, Option<f64>)>>> = per_unit
@@ -1151,7 +1157,17 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
                     f.as_ref()
                         .and_then(|f| f.as_ref())
                         .and_then(|f| f.report.pot(p))
-                        .map(|p| (p.value, p.stderr))
+                        .map(|q| {
+                            // one unit cannot know a pot better than all
+                            // units together (Fisher information adds):
+                            // the joint error is the floor
+                            let joint = fc.report.pot(p).and_then(|j| j.stderr);
+                            let e = match (q.stderr, joint) {
+                                (Some(e), Some(j)) => Some(e.max(j)),
+                                (e, _) => e,
+                            };
+                            (q.value, e)
+                        })
                 })
                 .collect()
         })
@@ -1166,6 +1182,11 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
         ctx.fits += ctx.units.len();
         ctx.base_units = Some(b.into_iter().map(|x| x.flatten()).collect());
     }
+    // the candidate with the diagram's pots free, on each unit alone
+    let alone = par_map(ctx.units, ctx.threads, &|u: &physics::Unit| {
+        fit_model(&cand_file, &tune_c, std::slice::from_ref(&u.data), dt, vec![1.0]).ok()
+    });
+    ctx.fits += ctx.units.len();
     let mut transfer = None;
     if let (Some(c), Some(base)) = (&consistency, &ctx.base_units) {
         let mut jobs = Vec::new();
@@ -1177,7 +1198,7 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
             // the term must matter on the unit fitted alone (the diagram's
             // pots free there too): a term that only reconciles the records'
             // shared pots tells nothing by transfer
-            let d_alone = match (base.get(k), per_unit.get(k)) {
+            let d_alone = match (base.get(k), alone.get(k)) {
                 (Some(Some(b)), Some(Some(Some(w)))) => {
                     evidence::delta_bic(&b.evidence, &w.evidence)
                 }
@@ -1438,7 +1459,10 @@ fn try_all(
         let file = library::apply(current, &[&cand.patch], &|_| None);
         let mut t = tune.to_vec();
         t.extend(cand.pots());
-        fit_model(&file, &t, records, options.dt, vec![1.0])
+        // the continuation in record length, as for the baseline: a term
+        // with a kink (friction, a stick band) started at zero on the whole
+        // record can stall LM far from its optimum
+        fit_model(&file, &t, records, options.dt, CANDIDATE_STAGES.to_vec())
     };
     par_map(tried, options.threads, &one)
         .into_iter()

@@ -7,15 +7,22 @@
 //! couplings for a transducer gain error) — takes whatever value makes each
 //! record fit, and helps only the records it was fitted on. Two tests:
 //!
-//! - **Consistency.** The candidate is fitted to each *unit* alone — each
-//!   record, or for a single record its blocks of whole cycles — with the
-//!   diagram's tuned pots and the initial conditions free. For each new
+//! - **Consistency.** The candidate's pots are fitted to each *unit* alone
+//!   — each record, or for a single record its blocks of whole cycles —
+//!   with the initial conditions free and the diagram's pots held at the
+//!   values all units share (the question is whether, with one hull, every
+//!   record wants the same term; freeing the diagram's pots too lets a
+//!   record that does not excite a mode drag the term along its poorly
+//!   determined pots). For each new
 //!   pot, Q = Σ_u (v_u − v̄)²/e_u² about the inverse-variance weighted mean
 //!   v̄ is χ² with U − 1 degrees of freedom where the term is physical;
 //!   the values differ beyond their uncertainty when Q exceeds the
 //!   χ²_{U−1} quantile at 1 − [`CONSISTENCY_ALPHA`] (Wilson–Hilferty).
 //!   e_u is the pot's standard error from the unit's fit
-//!   ([`crate::fit::FittedPot::stderr`]).
+//!   ([`crate::fit::FittedPot::stderr`]), floored at its error from all
+//!   units together: information adds over units, so no unit alone knows
+//!   a pot better than all of them (and a unit's error conditional on the
+//!   shared pots would otherwise ignore their uncertainty).
 //! - **Transfer (leave one unit out).** The value fitted on the other units
 //!   (their inverse-variance weighted mean; exact for two units) is fixed,
 //!   the diagram's pots and initial conditions are fitted to the held-out

@@ -40,6 +40,17 @@ pub struct DiagnoseSummary {
     pub unexplained: Option<super::residual::Unexplained>,
     /// Where the baseline misses the records, in words.
     pub signatures: Vec<String>,
+    /// How the records were split for the physics tests.
+    pub split: super::physics::Split,
+    /// The model with the physical findings only, when effective terms
+    /// were accepted (the residual `unexplained` analyses).
+    pub physical_fit: Option<ModelFit>,
+    /// The diagram's own non-linear terms, tested for removal.
+    pub baseline_terms: Vec<super::BaselineTerm>,
+    /// Final pots on a bound.
+    pub on_bound: Vec<super::OnBound>,
+    /// Cautions (reciprocity, terms not demanded, pots on bounds).
+    pub warnings: Vec<String>,
     /// Wall time (s).
     pub wall_time_s: f64,
     /// The diagram's name (for the account).
@@ -74,6 +85,11 @@ impl DiagnoseSummary {
             nothing_missing: r.nothing_missing,
             unexplained: r.unexplained.clone(),
             signatures: r.signatures.clone(),
+            split: r.split.clone(),
+            physical_fit: r.physical_fit.clone(),
+            baseline_terms: r.baseline_terms.clone(),
+            on_bound: r.on_bound.clone(),
+            warnings: r.warnings.clone(),
             wall_time_s: r.wall_time_s,
             diagram_name: name.to_string(),
             records: records.to_vec(),
@@ -120,7 +136,7 @@ impl fmt::Display for DiagnoseSummary {
         if r.nothing_missing {
             writeln!(
                 out,
-                "Nothing is missing: no candidate improves the fit beyond what its extra pots explain and also predicts the held-out halves better, and the final residual is at the noise and unstructured."
+                "Nothing is missing: no candidate improves the fit beyond what its extra pots explain (evidence weighted by the residual's effective samples), and the final residual is at the noise and unstructured."
             )?;
         } else if accepted.is_empty() {
             writeln!(
@@ -128,15 +144,44 @@ impl fmt::Display for DiagnoseSummary {
                 "No candidate of the library is accepted, but the residual is not explained (below): what is missing is not in seda's vocabulary, or not separable from the noise."
             )?;
         }
-        for (k, f) in accepted.iter().enumerate() {
+        let effective = accepted
+            .iter()
+            .filter(|f| f.kind.as_deref() == Some(super::EFFECTIVE))
+            .count();
+        if effective > 0 {
             writeln!(
                 out,
-                "Finding {}: {} in the {} equation",
+                "{effective} of the {} findings {} effective: {} the records but {} not physics (below); what the physical findings leave unexplained is listed at the end.",
+                accepted.len(),
+                if effective == 1 { "is" } else { "are" },
+                if effective == 1 { "it fits" } else { "they fit" },
+                if effective == 1 { "is" } else { "are" },
+            )?;
+        }
+        for (k, f) in accepted.iter().enumerate() {
+            let kind = match f.kind.as_deref() {
+                Some(super::EFFECTIVE) => " — an EFFECTIVE term (a stand-in, not physics)",
+                Some(_) => " — physical",
+                None => "",
+            };
+            writeln!(
+                out,
+                "Finding {}: {} in the {} equation{kind}",
                 k + 1,
                 f.physics,
                 f.equation
             )?;
             writeln!(out, "  {}", f.explanation)?;
+            if !f.kind_reason.is_empty() {
+                writeln!(out, "  why {}: {}", f.kind.as_deref().unwrap_or(""), f.kind_reason)?;
+            }
+            for e in &f.equivalents {
+                writeln!(
+                    out,
+                    "  equally good: {} in the {} equation (ΔBIC {:+.1}); the records cannot tell them apart",
+                    e.physics, e.equation, e.delta_bic
+                )?;
+            }
             for p in f.fitted.iter() {
                 match p.stderr {
                     Some(e) => writeln!(out, "  {} = {:.5e} ± {e:.2e}", p.name, p.value)?,
@@ -160,12 +205,17 @@ impl fmt::Display for DiagnoseSummary {
                     b.noise
                 )?;
             }
-            if let Some(v) = &f.validation {
-                writeln!(
+            match &f.validation {
+                Some(v) => writeln!(
                     out,
-                    "  evidence: ΔBIC {:+.1}; held-out second halves χ² {:.1} → {:.1}",
-                    f.delta_bic, v.chi2_without, v.chi2_with
-                )?;
+                    "  evidence: ΔBIC {:+.1} (n_eff-weighted); held out ({}) χ² {:.1} → {:.1}",
+                    f.delta_bic, v.method, v.chi2_without, v.chi2_with
+                )?,
+                None => writeln!(
+                    out,
+                    "  evidence: ΔBIC {:+.1} (n_eff-weighted); no out-of-sample test could be made",
+                    f.delta_bic
+                )?,
             }
         }
         writeln!(out, "Other candidates:")?;
@@ -176,10 +226,31 @@ impl fmt::Display for DiagnoseSummary {
                 f.physics, f.equation, f.round, f.verdict
             )?;
         }
+        if !r.baseline_terms.is_empty() {
+            writeln!(out, "The diagram's own non-linear terms, removed from the final model:")?;
+            for b in &r.baseline_terms {
+                writeln!(
+                    out,
+                    "  {:<30} {:<6} {}: ΔBIC of removal {:+.1} — {}",
+                    b.physics,
+                    b.equation,
+                    b.pots.join(", "),
+                    b.delta_bic_removed,
+                    if b.needed { "needed" } else { "not demanded by the records" }
+                )?;
+            }
+        }
+        for w in &r.warnings {
+            writeln!(out, "warning: {w}")?;
+        }
         if let Some(u) = &r.unexplained
             && u.present
         {
-            writeln!(out, "What the final model leaves unexplained:")?;
+            if r.physical_fit.is_some() {
+                writeln!(out, "What the physical findings leave unexplained:")?;
+            } else {
+                writeln!(out, "What the final model leaves unexplained:")?;
+            }
             for w in &u.what {
                 writeln!(out, "  - {w}")?;
             }
