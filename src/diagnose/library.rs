@@ -136,12 +136,10 @@ pub enum Vocabulary {
     Classic,
     /// All of [`NAMES`]: also transducer gain, zero drift, sensor lag, time
     /// shift, asymmetric damping, radiation memory, quintic restoring and
-    /// static friction. Until the diagnosis tells physical terms from
-    /// effective stand-ins (per-record consistency, leave-one-record-out),
-    /// these can fit a mismatch they do not explain — a memory term standing
-    /// in for a missing damping, a gain on one channel for one on the
-    /// other — so they are offered only on request, and their findings
-    /// should be read as candidates to confirm.
+    /// static friction. Offered on request: a gain on one channel is
+    /// equivalent to one on the other, and on few short records a memory
+    /// term can stand in for a missing damping where the physics tests
+    /// ([`super::physics`]) cannot tell them apart.
     Extended,
 }
 

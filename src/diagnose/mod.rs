@@ -3,21 +3,31 @@
 //! to the diagram, and accept only what the evidence demands.
 //!
 //! Entry point: [`diagnose`]. Evidence for a candidate with k new pots:
-//! - ΔBIC of BIC = n ln(χ²/n) + k ln n, with χ² = Σ((model − record)/σ)²
-//!   over all records and channels, σ the noise measured on each channel
-//!   (≈ Δχ² + Δk ln n where the model fits to the noise): accepted only
-//!   below −[`DiagnoseOptions::bic_threshold`] (10: "very strong" on the
-//!   Kass–Raftery scale);
-//! - validation: baseline and candidate are fitted again to the first half
-//!   of every record and must predict the second halves: the candidate's
-//!   χ² there must be lower;
+//! - ΔBIC with the residual's effective sample size ([`evidence`]): BIC =
+//!   n_eff ln(χ²/n) + k ln n_eff, χ² = Σ((model − record)/σ)² over all
+//!   records and channels, σ the noise measured on each channel, n_eff from
+//!   the residual's autocorrelation (Bayley & Hammersley 1946), so that
+//!   under misfit only improvements of the misfit's size count; accepted
+//!   only below −[`DiagnoseOptions::bic_threshold`] (10: "very strong" on
+//!   the Kass–Raftery scale);
+//! - physics or stand-in ([`physics`]): the best passing candidates are
+//!   fitted to each record (or block of whole cycles) alone and must have
+//!   one value for all; with the value from the other records they must
+//!   predict a held-out one (leave one out), or, where no record is
+//!   informative, the second halves from the first (only where those still
+//!   move). Each tested candidate gets [`Finding::kind`] `physical` or
+//!   `effective` with its reason; physical ones are preferred, an
+//!   effective one is accepted only when no physical one passes;
 //! - physics: a damping or friction term that ends on its dissipative
 //!   bound (it wanted to feed energy in) is rejected.
 //!
 //! Greedy forward selection: each round tries every candidate on the
 //! current model and accepts the best that passes; after each acceptance
 //! the earlier findings are re-tested (dropped if the model without them
-//! is not worse by the threshold). It stops when no candidate passes; on a
+//! is not worse by the threshold). It stops when no candidate passes. Then
+//! the diagram's own non-linear terms are tested for removal, pots on
+//! bounds and non-reciprocal cross terms are warned about, and the final
+//! residual (of the physical findings) is analysed ([`residual`]): on a
 //! record that holds nothing beyond the diagram the report says that
 //! nothing is missing.
 //!
@@ -579,7 +589,11 @@ fn second_halves_move(records: &[Trimmed]) -> bool {
 }
 
 /// Run `f` on every item, on up to `threads` threads; results in order.
-fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: &(dyn Fn(&T) -> R + Sync)) -> Vec<Option<R>> {
+fn par_map<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    f: &(dyn Fn(&T) -> R + Sync),
+) -> Vec<Option<R>> {
     let threads = threads.max(1).min(items.len().max(1));
     let mut out: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();
     if threads == 1 {
@@ -1146,7 +1160,14 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
     // fitted to each unit alone, the diagram's pots held at the values all
     // units share
     let per_unit = par_map(ctx.units, ctx.threads, &|u: &physics::Unit| {
-        fit_model(&cand_file, &pots, std::slice::from_ref(&u.data), dt, vec![1.0]).ok()
+        fit_model(
+            &cand_file,
+            &pots,
+            std::slice::from_ref(&u.data),
+            dt,
+            vec![1.0],
+        )
+        .ok()
     });
     ctx.fits += ctx.units.len();
     let values: Vec<Vec<Option<(f64, Option<f64>)>>> = per_unit
@@ -1184,7 +1205,14 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
     }
     // the candidate with the diagram's pots free, on each unit alone
     let alone = par_map(ctx.units, ctx.threads, &|u: &physics::Unit| {
-        fit_model(&cand_file, &tune_c, std::slice::from_ref(&u.data), dt, vec![1.0]).ok()
+        fit_model(
+            &cand_file,
+            &tune_c,
+            std::slice::from_ref(&u.data),
+            dt,
+            vec![1.0],
+        )
+        .ok()
     });
     ctx.fits += ctx.units.len();
     let mut transfer = None;
@@ -1208,11 +1236,9 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
             // the other units must know every pot nearly as well as all
             // units together (or, without a joint error, tell it from 0)
             let determined = others.iter().zip(&pots).all(|(o, p)| {
-                o.is_some_and(|(v, e)| {
-                    match fc.report.pot(p).and_then(|p| p.stderr) {
-                        Some(e_all) => e <= physics::DETERMINED_RATIO * e_all,
-                        None => v.abs() >= physics::DETERMINED * e,
-                    }
+                o.is_some_and(|(v, e)| match fc.report.pot(p).and_then(|p| p.stderr) {
+                    Some(e_all) => e <= physics::DETERMINED_RATIO * e_all,
+                    None => v.abs() >= physics::DETERMINED * e,
                 })
             });
             let informative = d_alone < -ctx.threshold
@@ -1241,7 +1267,14 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
                     .or_else(|| lookup(n))
             };
             let tf = library::apply(file, &[&cand.patch], &given);
-            fit_model(&tf, tune, std::slice::from_ref(&units[*k].data), dt, vec![1.0]).ok()
+            fit_model(
+                &tf,
+                tune,
+                std::slice::from_ref(&units[*k].data),
+                dt,
+                vec![1.0],
+            )
+            .ok()
         });
         ctx.fits += jobs.len();
         let (mut sum, mut c_without, mut c_with, mut tested) = (0.0, 0.0, 0.0, false);
@@ -1296,7 +1329,8 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
             });
         }
     }
-    let (kind, reason) = if let Some(c) = consistency.as_ref().filter(|c| c.tested() && !c.consistent)
+    let (kind, reason) = if let Some(c) =
+        consistency.as_ref().filter(|c| c.tested() && !c.consistent)
     {
         (
             EFFECTIVE,

@@ -149,9 +149,10 @@ pub fn units(records: &[Trimmed], time_dependent: bool) -> (Vec<Unit>, Split) {
         );
     }
     // the liveliest channel: largest RMS about its final mean, per noise
-    let live = rec.channels.iter().max_by(|a, b| {
-        liveliness(&a.v, a.noise).total_cmp(&liveliness(&b.v, b.noise))
-    });
+    let live = rec
+        .channels
+        .iter()
+        .max_by(|a, b| liveliness(&a.v, a.noise).total_cmp(&liveliness(&b.v, b.noise)));
     let Some(ch) = live else {
         return none("the record has no channel".into());
     };

@@ -154,7 +154,11 @@ impl fmt::Display for DiagnoseSummary {
                 "{effective} of the {} findings {} effective: {} the records but {} not physics (below); what the physical findings leave unexplained is listed at the end.",
                 accepted.len(),
                 if effective == 1 { "is" } else { "are" },
-                if effective == 1 { "it fits" } else { "they fit" },
+                if effective == 1 {
+                    "it fits"
+                } else {
+                    "they fit"
+                },
                 if effective == 1 { "is" } else { "are" },
             )?;
         }
@@ -173,7 +177,12 @@ impl fmt::Display for DiagnoseSummary {
             )?;
             writeln!(out, "  {}", f.explanation)?;
             if !f.kind_reason.is_empty() {
-                writeln!(out, "  why {}: {}", f.kind.as_deref().unwrap_or(""), f.kind_reason)?;
+                writeln!(
+                    out,
+                    "  why {}: {}",
+                    f.kind.as_deref().unwrap_or(""),
+                    f.kind_reason
+                )?;
             }
             for e in &f.equivalents {
                 writeln!(
@@ -227,7 +236,10 @@ impl fmt::Display for DiagnoseSummary {
             )?;
         }
         if !r.baseline_terms.is_empty() {
-            writeln!(out, "The diagram's own non-linear terms, removed from the final model:")?;
+            writeln!(
+                out,
+                "The diagram's own non-linear terms, removed from the final model:"
+            )?;
             for b in &r.baseline_terms {
                 writeln!(
                     out,
@@ -236,7 +248,11 @@ impl fmt::Display for DiagnoseSummary {
                     b.equation,
                     b.pots.join(", "),
                     b.delta_bic_removed,
-                    if b.needed { "needed" } else { "not demanded by the records" }
+                    if b.needed {
+                        "needed"
+                    } else {
+                        "not demanded by the records"
+                    }
                 )?;
             }
         }

@@ -386,28 +386,3 @@ fn static_friction() {
     // velocity) with a peak force of 0.5 kp
     concealed(S, "static_friction", "z", &[-0.5, 0.02]);
 }
-
-#[test]
-#[ignore]
-fn zz_debug_stand_ins() {
-    for (physics, values) in [
-        ("transducer_gain", vec![0.1]),
-        ("time_shift", vec![0.03]),
-        ("asymmetric_damping", vec![-50.0]),
-        ("radiation_memory", vec![-100.0, 2.0]),
-        ("sensor_lag", vec![0.05]),
-        ("zero_drift", vec![1.5e-4]),
-    ] {
-        let recs = hidden(S, physics, "z", &values, 1);
-        let r = run(S, &recs);
-        eprintln!("=== {physics} (classic)");
-        for f in r.findings.iter().filter(|f| f.accepted || f.kind.is_some()) {
-            eprintln!(
-                "  {} {} acc={} ΔBIC {:.1} kind {:?}: {} | eq {:?}",
-                f.physics, f.equation, f.accepted, f.delta_bic, f.kind, f.kind_reason,
-                f.equivalents.iter().map(|e| format!("{} {}", e.physics, e.equation)).collect::<Vec<_>>()
-            );
-        }
-        eprintln!("  unexplained present {:?}; warnings {:?}", r.unexplained.as_ref().map(|u| (u.present, u.what.clone())), r.warnings);
-    }
-}
