@@ -1170,7 +1170,7 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
         .ok()
     });
     ctx.fits += ctx.units.len();
-    let values: Vec<Vec<Option<(f64, Option<f64>)>>> = per_unit
+    let values: Vec<Vec<physics::UnitValue>> = per_unit
         .iter()
         .map(|f| {
             pots.iter()

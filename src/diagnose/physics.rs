@@ -330,6 +330,10 @@ pub struct PotConsistency {
     pub limit: f64,
 }
 
+/// A pot fitted to one unit: (value, standard error), `None` where the
+/// unit's fit failed.
+pub type UnitValue = Option<(f64, Option<f64>)>;
+
 /// The consistency test of a candidate: its pots fitted to each unit alone.
 #[derive(Debug, Clone, Serialize)]
 pub struct Consistency {
@@ -342,11 +346,11 @@ pub struct Consistency {
 impl Consistency {
     /// The test from the pots' per-unit (value, stderr), `None` where a
     /// unit's fit failed.
-    pub fn of(pots: &[String], per_unit: &[Vec<Option<(f64, Option<f64>)>>]) -> Consistency {
+    pub fn of(pots: &[String], per_unit: &[Vec<UnitValue>]) -> Consistency {
         let mut out = Vec::new();
         let mut consistent = true;
         for (k, name) in pots.iter().enumerate() {
-            let vals: Vec<Option<(f64, Option<f64>)>> = per_unit
+            let vals: Vec<UnitValue> = per_unit
                 .iter()
                 .map(|u| u.get(k).copied().flatten())
                 .collect();
