@@ -386,3 +386,87 @@ fn static_friction() {
     // velocity) with a peak force of 0.5 kp
     concealed(S, "static_friction", "z", &[-0.5, 0.02]);
 }
+
+/// A wave-energy flap's free decay (issue 11): heavily damped (ζ = 0.15),
+/// with dry friction in its bearing it stops within about 1.5 cycles
+/// (≈ 2 s of a 5-s record). The
+/// constant decrement per half cycle is the friction, clear in the record;
+/// the second half of the record is at rest, so a split-half check cannot
+/// confirm it, and a single record of 1.5 cycles cannot be cut into
+/// blocks: the friction must still be found, and called physical with the
+/// tests that could not be made said so.
+#[test]
+fn friction_that_stops_a_short_record_is_found() {
+    let path = root().join("diagrams/damped_oscillator.yaml");
+    let mut flat = seda::diagram::load_flat(&path).unwrap();
+    flat.set_pot_values(&|n| match n {
+        "n" => Some(-1.5),
+        _ => None,
+    });
+    let prog = seda::diagram::compile_parsed(Path::new("flap"), "", &flat)
+        .unwrap()
+        .program;
+    let pv = prog.pot_values(&[]);
+    let dofs = library::dofs(&flat, &|n| prog.pot_index(n).map(|i| pv[i]));
+    let cands = library::candidates(&flat, &dofs);
+    let c = cands
+        .iter()
+        .find(|c| c.physics == "coulomb_friction" && c.equation == "x")
+        .expect("a friction candidate in x");
+    let truth = -0.15;
+    let hidden = library::apply(&flat, &[&c.patch], &|n| (n == "fc_x").then_some(truth));
+    let hp = seda::diagram::compile_parsed(Path::new("hidden"), "", &hidden)
+        .unwrap()
+        .program;
+    let mut m = seda::Machine::new(&hp, hp.pot_values(&[])).unwrap();
+    let x0 = m.initial_state();
+    let run = seda::engine::RunSettings {
+        t_end: 5.0,
+        dt: 0.002,
+        sample: 0.01,
+        limit: 1e9,
+    };
+    let mut tr = seda::simulate(&mut m, &x0, &run).unwrap();
+    tr.add_noise(2e-4, 7);
+    let rec = seda::record::Record::parse(Path::new("flap.csv"), &tr.to_csv()).unwrap();
+    let rec = rec.select(&["x".into()], &[], &Default::default()).unwrap();
+    let opts = DiagnoseOptions {
+        tune: vec!["n".into(), "b".into()],
+        dt: Some(0.002),
+        threads: 1,
+        ..DiagnoseOptions::default()
+    };
+    let r = diagnose(&flat, &[rec], &opts, &|_| {}).unwrap();
+    let first = r
+        .findings
+        .iter()
+        .find(|f| f.accepted)
+        .expect("the friction is found");
+    assert_eq!(first.physics, "coulomb_friction");
+    // within 3 %: sign(x′) switching inside RK4 steps (first order there)
+    // biases a fitted dry friction by ~1.5 % at these steps (see the
+    // Coulomb case above); the nominal error of a record that sticks is far
+    // smaller than that bias
+    let p = &first.fitted[0];
+    assert!(
+        (p.value - truth).abs() < 0.03 * truth.abs(),
+        "fc = {} ± {:?} against {truth}",
+        p.value,
+        p.stderr
+    );
+    assert_eq!(
+        first.kind.as_deref(),
+        Some("physical"),
+        "{}",
+        first.kind_reason
+    );
+    // the record is too short for blocks and its second half is at rest:
+    // no out-of-sample test is pretended
+    assert_eq!(r.split.by, "none");
+    assert!(first.validation.is_none(), "{:?}", first.validation);
+    assert!(
+        first.kind_reason.contains("no out-of-sample test"),
+        "{}",
+        first.kind_reason
+    );
+}
