@@ -866,3 +866,53 @@ pub fn term_value(
     }
     total
 }
+
+/// The diagram's own coefficient pots that a diagnosis does not tune: pots
+/// (plain, non-zero numbers) of the terms in each equation's summer whose
+/// input is a state of a degree of freedom (its displacement, velocity or
+/// acceleration) — the restoring and coupling coefficients a diagram often
+/// takes from hydrostatics. Re-tuning them is the first alternative to any
+/// new physics ("the diagram's coefficients are off").
+pub fn retunable(file: &Diagram, dofs: &[Dof], tuned: &[String]) -> Vec<String> {
+    let states: Vec<&str> = dofs
+        .iter()
+        .flat_map(|d| [d.pos.as_str(), d.vel.as_str(), d.acc.as_str()])
+        .collect();
+    let mut out: Vec<String> = Vec::new();
+    for d in dofs {
+        let Some(s) = file.block(&d.summer) else {
+            continue;
+        };
+        for input in s.kind.inputs() {
+            let Some(b) = file.block(&input.block) else {
+                continue;
+            };
+            let Kind::Pot {
+                input: inner,
+                coefficient,
+            } = &b.kind
+            else {
+                continue;
+            };
+            if !states.contains(&inner.block.as_str()) {
+                continue;
+            }
+            let Value::Expr(e) = &coefficient.value else {
+                continue;
+            };
+            let Ok(e) = crate::model::expr::Expr::parse(e) else {
+                continue;
+            };
+            for n in e.names() {
+                let n = n.to_string();
+                let plain = file
+                    .pot(&n)
+                    .is_some_and(|p| matches!(p.value, Value::Number(x) if x != 0.0));
+                if plain && !tuned.contains(&n) && !out.contains(&n) {
+                    out.push(n);
+                }
+            }
+        }
+    }
+    out
+}

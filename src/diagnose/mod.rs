@@ -121,12 +121,14 @@ pub struct Validation {
     pub passed: bool,
 }
 
-/// Another candidate that explains the records as well as a finding does.
+/// Another candidate that explains the records as well as a finding does
+/// (or better, for [`RETUNED`]).
 #[derive(Debug, Clone, Serialize)]
 pub struct Equivalent {
-    /// Its physics, one of [`library::NAMES`].
+    /// Its physics, one of [`library::NAMES`], or [`RETUNED`]: the
+    /// diagram's own untuned coefficient pots re-tuned, no new term.
     pub physics: String,
-    /// Its equation (channel).
+    /// Its equation (channel); for [`RETUNED`] the pots re-tuned.
     pub equation: String,
     /// Its ΔBIC against the same model.
     pub delta_bic: f64,
@@ -697,6 +699,22 @@ pub fn diagnose(
     let (units, split) = physics::units(records, time_dependent);
     let mut all = library::candidates(file, &dofs);
     all.retain(|c| options.vocabulary.includes(c.physics));
+    // the first alternative to any new physics: the diagram's own untuned
+    // coefficients (restoring, couplings) re-tuned
+    let retune = library::retunable(file, &dofs, &tune);
+    if !retune.is_empty() {
+        all.push(Candidate {
+            physics: RETUNED,
+            equation: retune.join(", "),
+            explanation: format!(
+                "no new physics: the diagram's own coefficients {} are off (e.g. hydrostatics computed for another loading, or a transducer's gain error, which only re-scales them)",
+                retune.join(", ")
+            ),
+            patch: crate::model::Patch::default(),
+            tune_existing: retune,
+            dissipative: Vec::new(),
+        });
+    }
     let mut accepted: Vec<usize> = Vec::new();
     let mut findings: Vec<Finding> = Vec::new();
     let mut current = baseline;
@@ -1108,6 +1126,11 @@ pub fn diagnose(
         baseline_report,
     })
 }
+
+/// The candidate (and [`Equivalent::physics`]) of the diagram's own
+/// untuned coefficient pots re-tuned, no new term (their names in the
+/// `equation` field).
+pub const RETUNED: &str = "retuned_pots";
 
 /// [`Finding::kind`] of a term that passes the physics tests.
 pub const PHYSICAL: &str = "physical";

@@ -163,18 +163,28 @@ impl fmt::Display for DiagnoseSummary {
             )?;
         }
         for (k, f) in accepted.iter().enumerate() {
+            if f.physics == super::RETUNED {
+                writeln!(
+                    out,
+                    "Finding {}: no new physics — the diagram's own {} re-tuned",
+                    k + 1,
+                    f.equation
+                )?;
+            }
             let kind = match f.kind.as_deref() {
                 Some(super::EFFECTIVE) => " — an EFFECTIVE term (a stand-in, not physics)",
                 Some(_) => " — physical",
                 None => "",
             };
-            writeln!(
-                out,
-                "Finding {}: {} in the {} equation{kind}",
-                k + 1,
-                f.physics,
-                f.equation
-            )?;
+            if f.physics != super::RETUNED {
+                writeln!(
+                    out,
+                    "Finding {}: {} in the {} equation{kind}",
+                    k + 1,
+                    f.physics,
+                    f.equation
+                )?;
+            }
             writeln!(out, "  {}", f.explanation)?;
             if !f.kind_reason.is_empty() {
                 writeln!(
@@ -185,6 +195,14 @@ impl fmt::Display for DiagnoseSummary {
                 )?;
             }
             for e in &f.equivalents {
+                if e.physics == super::RETUNED {
+                    writeln!(
+                        out,
+                        "  equally good without new physics: re-tuning the diagram's {} (ΔBIC {:+.1}) — the diagram's coefficients may simply be off",
+                        e.equation, e.delta_bic
+                    )?;
+                    continue;
+                }
                 writeln!(
                     out,
                     "  equally good: {} in the {} equation (ΔBIC {:+.1}); the records cannot tell them apart",

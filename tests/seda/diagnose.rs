@@ -344,6 +344,16 @@ fn transducer_gain() {
             other.delta_bic,
             first.delta_bic
         );
+        // and the report says so: the other channel's gain is listed as an
+        // equivalent explanation of the finding
+        assert!(
+            first
+                .equivalents
+                .iter()
+                .any(|e| e.physics == "transducer_gain" && e.equation == other.equation),
+            "seed {seed}: equivalents {:?}",
+            first.equivalents
+        );
     }
 }
 #[test]
@@ -469,4 +479,28 @@ fn friction_that_stops_a_short_record_is_found() {
         "{}",
         first.kind_reason
     );
+}
+
+/// Stand-ins (issue 11): a 10 % gain error of the heave transducer,
+/// diagnosed with the classic vocabulary, which has no gain. Re-tuning the
+/// diagram's own restoring and coupling pots explains it completely (a gain
+/// re-scales them), and seda must say that rather than accept coupling
+/// terms as hydrodynamics.
+#[test]
+fn a_gain_error_without_a_gain_in_the_vocabulary_is_a_retuning() {
+    let recs = hidden(S, "transducer_gain", "z", &[0.1], 1);
+    let r = run(S, &recs);
+    let accepted: Vec<_> = r.findings.iter().filter(|f| f.accepted).collect();
+    assert!(!accepted.is_empty(), "nothing found");
+    assert_eq!(accepted[0].physics, seda::diagnose::RETUNED);
+    for f in &accepted {
+        assert!(
+            f.physics == seda::diagnose::RETUNED || f.kind.as_deref() == Some("effective"),
+            "{} in {} accepted as {:?}: {}",
+            f.physics,
+            f.equation,
+            f.kind,
+            f.kind_reason
+        );
+    }
 }
