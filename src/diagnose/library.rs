@@ -800,7 +800,9 @@ pub struct ExistingTerm {
 
 /// The library's non-linear terms that the diagram holds already with a
 /// pot not at zero (damping in x'|x'|, x'³, sign x'; restoring in x², x³),
-/// found the way [`candidates`] finds them.
+/// found the way [`candidates`] finds them: the term's own pots (those in
+/// no other term of its equation) all non-zero; removing the term sets
+/// them to zero.
 pub fn existing_terms(file: &Diagram, dofs: &[Dof]) -> Vec<ExistingTerm> {
     let nonzero = |name: &str| {
         file.pot(name)
@@ -808,6 +810,31 @@ pub fn existing_terms(file: &Diagram, dofs: &[Dof]) -> Vec<ExistingTerm> {
     };
     let mut out = Vec::new();
     for d in dofs {
+        // every pot name of every term of the equation, once per term
+        let shared: Vec<String> = file
+            .block(&d.summer)
+            .map(|s| {
+                s.kind
+                    .inputs()
+                    .iter()
+                    .filter_map(|i| file.block(&i.block))
+                    .filter_map(|b| match &b.kind {
+                        Kind::Pot { coefficient, .. } => match &coefficient.value {
+                            Value::Expr(e) => crate::model::expr::Expr::parse(e).ok().map(|e| {
+                                let mut v: Vec<String> =
+                                    e.names().iter().map(|n| n.to_string()).collect();
+                                v.sort();
+                                v.dedup();
+                                v
+                            }),
+                            Value::Number(_) => None,
+                        },
+                        _ => None,
+                    })
+                    .flatten()
+                    .collect()
+            })
+            .unwrap_or_default();
         for (physics, f, of) in [
             ("quadratic_damping", Function::XAbs, &d.vel),
             ("cubic_damping", Function::Cube, &d.vel),
@@ -816,8 +843,16 @@ pub fn existing_terms(file: &Diagram, dofs: &[Dof]) -> Vec<ExistingTerm> {
             ("nonlinear_restoring_cubic", Function::Cube, &d.pos),
         ] {
             if let Some(pots) = term_pots(file, &d.summer, Some(f), of) {
-                let pots: Vec<String> = pots.into_iter().filter(|p| nonzero(p)).collect();
-                if !pots.is_empty() {
+                // the term's own pots: in no other term of the equation
+                // (ω0² c3 shares ω0 with the linear restoring)
+                let own: Vec<String> = pots
+                    .iter()
+                    .filter(|p| shared.iter().filter(|n| n == p).count() <= 1)
+                    .cloned()
+                    .collect();
+                // a term exists when its own pots are all non-zero
+                if !own.is_empty() && own.iter().all(|p| nonzero(p)) {
+                    let pots = own;
                     out.push(ExistingTerm {
                         physics,
                         equation: d.channel.clone(),
