@@ -1,7 +1,7 @@
 # The hidden truth of tests/data/concealed/backlash (out of vocabulary): play
 # in the linkage of the heave transducer (the rack and pinion of a
 # potentiometer, a slack wire over a pulley). The recorded heave y stands
-# still while the motion z crosses a dead band of ±δ, δ = 0.2 mm, and then
+# still while the motion z crosses a dead band of ±δ, δ = 0.5 mm, and then
 # follows it through a stiff but compliant linkage: y' = k dz(z − y), with the
 # dead zone dz(e) = e − clip(e, −δ, δ), clip(e) = (|e + δ| − |e − δ|)/2, and
 # k = 500 1/s. Once the play is taken up, y ≈ z − δ sign(z'): a step of 2δ at
@@ -33,7 +33,7 @@ pots:
   omega: {value: 5.4,   unit: rad/s,    description: "wave frequency"}
   z0:     {value: 0.03, unit: m,   description: "initial heave"}
   theta0: {value: 0.0,  unit: rad, description: "initial pitch"}
-  delta_z: {value: 2.0e-4, unit: m,   description: "HIDDEN: half-width of the play in the heave transducer"}
+  delta_z: {value: 5.0e-4, unit: m,   description: "HIDDEN: half-width of the play in the heave transducer"}
   kb_z:    {value: 500,    unit: 1/s, description: "HIDDEN: stiffness of the linkage once the play is taken up"}
 
 blocks:

@@ -1,7 +1,7 @@
 # The hidden truth of tests/data/concealed/end_stop (out of vocabulary): a
 # rubber buffer under the heave rod's travel, touched when the model sinks
-# below z = −z_s, z_s = 12 mm: a one-sided spring F = k_s max(−z_s − z, 0),
-# k_s = 400 kp/m (a quarter of the hydrostatic stiffness), written with
+# below z = −z_s, z_s = 10 mm: a one-sided spring F = k_s max(−z_s − z, 0),
+# k_s = 1500 kp/m (about the hydrostatic stiffness), written with
 # max(a, 0) = (a + |a|)/2. In test 1 (released from z = 0.03 m) only the first
 # trough reaches the buffer, for about a quarter of a second; in test 2 the
 # heave never does. A force that acts only beyond a threshold, in one
@@ -32,8 +32,8 @@ pots:
   omega: {value: 5.4,   unit: rad/s,    description: "wave frequency"}
   z0:     {value: 0.03, unit: m,   description: "initial heave"}
   theta0: {value: 0.0,  unit: rad, description: "initial pitch"}
-  z_s: {value: 0.012, unit: m,    description: "HIDDEN: depth of the end stop below the equilibrium"}
-  k_s: {value: 400,   unit: kp/m, description: "HIDDEN: stiffness of the rubber buffer"}
+  z_s: {value: 0.010, unit: m,    description: "HIDDEN: depth of the end stop below the equilibrium"}
+  k_s: {value: 1500,  unit: kp/m, description: "HIDDEN: stiffness of the rubber buffer"}
 
 blocks:
   - {id: zd,     kind: integrator, input: zdd}
