@@ -247,6 +247,13 @@ pub struct ChannelAnalysis {
     pub spectrum: Vec<SpectralLine>,
     /// The strongest periodogram peak not at a named frequency.
     pub peak: Option<SpectralLine>,
+    /// Amplitude (in units of the noise σ) of the peak's sinusoid fitted over the
+    /// first and over the second half of the record: a line that dies out
+    /// (a ringing structure) against a steady one (an excitation).
+    pub peak_halves: Option<[f64; 2]>,
+    /// Where in the motion of its own dof the residual concentrates, if it
+    /// does ([`Locus`]).
+    pub locus: Option<Locus>,
     /// Correlations with the states, largest |value| first.
     pub correlations: Vec<Correlation>,
     /// Single terms as the missing force of this channel's dof, each by
@@ -266,6 +273,115 @@ pub struct ChannelAnalysis {
     pub what: String,
     /// What to try (empty for `noise`).
     pub suggestion: String,
+}
+
+/// Where in the motion of its own degree of freedom a residual
+/// concentrates: its mean square over the samples of one class of the
+/// motion against its mean square over the whole record. Classes: the
+/// reversals (|x′| in its lowest fifth), the fastest motion (|x′| in its
+/// highest fifth), the largest positive and the largest negative
+/// displacements (x in its highest, resp. lowest, tenth). Play in a
+/// transducer, stiction or a hysteresis concentrate at the reversals; an
+/// end stop, a deck edge or a bilge emerging at one side of the
+/// displacement.
+#[derive(Debug, Clone, Serialize)]
+pub struct Locus {
+    /// `reversals`, `fastest`, `positive`, `negative`.
+    pub class: String,
+    /// Mean square of the residual in the class / over the record.
+    pub ratio: f64,
+    /// The threshold of the class: |x′| below it (reversals), above it
+    /// (fastest); x above it (positive), below it (negative).
+    pub threshold: f64,
+}
+
+/// Mean-square ratio (class / record) from which a residual is said to
+/// concentrate in one class of the motion ([`Locus`]): with the class's
+/// share of the samples (a fifth or a tenth), 2.5 × means the class holds
+/// at least a quarter of the residual's power.
+pub const LOCUS_RATIO: f64 = 2.5;
+
+/// The class of the motion where `r` concentrates, if one holds
+/// [`LOCUS_RATIO`] × the record's mean square and its excess over the
+/// noise power `s2` is at least 3 × `s2` (with ≥ 10 samples).
+fn locus(r: &[f64], x: &[f64], v: &[f64], s2: f64) -> Option<Locus> {
+    let n = r.len().min(x.len()).min(v.len());
+    if n < 50 {
+        return None;
+    }
+    let ms_all = r[..n].iter().map(|e| e * e).sum::<f64>() / n as f64;
+    if ms_all <= 0.0 {
+        return None;
+    }
+    let quantile = |vals: &mut Vec<f64>, q: f64| {
+        vals.sort_by(f64::total_cmp);
+        vals[((vals.len() - 1) as f64 * q).round() as usize]
+    };
+    let speed: Vec<f64> = v[..n].iter().map(|y| y.abs()).collect();
+    let slow = quantile(&mut speed.clone(), 0.2);
+    let fast = quantile(&mut speed.clone(), 0.8);
+    let lo = quantile(&mut x[..n].to_vec(), 0.1);
+    let hi = quantile(&mut x[..n].to_vec(), 0.9);
+    let classes: [(&str, f64, Box<dyn Fn(usize) -> bool>); 4] = [
+        ("reversals", slow, Box::new(|i| speed[i] <= slow)),
+        ("fastest", fast, Box::new(|i| speed[i] >= fast)),
+        ("positive", hi, Box::new(|i| x[i] >= hi)),
+        ("negative", lo, Box::new(|i| x[i] <= lo)),
+    ];
+    let mut best: Option<Locus> = None;
+    for (class, threshold, member) in classes {
+        let (mut ss, mut m) = (0.0, 0usize);
+        for (i, e) in r[..n].iter().enumerate() {
+            if member(i) {
+                ss += e * e;
+                m += 1;
+            }
+        }
+        if m < 10 {
+            continue;
+        }
+        let ms = ss / m as f64;
+        let ratio = ms / ms_all;
+        if ratio >= LOCUS_RATIO
+            && ms - s2 >= 3.0 * s2
+            && best.as_ref().is_none_or(|b| ratio > b.ratio)
+        {
+            best = Some(Locus {
+                class: class.to_string(),
+                ratio,
+                threshold,
+            });
+        }
+    }
+    best
+}
+
+/// The words of a [`Locus`] for the report, e.g. "concentrated at the
+/// reversals of z (|z′| < 1.2e-2 m/s): its mean square there is 3.1 × the
+/// record's".
+fn locus_words(l: &Locus, ch: &str, unit: &str) -> String {
+    let (place, hint) = match l.class.as_str() {
+        "reversals" => (
+            format!("the reversals of {ch} (|{ch}′| < {:.2e} {unit}/s)", l.threshold),
+            "play (backlash) or hysteresis in the transducer or its linkage, stiction, or an impact at the turning points",
+        ),
+        "fastest" => (
+            format!("the fastest motion of {ch} (|{ch}′| > {:.2e} {unit}/s)", l.threshold),
+            "a velocity-dependent force or a sensor that fails at speed",
+        ),
+        "positive" => (
+            format!("the largest positive {ch} ({ch} > {:.3e} {unit})", l.threshold),
+            "a force that acts only beyond a threshold on that side (an end stop, a deck edge or bilge emerging)",
+        ),
+        _ => (
+            format!("the largest negative {ch} ({ch} < {:.3e} {unit})", l.threshold),
+            "a force that acts only beyond a threshold on that side (an end stop, a deck edge or bilge emerging)",
+        ),
+    };
+    format!(
+        "; it is concentrated at {place}: its mean square there is {:.1} × the record's — {hint}",
+        l.ratio
+    )
 }
 
 /// What the final model leaves unexplained (the JSON's `unexplained`).
@@ -658,6 +774,7 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
             .any(|f| (w - f.omega).abs() < (NAMED_TOLERANCE * f.omega).max(2.0 * resolution))
     };
     let mut peak: Option<SpectralLine> = None;
+    let mut peak_halves: Option<[f64; 2]> = None;
     let mut best = 0.0;
     let mut best_w = 0.0;
     for k in 0..=steps {
@@ -709,6 +826,15 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
             phase: 0.0,
             significant: p * ne / var > q,
         });
+        // its amplitude in each half of the record
+        let half = n / 2;
+        if half >= 8 {
+            let amp = |range: std::ops::Range<usize>| {
+                let (cf, _) = lsq(&b[range.clone()], &rest[range]);
+                (cf[0] * cf[0] + cf[1] * cf[1]).sqrt()
+            };
+            peak_halves = Some([amp(0..half) / sigma, amp(half..n) / sigma]);
+        }
     }
     // correlations with the states
     let mut correlations = Vec::new();
@@ -803,6 +929,10 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
             peak_ratio: pk,
         });
     }
+    let motion_locus = own.and_then(|o| {
+        let d = &c.dofs[o];
+        locus(r, d.x, d.v, s2)
+    });
     let mut a = ChannelAnalysis {
         record: c.record.to_string(),
         channel: c.channel.to_string(),
@@ -812,6 +942,8 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
         trend,
         spectrum,
         peak,
+        peak_halves,
+        locus: motion_locus,
         correlations,
         force_terms,
         structured,
@@ -979,12 +1111,39 @@ fn signature(
         && p.significant
         && p.share >= NARROW_SHARE
     {
+        let modes: Vec<String> = own
+            .map(|d| d.omega_n)
+            .into_iter()
+            .filter(|w| *w > 0.0)
+            .map(|w| format!("{:.2}", p.omega / w))
+            .collect();
+        let course = match a.peak_halves {
+            Some([first, second]) if second < 0.5 * first => format!(
+                "; it dies out: amplitude {:.1} σ over the first half of the record, {:.1} σ over the second — a ringing structure (carriage, rig, mounting) set off at the start rather than a steady excitation",
+                first, second
+            ),
+            Some([first, second]) if second > 2.0 * first => format!(
+                "; it grows: amplitude {:.1} σ over the first half of the record, {:.1} σ over the second",
+                first, second
+            ),
+            Some([first, second]) => format!(
+                "; steady: amplitude {:.1} σ over the first half of the record, {:.1} σ over the second — an excitation that goes on through the record (a seiche, a wave, a periodic load)",
+                first, second
+            ),
+            None => String::new(),
+        };
         return (
             "narrow_band",
             format!(
-                "{head}: beyond what seda can name: a narrow-band component at {:.2} rad/s ({:.2} Hz, amplitude {:.1} σ, {:.0} % of the detrended residual) not at any modal frequency or harmonic",
+                "{head}: beyond what seda can name: a narrow-band component at {:.2} rad/s ({:.2} Hz, period {:.2} s{}, amplitude {:.1} σ, {:.0} % of the detrended residual) not at any modal frequency or harmonic{course}",
                 p.omega,
                 p.omega / (2.0 * PI),
+                2.0 * PI / p.omega,
+                if modes.is_empty() {
+                    String::new()
+                } else {
+                    format!(", {} × the {ch} mode", modes.join(""))
+                },
                 (2.0 * p.power).sqrt(),
                 100.0 * p.share
             ),
@@ -994,6 +1153,12 @@ fn signature(
             ),
         );
     }
+    // where in the motion the rest concentrates (for the signatures below)
+    let where_in_motion = a
+        .locus
+        .as_ref()
+        .map(|l| locus_words(l, ch, unit))
+        .unwrap_or_default();
     // lines without a single term
     let lines: Vec<&SpectralLine> = a.spectrum.iter().filter(|l| l.significant).collect();
     let strongest = lines.iter().max_by(|x, y| x.power.total_cmp(&y.power));
@@ -1002,7 +1167,7 @@ fn signature(
         return (
             if harmonic { "harmonic" } else { "unnamed" },
             format!(
-                "{head}: structured, but no single term explains the missing force: power at the {} ({:.2} rad/s, {:.1} σ², {:.0} % of the residual, phase {:+.0}° on the displacement){}",
+                "{head}: structured, but no single term explains the missing force: power at the {} ({:.2} rad/s, {:.1} σ², {:.0} % of the residual, phase {:+.0}° on the displacement){}{}",
                 l.label,
                 l.omega,
                 l.power,
@@ -1012,7 +1177,8 @@ fn signature(
                     " — a non-linear term the library may not hold"
                 } else {
                     " — beyond what seda can name (a frequency-dependent or memory term, a time shift or a gain error can look like this)"
-                }
+                },
+                where_in_motion
             ),
             format!(
                 "{ch}: look at the restoring-force surface of `{ch}`; try a radiation-memory state, a sensor lag or a time shift"
@@ -1022,10 +1188,11 @@ fn signature(
     (
         "unnamed",
         format!(
-            "{head}: beyond what seda can name: the residual ({:.2} × the noise) is structured (lag-1 autocorrelation {:+.2}, runs z {:+.1}) but holds no trend, line or single term",
+            "{head}: beyond what seda can name: the residual ({:.2} × the noise) is structured (lag-1 autocorrelation {:+.2}, runs z {:+.1}) but holds no trend, line or single term{}",
             a.rms_ratio,
             a.whiteness.acf.first().copied().unwrap_or(0.0),
-            a.whiteness.runs_z
+            a.whiteness.runs_z,
+            where_in_motion
         ),
         format!("{ch}: look at the restoring-force surface and the residual lanes of `{ch}`"),
     )

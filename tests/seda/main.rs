@@ -23,6 +23,9 @@ mod cli;
 mod cli_fit;
 /// Exit codes of bad flags; outputs never overwrite inputs, never partial.
 mod cli_safety;
+/// The concealed-effect records of `tests/data/concealed/`: every grown
+/// entry found, out-of-vocabulary physics reported as unexplained.
+mod concealed;
 /// Missing physics found where it is concealed, nothing where nothing is.
 mod diagnose;
 /// The complex exponential integral against mpmath (`tests/data/e1_mpmath.csv`).
