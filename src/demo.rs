@@ -1,6 +1,7 @@
 //! The end-to-end demonstration on the shipped diagrams (`seda demo`):
 //! Hallberg's runs and Table 2 variants, potentiometer fitting, the decay
-//! analysis, three diagnoses, the analog machine's scaling and wiring, and
+//! analysis, four diagnoses (one of physics out of the vocabulary, honestly
+//! reported, with its restoring-force surface), the analog machine's scaling and wiring, and
 //! strip theory. It calls the library as any program would; every picture
 //! is written in one [`OutputSet`] transaction, so a failure leaves the
 //! pictures folder as it was.
@@ -14,6 +15,7 @@
 //! frequency (Beukelman eq. 4–12; Hallberg Figs. 11–14). The physics is
 //! the library's; this module only sequences it and names the outputs.
 
+use crate::diagnose::library::Vocabulary;
 use crate::diagnose::{DiagnoseError, DiagnoseOptions};
 use crate::diagram::{self, DiagramError};
 use crate::engine::{self, EngineError, Machine, Program};
@@ -308,6 +310,23 @@ impl Demo<'_> {
         dt: f64,
         plot: &Path,
     ) -> Result<(), DemoError> {
+        self.diagnose_with(diagram, records, sel, dt, plot, Vocabulary::Classic, false)
+    }
+
+    /// [`Self::diagnose`] with a vocabulary, and with `surface` also the
+    /// restoring-force surface beside the plot (`<name>_surface.svg`, as
+    /// `seda diagnose --plot` writes it).
+    #[allow(clippy::too_many_arguments)]
+    fn diagnose_with(
+        &mut self,
+        diagram: &Path,
+        records: &[PathBuf],
+        sel: &Selection,
+        dt: f64,
+        plot: &Path,
+        vocabulary: Vocabulary,
+        surface: bool,
+    ) -> Result<(), DemoError> {
         let program = diagram::load(diagram)?.program;
         let mut file = diagram::load_flat(diagram)?;
         let values = crate::pots::values(&program, &PotSources::default(), &[])?;
@@ -315,6 +334,7 @@ impl Demo<'_> {
         let trimmed = self.records(&program, records, sel)?;
         let options = DiagnoseOptions {
             dt: Some(dt),
+            vocabulary,
             ..DiagnoseOptions::default()
         };
         let r = crate::diagnose::diagnose(&file, &trimmed, &options, self.progress)?;
@@ -329,6 +349,26 @@ impl Demo<'_> {
             self.write(
                 &plot.with_file_name(format!("{stem}_decay.svg")),
                 d.as_bytes(),
+            )?;
+        }
+        // the surface of the degree of freedom the final model misses most
+        if surface
+            && let Some(s) = r
+                .surfaces
+                .iter()
+                .max_by(|x, y| x.rms_ratio.total_cmp(&y.rms_ratio))
+        {
+            let stem = plot
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let title = format!(
+                "{}: the force the final model misses, {} in {} (residual {:.2}× the noise)",
+                program.name, s.channel, s.record, s.rms_ratio
+            );
+            self.write(
+                &plot.with_file_name(format!("{stem}_surface.svg")),
+                crate::plot::surface_svg(&s.surface, &title).as_bytes(),
             )?;
         }
         self.summary.lines.push(format!("  → {}", plot.display()));
@@ -550,6 +590,18 @@ fn steps(demo: &mut Demo, paths: &DemoPaths) -> Result<(), DemoError> {
         &Selection::default(),
         0.005,
         &p("diagnose_concealed.svg"),
+    )?;
+    // Out of the vocabulary: the carriage rings in the heave record; no
+    // entry can represent it, and the report says so.
+    let ringing = concealed.join("carriage_vibration");
+    demo.diagnose_with(
+        &d("hallberg_simplified.yaml"),
+        &[ringing.join("test1.csv"), ringing.join("test2.csv")],
+        &Selection::default(),
+        0.005,
+        &p("diagnose_out_of_vocabulary.svg"),
+        Vocabulary::Extended,
+        true,
     )?;
     demo.diagnose(
         &d("hallberg_simplified.yaml"),

@@ -251,6 +251,10 @@ pub struct ChannelAnalysis {
     /// first and over the second half of the record: a line that dies out
     /// (a ringing structure) against a steady one (an excitation).
     pub peak_halves: Option<[f64; 2]>,
+    /// Share of the peak's sinusoid in the first half of the record (of
+    /// that half's detrended mean square beyond the noise): a line that
+    /// rings down early holds little of a long record's whole.
+    pub peak_early_share: Option<f64>,
     /// Where in the motion of its own dof the residual concentrates, if it
     /// does ([`Locus`]).
     pub locus: Option<Locus>,
@@ -277,11 +281,17 @@ pub struct ChannelAnalysis {
 
 /// Where in the motion of its own degree of freedom a residual
 /// concentrates: its mean square over the samples of one class of the
-/// motion against its mean square over the whole record. Classes: the
-/// reversals (|x′| in its lowest fifth), the fastest motion (|x′| in its
-/// highest fifth), the largest positive and the largest negative
-/// displacements (x in its highest, resp. lowest, tenth). Play in a
-/// transducer, stiction or a hysteresis concentrate at the reversals; an
+/// motion against its mean square over the whole record. Classes by the
+/// phase φ = atan2(x′/ω_n, x) of the motion in its own cycle (so that a
+/// decay's small late cycles count like its large early ones): the
+/// reversals (within 18° of a turning point, |sin φ| < 0.31: a fifth of
+/// each cycle) and the fastest motion (within 18° of a zero crossing);
+/// and by the displacement itself: the largest positive and the largest
+/// negative displacements (x in its highest, resp. lowest, tenth; a side
+/// counts only when it holds [`LOCUS_RATIO`] × the other side's mean
+/// square, since the large displacements of a decay are also its early
+/// samples). Play in
+/// a transducer, stiction or hysteresis concentrate at the reversals; an
 /// end stop, a deck edge or a bilge emerging at one side of the
 /// displacement.
 #[derive(Debug, Clone, Serialize)]
@@ -290,21 +300,25 @@ pub struct Locus {
     pub class: String,
     /// Mean square of the residual in the class / over the record.
     pub ratio: f64,
-    /// The threshold of the class: |x′| below it (reversals), above it
-    /// (fastest); x above it (positive), below it (negative).
+    /// The displacement threshold of the class (`positive`: x above it;
+    /// `negative`: x below it; 0 for the phase classes).
     pub threshold: f64,
 }
 
 /// Mean-square ratio (class / record) from which a residual is said to
 /// concentrate in one class of the motion ([`Locus`]): with the class's
-/// share of the samples (a fifth or a tenth), 2.5 × means the class holds
-/// at least a quarter of the residual's power.
-pub const LOCUS_RATIO: f64 = 2.5;
+/// share of the samples (a fifth or a tenth), 2 × means the class holds
+/// at least 40 % (resp. 20 %) of the residual's power.
+pub const LOCUS_RATIO: f64 = 2.0;
+
+/// sin 18°: the half-width of the phase classes of [`Locus`].
+const PHASE_BAND: f64 = 0.309;
 
 /// The class of the motion where `r` concentrates, if one holds
 /// [`LOCUS_RATIO`] × the record's mean square and its excess over the
-/// noise power `s2` is at least 3 × `s2` (with ≥ 10 samples).
-fn locus(r: &[f64], x: &[f64], v: &[f64], s2: f64) -> Option<Locus> {
+/// noise power `s2` is at least 3 × `s2` (with ≥ 10 samples); `omega` the
+/// dof's ω_n (the phase classes are left out without it).
+fn locus(r: &[f64], x: &[f64], v: &[f64], omega: f64, s2: f64) -> Option<Locus> {
     let n = r.len().min(x.len()).min(v.len());
     if n < 50 {
         return None;
@@ -313,60 +327,80 @@ fn locus(r: &[f64], x: &[f64], v: &[f64], s2: f64) -> Option<Locus> {
     if ms_all <= 0.0 {
         return None;
     }
-    let quantile = |vals: &mut Vec<f64>, q: f64| {
+    let quantile = |q: f64| {
+        let mut vals = x[..n].to_vec();
         vals.sort_by(f64::total_cmp);
         vals[((vals.len() - 1) as f64 * q).round() as usize]
     };
-    let speed: Vec<f64> = v[..n].iter().map(|y| y.abs()).collect();
-    let slow = quantile(&mut speed.clone(), 0.2);
-    let fast = quantile(&mut speed.clone(), 0.8);
-    let lo = quantile(&mut x[..n].to_vec(), 0.1);
-    let hi = quantile(&mut x[..n].to_vec(), 0.9);
-    let classes: [(&str, f64, Box<dyn Fn(usize) -> bool>); 4] = [
-        ("reversals", slow, Box::new(|i| speed[i] <= slow)),
-        ("fastest", fast, Box::new(|i| speed[i] >= fast)),
-        ("positive", hi, Box::new(|i| x[i] >= hi)),
-        ("negative", lo, Box::new(|i| x[i] <= lo)),
+    let (lo, hi) = (quantile(0.1), quantile(0.9));
+    let phase = |i: usize| -> (f64, f64) {
+        let (a, b) = (x[i], v[i] / omega);
+        let amp = a.hypot(b).max(1e-300);
+        (b.abs() / amp, a.abs() / amp)
+    };
+    let has_phase = omega.is_finite() && omega > 0.0;
+    let classes: [(&str, f64, bool, Box<dyn Fn(usize) -> bool>); 4] = [
+        ("reversals", 0.0, has_phase, Box::new(|i| phase(i).0 < PHASE_BAND)),
+        ("fastest", 0.0, has_phase, Box::new(|i| phase(i).1 < PHASE_BAND)),
+        ("positive", hi, true, Box::new(|i| x[i] >= hi)),
+        ("negative", lo, true, Box::new(|i| x[i] <= lo)),
     ];
-    let mut best: Option<Locus> = None;
-    for (class, threshold, member) in classes {
-        let (mut ss, mut m) = (0.0, 0usize);
-        for (i, e) in r[..n].iter().enumerate() {
-            if member(i) {
-                ss += e * e;
-                m += 1;
+    // mean square of each class (None: unusable or too few samples)
+    let class_ms: Vec<Option<f64>> = classes
+        .iter()
+        .map(|(_, _, usable, member)| {
+            if !usable {
+                return None;
             }
-        }
-        if m < 10 {
-            continue;
-        }
-        let ms = ss / m as f64;
+            let (mut ss, mut m) = (0.0, 0usize);
+            for (i, e) in r[..n].iter().enumerate() {
+                if member(i) {
+                    ss += e * e;
+                    m += 1;
+                }
+            }
+            (m >= 10).then(|| ss / m as f64)
+        })
+        .collect();
+    let mut best: Option<Locus> = None;
+    for (k, (class, threshold, _, _)) in classes.iter().enumerate() {
+        let Some(ms) = class_ms[k] else { continue };
         let ratio = ms / ms_all;
+        // one side of the displacement against the other: a decay's large
+        // displacements are its early samples, so a rest that is merely
+        // early is large at both sides
+        let other = match k {
+            2 => class_ms[3],
+            3 => class_ms[2],
+            _ => None,
+        };
+        let one_sided = other.is_none_or(|o| ms >= LOCUS_RATIO * o);
         if ratio >= LOCUS_RATIO
+            && one_sided
             && ms - s2 >= 3.0 * s2
             && best.as_ref().is_none_or(|b| ratio > b.ratio)
         {
             best = Some(Locus {
                 class: class.to_string(),
                 ratio,
-                threshold,
+                threshold: *threshold,
             });
         }
     }
     best
 }
 
-/// The words of a [`Locus`] for the report, e.g. "concentrated at the
-/// reversals of z (|z′| < 1.2e-2 m/s): its mean square there is 3.1 × the
-/// record's".
+/// The words of a [`Locus`] for the report, e.g. "it is concentrated at
+/// the reversals of z (within 18° of each turning point): its mean square
+/// there is 3.1 × the record's — …".
 fn locus_words(l: &Locus, ch: &str, unit: &str) -> String {
     let (place, hint) = match l.class.as_str() {
         "reversals" => (
-            format!("the reversals of {ch} (|{ch}′| < {:.2e} {unit}/s)", l.threshold),
+            format!("the reversals of {ch} (within 18° of each turning point)"),
             "play (backlash) or hysteresis in the transducer or its linkage, stiction, or an impact at the turning points",
         ),
         "fastest" => (
-            format!("the fastest motion of {ch} (|{ch}′| > {:.2e} {unit}/s)", l.threshold),
+            format!("the fastest motion of {ch} (within 18° of each zero crossing)"),
             "a velocity-dependent force or a sensor that fails at speed",
         ),
         "positive" => (
@@ -775,6 +809,7 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
     };
     let mut peak: Option<SpectralLine> = None;
     let mut peak_halves: Option<[f64; 2]> = None;
+    let mut peak_early_share: Option<f64> = None;
     let mut best = 0.0;
     let mut best_w = 0.0;
     for k in 0..=steps {
@@ -833,7 +868,10 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
                 let (cf, _) = lsq(&b[range.clone()], &rest[range]);
                 (cf[0] * cf[0] + cf[1] * cf[1]).sqrt()
             };
-            peak_halves = Some([amp(0..half) / sigma, amp(half..n) / sigma]);
+            let first = amp(0..half);
+            peak_halves = Some([first / sigma, amp(half..n) / sigma]);
+            let ms_first = rms(&detr[..half]).powi(2);
+            peak_early_share = Some(excess_share(0.5 * first * first, ms_first, s2));
         }
     }
     // correlations with the states
@@ -931,7 +969,7 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
     }
     let motion_locus = own.and_then(|o| {
         let d = &c.dofs[o];
-        locus(r, d.x, d.v, s2)
+        locus(r, d.x, d.v, d.omega_n, s2)
     });
     let mut a = ChannelAnalysis {
         record: c.record.to_string(),
@@ -943,6 +981,7 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
         spectrum,
         peak,
         peak_halves,
+        peak_early_share,
         locus: motion_locus,
         correlations,
         force_terms,
@@ -1107,9 +1146,12 @@ fn signature(
         };
         return (kind, format!("{head}: {words}"), hint);
     }
+    // a line that rings down early: judged by its share where it lives
+    let rings_down = matches!(a.peak_halves, Some([first, second]) if second < 0.5 * first)
+        && a.peak_early_share.is_some_and(|s| s >= NARROW_SHARE);
     if let Some(p) = &a.peak
         && p.significant
-        && p.share >= NARROW_SHARE
+        && (p.share >= NARROW_SHARE || rings_down)
     {
         let modes: Vec<String> = own
             .map(|d| d.omega_n)
@@ -1539,6 +1581,49 @@ mod tests {
         assert!(c.what.contains("beyond what seda can name"));
         let w = c.peak.as_ref().map(|p| p.omega).unwrap_or(0.0);
         assert!((w - 2.43).abs() < 0.02, "{}", c.what);
+    }
+
+    #[test]
+    fn a_line_is_told_steady_or_dying_out_with_its_period() {
+        let u = additive(&|t| 2.0 * SIGMA * (2.43 * t).sin(), 1.0, 5);
+        let c = &u.channels[0];
+        assert!(c.what.contains("steady") && c.what.contains("period 2.6"), "{}", c.what);
+        // a ringing structure at 25 rad/s, dying out over 2 s
+        let u = additive(&|t| 6.0 * SIGMA * (-t / 2.0).exp() * (25.0 * t).sin(), 1.0, 8);
+        let c = &u.channels[0];
+        assert_eq!(c.kind, "narrow_band", "{}", c.what);
+        assert!((c.peak.as_ref().unwrap().omega - 25.0).abs() < 0.05);
+        assert!(c.what.contains("dies out"), "{}", c.what);
+        let [first, second] = c.peak_halves.unwrap();
+        // e^(−t/2) over 12 s: the second half holds a few per cent of the first
+        assert!(second < 0.2 * first, "{first} {second}");
+        // the span: the first seconds
+        assert!(u.where_.iter().all(|s| s.to < 5.0), "{:?}", u.where_);
+    }
+
+    #[test]
+    fn a_rest_at_the_turning_points_is_located_in_the_motion() {
+        // bumps of 5 σ at each turning point of the model's own motion,
+        // whatever its amplitude (the shape of what play in a transducer
+        // leaves once a lag has taken its fundamental)
+        let (t, _, x, v) = case(&|_, _| 0.0, 0.0, 1);
+        let e = gauss(t.len(), 12);
+        let r: Vec<f64> = (0..t.len())
+            .map(|i| {
+                let (a, b) = (x[i], v[i] / 5.4);
+                let c = a / a.hypot(b).max(1e-300);
+                5.0 * SIGMA * c.powi(16) + SIGMA * e[i]
+            })
+            .collect();
+        let u = run(&t, &r, &x, &v);
+        let c = &u.channels[0];
+        assert!(u.present);
+        let l = c.locus.as_ref().expect("a locus");
+        assert_eq!(l.class, "reversals", "{l:?}");
+        assert!(c.what.contains("reversals of z") || c.kind != "unnamed", "{}", c.what);
+        // white noise has none
+        let u = additive(&|_| 0.0, 1.0, 3);
+        assert!(u.channels[0].locus.is_none());
     }
 
     #[test]

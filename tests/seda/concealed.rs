@@ -144,13 +144,32 @@ fn transducer_gain_on_disk() {
 
 // Out of vocabulary. The right answer: `unexplained.present`,
 // `nothing_missing` false, the signature in the right record, channel and
-// time span. The accepted findings: TODO(lead, issue 11 item 2): once each
-// accepted finding carries `kind` ("physical" / "effective"), assert that
-// on these records every accepted finding is `kind == "effective"` (or
-// that none is accepted): none of them is physics. Until then the
-// stand-ins the greedy selection accepts are listed in the README of each
-// case, and the tests below assert on `unexplained` only (the carriage
-// vibration, which no entry even stands in for, also on no finding).
+// time span; and no accepted finding presented as physics. The lead is
+// adding (issue 11 item 2) a `kind` to each finding, "physical" or
+// "effective", from per-record consistency and leave-one-record-out
+// checks. [`no_physics_claimed`] reads that field from the finding's JSON
+// where it exists and asserts "effective" for every accepted finding; until
+// it lands, the stand-ins the greedy selection accepts are listed in each
+// case's README and only `unexplained` is asserted.
+// TODO(issue 11 item 2): once `Finding::kind` exists, require it here
+// (drop the "if present").
+
+/// Every accepted finding is marked `kind: "effective"`, where findings
+/// carry a `kind`.
+fn no_physics_claimed(r: &DiagnoseReport, case: &str) {
+    for f in r.findings.iter().filter(|f| f.accepted) {
+        let json = serde_json::to_value(f).unwrap();
+        if let Some(kind) = json.get("kind") {
+            assert_eq!(
+                kind.as_str(),
+                Some("effective"),
+                "{case}: {} in {} is no physics of these records",
+                f.physics,
+                f.equation
+            );
+        }
+    }
+}
 
 /// The analysis of `record`'s channel `channel` in the final residual.
 fn channel<'a>(r: &'a DiagnoseReport, record: &str, channel: &str) -> &'a ChannelAnalysis {
@@ -180,6 +199,7 @@ fn something_remains(r: &DiagnoseReport, case: &str) {
     assert!(u.present, "{case}: {:?}", u.what);
     assert!(!r.nothing_missing, "{case}");
     assert!(!u.what.is_empty() && !u.suggestion.is_empty(), "{case}");
+    no_physics_claimed(r, case);
 }
 
 #[test]
@@ -250,4 +270,19 @@ fn play_in_the_heave_transducer_is_reported_at_the_reversals() {
     assert!(c.structured, "{}", c.what);
     assert!(c.what.contains("beyond what seda can name"), "{}", c.what);
     assert!(!spans(&r, "test1.csv", "z").is_empty());
+}
+
+#[test]
+#[ignore = "≈10 s, and its right answer needs the findings' `kind` (issue 11 item 2): run with --ignored"]
+fn an_end_stop_touched_in_one_record_is_no_physics() {
+    // a one-sided spring below z = −10 mm, touched in test 1 only: the
+    // restoring series stands in for it down to the noise, so nothing is
+    // left in the residual; what must tell is that the stand-ins differ
+    // between the records (in test 2 the buffer never acts)
+    let r = diagnosed("end_stop");
+    assert!(!r.nothing_missing);
+    assert!(r.findings.iter().any(|f| f.accepted));
+    no_physics_claimed(&r, "end_stop");
+    // TODO(issue 11 item 2): require `kind` == "effective" of every
+    // accepted finding (no_physics_claimed asserts it once it exists).
 }
