@@ -1,8 +1,8 @@
 //! The end-to-end demonstration on the shipped diagrams (`seda demo`):
 //! Hallberg's runs and Table 2 variants, potentiometer fitting, the decay
-//! analysis, four diagnoses (one of physics out of the vocabulary, honestly
-//! reported, with its restoring-force surface), the analog machine's scaling and wiring, and
-//! strip theory. It calls the library as any program would; every picture
+//! analysis, four diagnoses (one of physics out of the vocabulary,
+//! honestly reported, with its restoring-force surface), the analog
+//! machine's scaling and wiring, and strip theory. It calls the library as any program would; every picture
 //! is written in one [`OutputSet`] transaction, so a failure leaves the
 //! pictures folder as it was.
 //!

@@ -340,8 +340,18 @@ fn locus(r: &[f64], x: &[f64], v: &[f64], omega: f64, s2: f64) -> Option<Locus> 
     };
     let has_phase = omega.is_finite() && omega > 0.0;
     let classes: [(&str, f64, bool, Box<dyn Fn(usize) -> bool>); 4] = [
-        ("reversals", 0.0, has_phase, Box::new(|i| phase(i).0 < PHASE_BAND)),
-        ("fastest", 0.0, has_phase, Box::new(|i| phase(i).1 < PHASE_BAND)),
+        (
+            "reversals",
+            0.0,
+            has_phase,
+            Box::new(|i| phase(i).0 < PHASE_BAND),
+        ),
+        (
+            "fastest",
+            0.0,
+            has_phase,
+            Box::new(|i| phase(i).1 < PHASE_BAND),
+        ),
         ("positive", hi, true, Box::new(|i| x[i] >= hi)),
         ("negative", lo, true, Box::new(|i| x[i] <= lo)),
     ];
@@ -404,11 +414,17 @@ fn locus_words(l: &Locus, ch: &str, unit: &str) -> String {
             "a velocity-dependent force or a sensor that fails at speed",
         ),
         "positive" => (
-            format!("the largest positive {ch} ({ch} > {:.3e} {unit})", l.threshold),
+            format!(
+                "the largest positive {ch} ({ch} > {:.3e} {unit})",
+                l.threshold
+            ),
             "a force that acts only beyond a threshold on that side (an end stop, a deck edge or bilge emerging)",
         ),
         _ => (
-            format!("the largest negative {ch} ({ch} < {:.3e} {unit})", l.threshold),
+            format!(
+                "the largest negative {ch} ({ch} < {:.3e} {unit})",
+                l.threshold
+            ),
             "a force that acts only beyond a threshold on that side (an end stop, a deck edge or bilge emerging)",
         ),
     };
@@ -1587,9 +1603,17 @@ mod tests {
     fn a_line_is_told_steady_or_dying_out_with_its_period() {
         let u = additive(&|t| 2.0 * SIGMA * (2.43 * t).sin(), 1.0, 5);
         let c = &u.channels[0];
-        assert!(c.what.contains("steady") && c.what.contains("period 2.6"), "{}", c.what);
+        assert!(
+            c.what.contains("steady") && c.what.contains("period 2.6"),
+            "{}",
+            c.what
+        );
         // a ringing structure at 25 rad/s, dying out over 2 s
-        let u = additive(&|t| 6.0 * SIGMA * (-t / 2.0).exp() * (25.0 * t).sin(), 1.0, 8);
+        let u = additive(
+            &|t| 6.0 * SIGMA * (-t / 2.0).exp() * (25.0 * t).sin(),
+            1.0,
+            8,
+        );
         let c = &u.channels[0];
         assert_eq!(c.kind, "narrow_band", "{}", c.what);
         assert!((c.peak.as_ref().unwrap().omega - 25.0).abs() < 0.05);
@@ -1620,7 +1644,11 @@ mod tests {
         assert!(u.present);
         let l = c.locus.as_ref().expect("a locus");
         assert_eq!(l.class, "reversals", "{l:?}");
-        assert!(c.what.contains("reversals of z") || c.kind != "unnamed", "{}", c.what);
+        assert!(
+            c.what.contains("reversals of z") || c.kind != "unnamed",
+            "{}",
+            c.what
+        );
         // white noise has none
         let u = additive(&|_| 0.0, 1.0, 3);
         assert!(u.channels[0].locus.is_none());

@@ -260,7 +260,7 @@ fn a_ringing_carriage_is_reported_as_a_line_that_dies_out_at_the_start() {
 }
 
 #[test]
-fn play_in_the_heave_transducer_is_reported_at_the_reversals() {
+fn play_in_the_heave_transducer_is_reported_as_structure_no_term_explains() {
     // the recorded heave stands still over ±0.5 mm at every reversal; the
     // greedy selection stacks stand-ins (a time shift, friction, …), and
     // the heave residual of test 1 stays structured
