@@ -1232,7 +1232,13 @@ fn signature(
                 100.0 * l.share,
                 l.phase.to_degrees(),
                 if harmonic {
-                    " — a non-linear term the library may not hold"
+                    if l.label.starts_with("2×") {
+                        " — a non-linear term the library may not hold (an even harmonic: the motion differs between its two sides, up and down)"
+                    } else if l.label.starts_with("3×") {
+                        " — a non-linear term the library may not hold (an odd harmonic: a clipped or stepped wave, as a dead band, play in a linkage or a saturating transducer leave once their fundamental is taken up by other terms)"
+                    } else {
+                        " — a non-linear term the library may not hold"
+                    }
                 } else {
                     " — beyond what seda can name (a frequency-dependent or memory term, a time shift or a gain error can look like this)"
                 },

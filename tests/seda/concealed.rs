@@ -5,8 +5,10 @@
 //!
 //! - One case per entry of the grown vocabulary: found first, its values
 //!   within 2.5 standard errors of the truth (3-s records, σ = 1e-4, as the
-//!   in-code cases of `diagnose.rs`).
-//! - Out-of-vocabulary cases (6-s records), physics no entry represents:
+//!   in-code cases of `diagnose.rs`, where these records take the place of
+//!   a second noise seed).
+//! - Out-of-vocabulary cases (6-s records; the backlash 4 s, its fits being
+//!   the slowest), physics no entry represents:
 //!   the right answer is "unexplained structure remains", with the right
 //!   record, channel and time span (`where`) and the right signature
 //!   (`what`).
@@ -140,6 +142,18 @@ fn transducer_gain_on_disk() {
         "{gz} ± {ez} against {truth} (found in {})",
         first.equation
     );
+    assert!(first.delta_bic < -10.0 && first.validation.as_ref().is_some_and(|v| v.passed));
+    let other = r
+        .findings
+        .iter()
+        .find(|f| f.physics == "transducer_gain" && f.equation != first.equation)
+        .expect("the other channel's gain was tried");
+    assert!(
+        (other.delta_bic - first.delta_bic).abs() < 1.0,
+        "equivalent gains {} and {}",
+        other.delta_bic,
+        first.delta_bic
+    );
 }
 
 // Out of vocabulary. The right answer: `unexplained.present`,
@@ -263,13 +277,28 @@ fn a_ringing_carriage_is_reported_as_a_line_that_dies_out_at_the_start() {
 fn play_in_the_heave_transducer_is_reported_as_structure_no_term_explains() {
     // the recorded heave stands still over ±0.5 mm at every reversal; the
     // greedy selection stacks stand-ins (a time shift, friction, …), and
-    // the heave residual of test 1 stays structured
+    // the heave residual of test 1 stays structured (4-s records)
     let r = diagnosed("backlash");
     something_remains(&r, "backlash");
     let c = channel(&r, "test1.csv", "z");
     assert!(c.structured, "{}", c.what);
-    assert!(c.what.contains("beyond what seda can name"), "{}", c.what);
-    assert!(!spans(&r, "test1.csv", "z").is_empty());
+    // no term of the motion explains it: a harmonic of the heave mode (the
+    // steps' overtones, once a stand-in took their fundamental) or
+    // structure without a line
+    assert!(
+        (c.kind == "harmonic" && c.what.contains("odd harmonic")) || c.kind == "unnamed",
+        "{}",
+        c.what
+    );
+    assert!(
+        c.what.contains("no single term explains") || c.what.contains("beyond what seda can name"),
+        "{}",
+        c.what
+    );
+    // where: the heave of test 1, from the release on
+    let s = spans(&r, "test1.csv", "z");
+    assert!(s.iter().any(|&(a, b)| a < 0.5 && b > 2.0), "{s:?}");
+    assert!(spans(&r, "test1.csv", "theta").is_empty());
 }
 
 #[test]

@@ -107,7 +107,24 @@ fn concealed(diagram: &str, physics: &str, equation: &str, values: &[f64]) {
 }
 
 fn concealed_within(diagram: &str, physics: &str, equation: &str, values: &[f64], sigmas: f64) {
-    for seed in [1, 2] {
+    concealed_seeds(diagram, physics, equation, values, sigmas, &[1, 2])
+}
+
+/// The extended entries: one noise seed here; the second case is the
+/// records on disk (`tests/data/concealed/<entry>/`, `concealed.rs`).
+fn concealed_once(diagram: &str, physics: &str, equation: &str, values: &[f64]) {
+    concealed_seeds(diagram, physics, equation, values, 2.5, &[1])
+}
+
+fn concealed_seeds(
+    diagram: &str,
+    physics: &str,
+    equation: &str,
+    values: &[f64],
+    sigmas: f64,
+    seeds: &[u64],
+) {
+    for &seed in seeds {
         let recs = hidden(diagram, physics, equation, values, seed);
         let r = run_for(physics, diagram, &recs);
         // concealed: the baseline misses by only a few noise levels
@@ -273,7 +290,9 @@ fn two_effects_at_once_are_both_found_and_the_patched_diagram_reproduces_the_fit
 
 // Issue 11's grown vocabulary: one concealed case per entry, in the Hallberg
 // simplified diagram (coupled through p_z, p_t; a_z, n_z, a_θ, n_θ and every
-// record's initial conditions tuned). Measured (seeds 1 and 2): every
+// record's initial conditions tuned), seed 1 here and the records on disk
+// (tests/data/concealed/<entry>/, `concealed.rs`) in place of seed 2, so
+// that the two stay one diagnosis each. Measured (seeds 1 and 2): every
 // estimate within 1.6 σ of the truth (the gain 1.4 σ), baselines 1.5–5.7 σ
 // off, and the runner-up behind by a ΔBIC of at least 20 (time_shift
 // against sensor_lag, which is the same delay to first order in ωτ; the
@@ -290,8 +309,10 @@ fn transducer_gain() {
     // ranks first. The test asks for the gain, in either channel, with the
     // ratio within 2.5 σ, and for the other channel's candidate reported as
     // an equally good (equivalent) explanation.
+    // (seed 1 here; the records on disk are the second case, `concealed.rs`)
     let truth = 0.1;
-    for seed in [1, 2] {
+    let seed = 1;
+    {
         let recs = hidden(S, "transducer_gain", "z", &[truth], seed);
         let r = run_for("transducer_gain", S, &recs);
         let worst = r
@@ -341,41 +362,41 @@ fn transducer_gain() {
 }
 #[test]
 fn zero_drift() {
-    concealed(S, "zero_drift", "z", &[1.5e-4]);
+    concealed_once(S, "zero_drift", "z", &[1.5e-4]);
 }
 #[test]
 fn sensor_lag() {
     // a 3.2-Hz transducer corner (τ = 0.05 s, ωτ = 0.27 at the heave
     // frequency)
-    concealed(S, "sensor_lag", "z", &[0.05]);
+    concealed_once(S, "sensor_lag", "z", &[0.05]);
 }
 #[test]
 fn time_shift() {
     // z recorded 0.03 s late against θ (ωτ = 0.16): the Padé delay is the
     // hidden and the fitted model alike
-    concealed(S, "time_shift", "z", &[0.03]);
+    concealed_once(S, "time_shift", "z", &[0.03]);
 }
 #[test]
 fn asymmetric_damping() {
     // heave damping n_z − 50 kp s/m upwards, n_z downwards
-    concealed(S, "asymmetric_damping", "z", &[-50.0]);
+    concealed_once(S, "asymmetric_damping", "z", &[-50.0]);
 }
 #[test]
 fn radiation_memory() {
     // k = −100 kp s/m, τ = 0.5 s: at the heave frequency (ωτ = 2.7) mostly
     // a spring k/τ = −200 kp/m (12 % of b_z) and a damping
     // k/(1 + ω²τ²) = −12 kp s/m
-    concealed(S, "radiation_memory", "z", &[-100.0, 2.0]);
+    concealed_once(S, "radiation_memory", "z", &[-100.0, 2.0]);
 }
 #[test]
 fn nonlinear_restoring_quintic() {
     // b5 z⁴ is 48 % of the linear restoring b_z at the 0.03-m release, 3 %
     // at half that amplitude
-    concealed(S, "nonlinear_restoring_quintic", "z", &[-1e9]);
+    concealed_once(S, "nonlinear_restoring_quintic", "z", &[-1e9]);
 }
 #[test]
 fn static_friction() {
     // a stick band of v_s = 0.02 m/s (an eighth of the release's peak heave
     // velocity) with a peak force of 0.5 kp
-    concealed(S, "static_friction", "z", &[-0.5, 0.02]);
+    concealed_once(S, "static_friction", "z", &[-0.5, 0.02]);
 }
