@@ -314,6 +314,10 @@ pub const LOCUS_RATIO: f64 = 2.0;
 /// sin 18°: the half-width of the phase classes of [`Locus`].
 const PHASE_BAND: f64 = 0.309;
 
+/// One class of [`locus`]: name, displacement threshold, usable, membership
+/// of sample i.
+type LocusClass<'a> = (&'static str, f64, bool, Box<dyn Fn(usize) -> bool + 'a>);
+
 /// The class of the motion where `r` concentrates, if one holds
 /// [`LOCUS_RATIO`] × the record's mean square and its excess over the
 /// noise power `s2` is at least 3 × `s2` (with ≥ 10 samples); `omega` the
@@ -339,7 +343,7 @@ fn locus(r: &[f64], x: &[f64], v: &[f64], omega: f64, s2: f64) -> Option<Locus> 
         (b.abs() / amp, a.abs() / amp)
     };
     let has_phase = omega.is_finite() && omega > 0.0;
-    let classes: [(&str, f64, bool, Box<dyn Fn(usize) -> bool>); 4] = [
+    let classes: [LocusClass; 4] = [
         (
             "reversals",
             0.0,
