@@ -14,9 +14,17 @@
 //! - **spectrum** ([`SpectralLine`]): the power (a² + b²)/2 of the
 //!   least-squares sinusoid at each dof's damped modal frequency and its 2nd
 //!   and 3rd harmonics, in units of the noise power σ²; and the strongest
-//!   peak of the periodogram anywhere else;
+//!   peak of the periodogram anywhere else, with its period, its ratio to
+//!   the mode and its amplitude over each half of the record (steady — an
+//!   excitation such as a tank seiche — or dying out — a structure that
+//!   rings from the release, judged by its share in the first half);
 //! - **correlation** with the model's states: x, x′, |x′|, sign x′, x²,
 //!   x|x| of its own dof, x and x′ of the others;
+//! - **where in the motion** ([`Locus`]): the residual's mean square at
+//!   the reversals and at the fastest motion (by the phase in the cycle,
+//!   so that small late cycles count like large early ones) and at either
+//!   extreme of the displacement (one side against the other), against
+//!   the whole record's;
 //! - **the missing force** ([`super::surface`]): the residual mapped through
 //!   the model's own operator (Masri & Caughey 1979) and compared with
 //!   single terms (x, x′, sign x′, x′|x′|, x′³, x², x|x|, x³, the other
@@ -1662,6 +1670,32 @@ mod tests {
         // white noise has none
         let u = additive(&|_| 0.0, 1.0, 3);
         assert!(u.channels[0].locus.is_none());
+    }
+
+    #[test]
+    fn a_rest_on_one_side_of_the_displacement_is_located_there() {
+        // 4 σ wherever the model's z is below −12 mm (the first troughs of
+        // the 0.03-m decay: an end stop), against a rest that is merely
+        // early in the record (large at both sides, as a decay's large
+        // displacements are its early samples)
+        let (t, _, x, v) = case(&|_, _| 0.0, 0.0, 1);
+        let e = gauss(t.len(), 13);
+        let one_sided: Vec<f64> = (0..t.len())
+            .map(|i| if x[i] < -0.012 { 4.0 * SIGMA } else { 0.0 } + SIGMA * e[i])
+            .collect();
+        let l = run(&t, &one_sided, &x, &v).channels[0].locus.clone();
+        let l = l.expect("a locus");
+        assert_eq!(l.class, "negative", "{l:?}");
+        assert!(l.threshold < 0.0);
+        let early: Vec<f64> = (0..t.len())
+            .map(|i| 4.0 * SIGMA * (-t[i] / 1.5).exp() * (25.0 * t[i]).sin() + SIGMA * e[i])
+            .collect();
+        let l = run(&t, &early, &x, &v).channels[0].locus.clone();
+        assert!(
+            l.as_ref()
+                .is_none_or(|l| l.class != "positive" && l.class != "negative"),
+            "{l:?}"
+        );
     }
 
     #[test]
