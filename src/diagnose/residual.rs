@@ -14,9 +14,17 @@
 //! - **spectrum** ([`SpectralLine`]): the power (a² + b²)/2 of the
 //!   least-squares sinusoid at each dof's damped modal frequency and its 2nd
 //!   and 3rd harmonics, in units of the noise power σ²; and the strongest
-//!   peak of the periodogram anywhere else;
+//!   peak of the periodogram anywhere else, with its period, its ratio to
+//!   the mode and its amplitude over each half of the record (steady — an
+//!   excitation such as a tank seiche — or dying out — a structure that
+//!   rings from the release, judged by its share in the first half);
 //! - **correlation** with the model's states: x, x′, |x′|, sign x′, x²,
 //!   x|x| of its own dof, x and x′ of the others;
+//! - **where in the motion** ([`Locus`]): the residual's mean square at
+//!   the reversals and at the fastest motion (by the phase in the cycle,
+//!   so that small late cycles count like large early ones) and at either
+//!   extreme of the displacement (one side against the other), against
+//!   the whole record's;
 //! - **the missing force** ([`super::surface`]): the residual mapped through
 //!   the model's own operator (Masri & Caughey 1979) and compared with
 //!   single terms (x, x′, sign x′, x′|x′|, x′³, x², x|x|, x³, the other
@@ -247,6 +255,17 @@ pub struct ChannelAnalysis {
     pub spectrum: Vec<SpectralLine>,
     /// The strongest periodogram peak not at a named frequency.
     pub peak: Option<SpectralLine>,
+    /// Amplitude (in units of the noise σ) of the peak's sinusoid fitted over the
+    /// first and over the second half of the record: a line that dies out
+    /// (a ringing structure) against a steady one (an excitation).
+    pub peak_halves: Option<[f64; 2]>,
+    /// Share of the peak's sinusoid in the first half of the record (of
+    /// that half's detrended mean square beyond the noise): a line that
+    /// rings down early holds little of a long record's whole.
+    pub peak_early_share: Option<f64>,
+    /// Where in the motion of its own dof the residual concentrates, if it
+    /// does ([`Locus`]).
+    pub locus: Option<Locus>,
     /// Correlations with the states, largest |value| first.
     pub correlations: Vec<Correlation>,
     /// Single terms as the missing force of this channel's dof, each by
@@ -266,6 +285,165 @@ pub struct ChannelAnalysis {
     pub what: String,
     /// What to try (empty for `noise`).
     pub suggestion: String,
+}
+
+/// Where in the motion of its own degree of freedom a residual
+/// concentrates: its mean square over the samples of one class of the
+/// motion against its mean square over the whole record. Classes by the
+/// phase φ = atan2(x′/ω_n, x) of the motion in its own cycle (so that a
+/// decay's small late cycles count like its large early ones): the
+/// reversals (within 18° of a turning point, |sin φ| < 0.31: a fifth of
+/// each cycle) and the fastest motion (within 18° of a zero crossing);
+/// and by the displacement itself: the largest positive and the largest
+/// negative displacements (x in its highest, resp. lowest, tenth; a side
+/// counts only when it holds [`LOCUS_RATIO`] × the other side's mean
+/// square, since the large displacements of a decay are also its early
+/// samples). Play in
+/// a transducer, stiction or hysteresis concentrate at the reversals; an
+/// end stop, a deck edge or a bilge emerging at one side of the
+/// displacement.
+#[derive(Debug, Clone, Serialize)]
+pub struct Locus {
+    /// `reversals`, `fastest`, `positive`, `negative`.
+    pub class: String,
+    /// Mean square of the residual in the class / over the record.
+    pub ratio: f64,
+    /// The displacement threshold of the class (`positive`: x above it;
+    /// `negative`: x below it; 0 for the phase classes).
+    pub threshold: f64,
+}
+
+/// Mean-square ratio (class / record) from which a residual is said to
+/// concentrate in one class of the motion ([`Locus`]): with the class's
+/// share of the samples (a fifth or a tenth), 2 × means the class holds
+/// at least 40 % (resp. 20 %) of the residual's power.
+pub const LOCUS_RATIO: f64 = 2.0;
+
+/// sin 18°: the half-width of the phase classes of [`Locus`].
+const PHASE_BAND: f64 = 0.309;
+
+/// One class of [`locus`]: name, displacement threshold, usable, membership
+/// of sample i.
+type LocusClass<'a> = (&'static str, f64, bool, Box<dyn Fn(usize) -> bool + 'a>);
+
+/// The class of the motion where `r` concentrates, if one holds
+/// [`LOCUS_RATIO`] × the record's mean square and its excess over the
+/// noise power `s2` is at least 3 × `s2` (with ≥ 10 samples); `omega` the
+/// dof's ω_n (the phase classes are left out without it).
+fn locus(r: &[f64], x: &[f64], v: &[f64], omega: f64, s2: f64) -> Option<Locus> {
+    let n = r.len().min(x.len()).min(v.len());
+    if n < 50 {
+        return None;
+    }
+    let ms_all = r[..n].iter().map(|e| e * e).sum::<f64>() / n as f64;
+    if ms_all <= 0.0 {
+        return None;
+    }
+    let quantile = |q: f64| {
+        let mut vals = x[..n].to_vec();
+        vals.sort_by(f64::total_cmp);
+        vals[((vals.len() - 1) as f64 * q).round() as usize]
+    };
+    let (lo, hi) = (quantile(0.1), quantile(0.9));
+    let phase = |i: usize| -> (f64, f64) {
+        let (a, b) = (x[i], v[i] / omega);
+        let amp = a.hypot(b).max(1e-300);
+        (b.abs() / amp, a.abs() / amp)
+    };
+    let has_phase = omega.is_finite() && omega > 0.0;
+    let classes: [LocusClass; 4] = [
+        (
+            "reversals",
+            0.0,
+            has_phase,
+            Box::new(|i| phase(i).0 < PHASE_BAND),
+        ),
+        (
+            "fastest",
+            0.0,
+            has_phase,
+            Box::new(|i| phase(i).1 < PHASE_BAND),
+        ),
+        ("positive", hi, true, Box::new(|i| x[i] >= hi)),
+        ("negative", lo, true, Box::new(|i| x[i] <= lo)),
+    ];
+    // mean square of each class (None: unusable or too few samples)
+    let class_ms: Vec<Option<f64>> = classes
+        .iter()
+        .map(|(_, _, usable, member)| {
+            if !usable {
+                return None;
+            }
+            let (mut ss, mut m) = (0.0, 0usize);
+            for (i, e) in r[..n].iter().enumerate() {
+                if member(i) {
+                    ss += e * e;
+                    m += 1;
+                }
+            }
+            (m >= 10).then(|| ss / m as f64)
+        })
+        .collect();
+    let mut best: Option<Locus> = None;
+    for (k, (class, threshold, _, _)) in classes.iter().enumerate() {
+        let Some(ms) = class_ms[k] else { continue };
+        let ratio = ms / ms_all;
+        // one side of the displacement against the other: a decay's large
+        // displacements are its early samples, so a rest that is merely
+        // early is large at both sides
+        let other = match k {
+            2 => class_ms[3],
+            3 => class_ms[2],
+            _ => None,
+        };
+        let one_sided = other.is_none_or(|o| ms >= LOCUS_RATIO * o);
+        if ratio >= LOCUS_RATIO
+            && one_sided
+            && ms - s2 >= 3.0 * s2
+            && best.as_ref().is_none_or(|b| ratio > b.ratio)
+        {
+            best = Some(Locus {
+                class: class.to_string(),
+                ratio,
+                threshold: *threshold,
+            });
+        }
+    }
+    best
+}
+
+/// The words of a [`Locus`] for the report, e.g. "it is concentrated at
+/// the reversals of z (within 18° of each turning point): its mean square
+/// there is 3.1 × the record's — …".
+fn locus_words(l: &Locus, ch: &str, unit: &str) -> String {
+    let (place, hint) = match l.class.as_str() {
+        "reversals" => (
+            format!("the reversals of {ch} (within 18° of each turning point)"),
+            "play (backlash) or hysteresis in the transducer or its linkage, stiction, or an impact at the turning points",
+        ),
+        "fastest" => (
+            format!("the fastest motion of {ch} (within 18° of each zero crossing)"),
+            "a velocity-dependent force or a sensor that fails at speed",
+        ),
+        "positive" => (
+            format!(
+                "the largest positive {ch} ({ch} > {:.3e} {unit})",
+                l.threshold
+            ),
+            "a force that acts only beyond a threshold on that side (an end stop, a deck edge or bilge emerging)",
+        ),
+        _ => (
+            format!(
+                "the largest negative {ch} ({ch} < {:.3e} {unit})",
+                l.threshold
+            ),
+            "a force that acts only beyond a threshold on that side (an end stop, a deck edge or bilge emerging)",
+        ),
+    };
+    format!(
+        "; it is concentrated at {place}: its mean square there is {:.1} × the record's — {hint}",
+        l.ratio
+    )
 }
 
 /// What the final model leaves unexplained (the JSON's `unexplained`).
@@ -658,6 +836,8 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
             .any(|f| (w - f.omega).abs() < (NAMED_TOLERANCE * f.omega).max(2.0 * resolution))
     };
     let mut peak: Option<SpectralLine> = None;
+    let mut peak_halves: Option<[f64; 2]> = None;
+    let mut peak_early_share: Option<f64> = None;
     let mut best = 0.0;
     let mut best_w = 0.0;
     for k in 0..=steps {
@@ -709,6 +889,18 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
             phase: 0.0,
             significant: p * ne / var > q,
         });
+        // its amplitude in each half of the record
+        let half = n / 2;
+        if half >= 8 {
+            let amp = |range: std::ops::Range<usize>| {
+                let (cf, _) = lsq(&b[range.clone()], &rest[range]);
+                (cf[0] * cf[0] + cf[1] * cf[1]).sqrt()
+            };
+            let first = amp(0..half);
+            peak_halves = Some([first / sigma, amp(half..n) / sigma]);
+            let ms_first = rms(&detr[..half]).powi(2);
+            peak_early_share = Some(excess_share(0.5 * first * first, ms_first, s2));
+        }
     }
     // correlations with the states
     let mut correlations = Vec::new();
@@ -803,6 +995,10 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
             peak_ratio: pk,
         });
     }
+    let motion_locus = own.and_then(|o| {
+        let d = &c.dofs[o];
+        locus(r, d.x, d.v, d.omega_n, s2)
+    });
     let mut a = ChannelAnalysis {
         record: c.record.to_string(),
         channel: c.channel.to_string(),
@@ -812,6 +1008,9 @@ fn analyse_channel(c: &ChannelResidual) -> (ChannelAnalysis, Vec<Span>) {
         trend,
         spectrum,
         peak,
+        peak_halves,
+        peak_early_share,
+        locus: motion_locus,
         correlations,
         force_terms,
         structured,
@@ -975,16 +1174,46 @@ fn signature(
         };
         return (kind, format!("{head}: {words}"), hint);
     }
+    // a line that rings down early: judged by its share where it lives
+    let rings_down = matches!(a.peak_halves, Some([first, second]) if second < 0.5 * first)
+        && a.peak_early_share.is_some_and(|s| s >= NARROW_SHARE);
     if let Some(p) = &a.peak
         && p.significant
-        && p.share >= NARROW_SHARE
+        && (p.share >= NARROW_SHARE || rings_down)
     {
+        let modes: Vec<String> = own
+            .map(|d| d.omega_n)
+            .into_iter()
+            .filter(|w| *w > 0.0)
+            .map(|w| format!("{:.2}", p.omega / w))
+            .collect();
+        let course = match a.peak_halves {
+            Some([first, second]) if second < 0.5 * first => format!(
+                "; it dies out: amplitude {:.1} σ over the first half of the record, {:.1} σ over the second — a ringing structure (carriage, rig, mounting) set off at the start rather than a steady excitation",
+                first, second
+            ),
+            Some([first, second]) if second > 2.0 * first => format!(
+                "; it grows: amplitude {:.1} σ over the first half of the record, {:.1} σ over the second",
+                first, second
+            ),
+            Some([first, second]) => format!(
+                "; steady: amplitude {:.1} σ over the first half of the record, {:.1} σ over the second — an excitation that goes on through the record (a seiche, a wave, a periodic load)",
+                first, second
+            ),
+            None => String::new(),
+        };
         return (
             "narrow_band",
             format!(
-                "{head}: beyond what seda can name: a narrow-band component at {:.2} rad/s ({:.2} Hz, amplitude {:.1} σ, {:.0} % of the detrended residual) not at any modal frequency or harmonic",
+                "{head}: beyond what seda can name: a narrow-band component at {:.2} rad/s ({:.2} Hz, period {:.2} s{}, amplitude {:.1} σ, {:.0} % of the detrended residual) not at any modal frequency or harmonic{course}",
                 p.omega,
                 p.omega / (2.0 * PI),
+                2.0 * PI / p.omega,
+                if modes.is_empty() {
+                    String::new()
+                } else {
+                    format!(", {} × the {ch} mode", modes.join(""))
+                },
                 (2.0 * p.power).sqrt(),
                 100.0 * p.share
             ),
@@ -994,6 +1223,12 @@ fn signature(
             ),
         );
     }
+    // where in the motion the rest concentrates (for the signatures below)
+    let where_in_motion = a
+        .locus
+        .as_ref()
+        .map(|l| locus_words(l, ch, unit))
+        .unwrap_or_default();
     // lines without a single term
     let lines: Vec<&SpectralLine> = a.spectrum.iter().filter(|l| l.significant).collect();
     let strongest = lines.iter().max_by(|x, y| x.power.total_cmp(&y.power));
@@ -1002,17 +1237,24 @@ fn signature(
         return (
             if harmonic { "harmonic" } else { "unnamed" },
             format!(
-                "{head}: structured, but no single term explains the missing force: power at the {} ({:.2} rad/s, {:.1} σ², {:.0} % of the residual, phase {:+.0}° on the displacement){}",
+                "{head}: structured, but no single term explains the missing force: power at the {} ({:.2} rad/s, {:.1} σ², {:.0} % of the residual, phase {:+.0}° on the displacement){}{}",
                 l.label,
                 l.omega,
                 l.power,
                 100.0 * l.share,
                 l.phase.to_degrees(),
                 if harmonic {
-                    " — a non-linear term the library may not hold"
+                    if l.label.starts_with("2×") {
+                        " — a non-linear term the library may not hold (an even harmonic: the motion differs between its two sides, up and down)"
+                    } else if l.label.starts_with("3×") {
+                        " — a non-linear term the library may not hold (an odd harmonic: a clipped or stepped wave, as a dead band, play in a linkage or a saturating transducer leave once their fundamental is taken up by other terms)"
+                    } else {
+                        " — a non-linear term the library may not hold"
+                    }
                 } else {
                     " — beyond what seda can name (a frequency-dependent or memory term, a time shift or a gain error can look like this)"
-                }
+                },
+                where_in_motion
             ),
             format!(
                 "{ch}: look at the restoring-force surface of `{ch}`; try a radiation-memory state, a sensor lag or a time shift"
@@ -1022,10 +1264,11 @@ fn signature(
     (
         "unnamed",
         format!(
-            "{head}: beyond what seda can name: the residual ({:.2} × the noise) is structured (lag-1 autocorrelation {:+.2}, runs z {:+.1}) but holds no trend, line or single term",
+            "{head}: beyond what seda can name: the residual ({:.2} × the noise) is structured (lag-1 autocorrelation {:+.2}, runs z {:+.1}) but holds no trend, line or single term{}",
             a.rms_ratio,
             a.whiteness.acf.first().copied().unwrap_or(0.0),
-            a.whiteness.runs_z
+            a.whiteness.runs_z,
+            where_in_motion
         ),
         format!("{ch}: look at the restoring-force surface and the residual lanes of `{ch}`"),
     )
@@ -1372,6 +1615,87 @@ mod tests {
         assert!(c.what.contains("beyond what seda can name"));
         let w = c.peak.as_ref().map(|p| p.omega).unwrap_or(0.0);
         assert!((w - 2.43).abs() < 0.02, "{}", c.what);
+    }
+
+    #[test]
+    fn a_line_is_told_steady_or_dying_out_with_its_period() {
+        let u = additive(&|t| 2.0 * SIGMA * (2.43 * t).sin(), 1.0, 5);
+        let c = &u.channels[0];
+        assert!(
+            c.what.contains("steady") && c.what.contains("period 2.6"),
+            "{}",
+            c.what
+        );
+        // a ringing structure at 25 rad/s, dying out over 2 s
+        let u = additive(
+            &|t| 6.0 * SIGMA * (-t / 2.0).exp() * (25.0 * t).sin(),
+            1.0,
+            8,
+        );
+        let c = &u.channels[0];
+        assert_eq!(c.kind, "narrow_band", "{}", c.what);
+        assert!((c.peak.as_ref().unwrap().omega - 25.0).abs() < 0.05);
+        assert!(c.what.contains("dies out"), "{}", c.what);
+        let [first, second] = c.peak_halves.unwrap();
+        // e^(−t/2) over 12 s: the second half holds a few per cent of the first
+        assert!(second < 0.2 * first, "{first} {second}");
+        // the span: the first seconds
+        assert!(u.where_.iter().all(|s| s.to < 5.0), "{:?}", u.where_);
+    }
+
+    #[test]
+    fn a_rest_at_the_turning_points_is_located_in_the_motion() {
+        // bumps of 5 σ at each turning point of the model's own motion,
+        // whatever its amplitude (the shape of what play in a transducer
+        // leaves once a lag has taken its fundamental)
+        let (t, _, x, v) = case(&|_, _| 0.0, 0.0, 1);
+        let e = gauss(t.len(), 12);
+        let r: Vec<f64> = (0..t.len())
+            .map(|i| {
+                let (a, b) = (x[i], v[i] / 5.4);
+                let c = a / a.hypot(b).max(1e-300);
+                5.0 * SIGMA * c.powi(16) + SIGMA * e[i]
+            })
+            .collect();
+        let u = run(&t, &r, &x, &v);
+        let c = &u.channels[0];
+        assert!(u.present);
+        let l = c.locus.as_ref().expect("a locus");
+        assert_eq!(l.class, "reversals", "{l:?}");
+        assert!(
+            c.what.contains("reversals of z") || c.kind != "unnamed",
+            "{}",
+            c.what
+        );
+        // white noise has none
+        let u = additive(&|_| 0.0, 1.0, 3);
+        assert!(u.channels[0].locus.is_none());
+    }
+
+    #[test]
+    fn a_rest_on_one_side_of_the_displacement_is_located_there() {
+        // 4 σ wherever the model's z is below −12 mm (the first troughs of
+        // the 0.03-m decay: an end stop), against a rest that is merely
+        // early in the record (large at both sides, as a decay's large
+        // displacements are its early samples)
+        let (t, _, x, v) = case(&|_, _| 0.0, 0.0, 1);
+        let e = gauss(t.len(), 13);
+        let one_sided: Vec<f64> = (0..t.len())
+            .map(|i| if x[i] < -0.012 { 4.0 * SIGMA } else { 0.0 } + SIGMA * e[i])
+            .collect();
+        let l = run(&t, &one_sided, &x, &v).channels[0].locus.clone();
+        let l = l.expect("a locus");
+        assert_eq!(l.class, "negative", "{l:?}");
+        assert!(l.threshold < 0.0);
+        let early: Vec<f64> = (0..t.len())
+            .map(|i| 4.0 * SIGMA * (-t[i] / 1.5).exp() * (25.0 * t[i]).sin() + SIGMA * e[i])
+            .collect();
+        let l = run(&t, &early, &x, &v).channels[0].locus.clone();
+        assert!(
+            l.as_ref()
+                .is_none_or(|l| l.class != "positive" && l.class != "negative"),
+            "{l:?}"
+        );
     }
 
     #[test]
