@@ -837,6 +837,18 @@ pub fn diagnose(
             f.consistency = t.consistency;
             f.transfer = t.transfer;
             f.validation = t.validation;
+            if t.kind == PHYSICAL && physical_model.is_some() {
+                // on top of stand-ins a term can pass for physics by
+                // compensating them; on the physical findings' model it
+                // did not pass
+                f.kind = Some(EFFECTIVE.into());
+                f.kind_reason = format!(
+                    "it passes only on top of the effective terms accepted before it (its own tests: {}); on the model of the physical findings it was not physical",
+                    f.kind_reason
+                );
+                chosen = Some(k);
+                break;
+            }
             if t.kind == PHYSICAL {
                 chosen = Some(k);
                 break;

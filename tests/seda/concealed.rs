@@ -158,30 +158,23 @@ fn transducer_gain_on_disk() {
 
 // Out of vocabulary. The right answer: `unexplained.present`,
 // `nothing_missing` false, the signature in the right record, channel and
-// time span; and no accepted finding presented as physics. The lead is
-// adding (issue 11 item 2) a `kind` to each finding, "physical" or
-// "effective", from per-record consistency and leave-one-record-out
-// checks. [`no_physics_claimed`] reads that field from the finding's JSON
-// where it exists and asserts "effective" for every accepted finding; until
-// it lands, the stand-ins the greedy selection accepts are listed in each
-// case's README and only `unexplained` is asserted.
-// TODO(issue 11 item 2): once `Finding::kind` exists, require it here
-// (drop the "if present").
+// time span; and no accepted finding presented as physics: each carries
+// `kind` "physical" or "effective" from the per-record consistency and
+// leave-one-record-out tests (issue 11 item 2), and a stand-in must be
+// "effective".
 
-/// Every accepted finding is marked `kind: "effective"`, where findings
-/// carry a `kind`.
+/// Every accepted finding is marked `kind: "effective"` (a stand-in), or
+/// is the re-tuning of the diagram's own pots.
 fn no_physics_claimed(r: &DiagnoseReport, case: &str) {
     for f in r.findings.iter().filter(|f| f.accepted) {
-        let json = serde_json::to_value(f).unwrap();
-        if let Some(kind) = json.get("kind") {
-            assert_eq!(
-                kind.as_str(),
-                Some("effective"),
-                "{case}: {} in {} is no physics of these records",
-                f.physics,
-                f.equation
-            );
-        }
+        assert!(
+            f.kind.as_deref() == Some("effective") || f.physics == seda::diagnose::RETUNED,
+            "{case}: {} in {} is no physics of these records, but is called {:?}: {}",
+            f.physics,
+            f.equation,
+            f.kind,
+            f.kind_reason
+        );
     }
 }
 
@@ -276,8 +269,9 @@ fn a_ringing_carriage_is_reported_as_a_line_that_dies_out_at_the_start() {
 #[test]
 fn play_in_the_heave_transducer_is_reported_as_structure_no_term_explains() {
     // the recorded heave stands still over ±0.5 mm at every reversal; the
-    // greedy selection stacks stand-ins (a time shift, friction, …), and
-    // the heave residual of test 1 stays structured (4-s records)
+    // greedy selection stacks stand-ins (a time shift, friction, …), each
+    // marked effective, and the heave residual of test 1 stays structured
+    // (4-s records)
     let r = diagnosed("backlash");
     something_remains(&r, "backlash");
     let c = channel(&r, "test1.csv", "z");
@@ -298,11 +292,19 @@ fn play_in_the_heave_transducer_is_reported_as_structure_no_term_explains() {
     // where: the heave of test 1, from the release on
     let s = spans(&r, "test1.csv", "z");
     assert!(s.iter().any(|&(a, b)| a < 0.5 && b > 2.0), "{s:?}");
-    assert!(spans(&r, "test1.csv", "theta").is_empty());
+    // the stand-ins are effective, so the residual analysed is that of the
+    // physical findings (here the diagram as given): its heave misfit leaks
+    // into pitch through the shared pots, but the heave is where it is
+    assert!(r.physical_fit.is_some());
+    assert!(
+        c.rms_ratio > channel(&r, "test1.csv", "theta").rms_ratio,
+        "heave {} against pitch {}",
+        c.rms_ratio,
+        channel(&r, "test1.csv", "theta").rms_ratio
+    );
 }
 
 #[test]
-#[ignore = "≈10 s, and its right answer needs the findings' `kind` (issue 11 item 2): run with --ignored"]
 fn an_end_stop_touched_in_one_record_is_no_physics() {
     // a one-sided spring below z = −10 mm, touched in test 1 only: the
     // restoring series stands in for it down to the noise, so nothing is
@@ -312,6 +314,4 @@ fn an_end_stop_touched_in_one_record_is_no_physics() {
     assert!(!r.nothing_missing);
     assert!(r.findings.iter().any(|f| f.accepted));
     no_physics_claimed(&r, "end_stop");
-    // TODO(issue 11 item 2): require `kind` == "effective" of every
-    // accepted finding (no_physics_claimed asserts it once it exists).
 }
