@@ -29,8 +29,10 @@
 //! Jacobian scaled by χ²_red).
 
 pub mod curves;
+pub mod decimate;
 pub mod evidence;
 pub mod library;
+pub mod progress;
 pub mod residual;
 pub mod signature;
 pub mod summary;
@@ -61,6 +63,11 @@ pub struct DiagnoseOptions {
     pub dt: Option<f64>,
     /// Which entries of the candidate library are tried.
     pub vocabulary: library::Vocabulary,
+    /// Fit decimated copies of records sampled far above their dynamics,
+    /// and choose a longer RK4 step when `dt` is `None` and the diagram's
+    /// solution allows it ([`decimate`]); `false`: every sample, the
+    /// diagram's step.
+    pub decimate: bool,
 }
 
 impl Default for DiagnoseOptions {
@@ -75,6 +82,7 @@ impl Default for DiagnoseOptions {
                 .min(4),
             dt: None,
             vocabulary: library::Vocabulary::Classic,
+            decimate: true,
         }
     }
 }
@@ -204,7 +212,10 @@ pub struct DiagnoseReport {
     /// inertia; see [`surface`]); for pictures, not in the JSON.
     #[serde(skip)]
     pub surfaces: Vec<residual::NamedSurface>,
-    /// n: samples over all records and channels.
+    /// How the records were decimated for the fits, and the fits' RK4
+    /// step ([`decimate`]).
+    pub decimation: decimate::Decimation,
+    /// n: samples over all records and channels (as the fits see them).
     pub samples: usize,
     /// Fits made (each candidate is fitted twice: whole and halves).
     pub fits: usize,
@@ -431,13 +442,27 @@ fn bic(chi2: f64, params: usize, n: usize) -> f64 {
     n * (chi2 / n).ln() + params as f64 * n.ln()
 }
 
-/// Diagnose `file` (parsed, `extends` resolved) against `records`.
+/// Diagnose `file` (parsed, `extends` resolved) against `records`;
+/// `progress` hears what [`diagnose_with`] does, in words.
 pub fn diagnose(
     file: &Diagram,
     records: &[Trimmed],
     options: &DiagnoseOptions,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<DiagnoseReport, DiagnoseError> {
+    diagnose_with(file, records, options, &progress::Messages(progress))
+}
+
+/// Diagnose `file` (parsed, `extends` resolved) against `records`;
+/// `progress` hears its [`progress::Event`]s (rounds and candidates, with
+/// counts).
+pub fn diagnose_with(
+    file: &Diagram,
+    records: &[Trimmed],
+    options: &DiagnoseOptions,
+    progress: &dyn progress::Progress,
+) -> Result<DiagnoseReport, DiagnoseError> {
+    use progress::Event;
     let clock = Instant::now();
     let base = crate::diagram::compile_parsed(Path::new("<diagram>"), "", file)
         .map_err(|d| DiagnoseError::Baseline(ModelError::Compile(d)))?
@@ -480,11 +505,24 @@ pub fn diagnose(
             });
         }
     }
+    // The fits see decimated records, with a longer step where the
+    // dynamics allow it; the final residual analysis sees the full records.
+    let full = records;
+    let decimated = if options.decimate {
+        decimate::decimate(&base, records, options.dt)
+    } else {
+        decimate::as_given(&base, records, options.dt)
+    };
+    let records = &decimated.records[..];
+    let options = &DiagnoseOptions {
+        dt: decimated.dt,
+        ..options.clone()
+    };
     let n: usize = records
         .iter()
         .map(|r| r.channels.len() * r.channels[0].t.len())
         .sum();
-    progress("fitting the diagram as given");
+    progress.event(&Event::Baseline);
     let mut fits = 0;
     let baseline = fit_model(file, &tune, records, options.dt, vec![0.3, 0.6, 1.0])
         .map_err(DiagnoseError::Baseline)?;
@@ -524,8 +562,25 @@ pub fn diagnose(
             fits += 1;
         }
         let tried: Vec<usize> = (0..all.len()).filter(|i| !accepted.contains(i)).collect();
-        progress(&format!("round {round}: trying {} candidates", tried.len()));
-        let results = try_all(&all, &tried, &current_file, &current_tune, records, options);
+        progress.event(&Event::Round {
+            round,
+            candidates: tried.len(),
+        });
+        let results = try_all(
+            &all,
+            &tried,
+            &current_file,
+            &current_tune,
+            records,
+            options,
+            &|ci| {
+                progress.event(&Event::Candidate {
+                    round,
+                    physics: all[ci].physics,
+                    equation: &all[ci].equation,
+                })
+            },
+        );
         fits += 2 * tried.len();
         let mut best: Option<(usize, f64, Fitted, Finding)> = None;
         for (ci, res) in tried.iter().zip(results) {
@@ -609,10 +664,10 @@ pub fn diagnose(
             break;
         };
         f.accepted = true;
-        progress(&format!(
-            "accepted {} in the {} equation",
-            f.physics, f.equation
-        ));
+        progress.event(&Event::Accepted {
+            physics: &f.physics,
+            equation: &f.equation,
+        });
         accepted.push(ci);
         current_tune.extend(all[ci].pots());
         current_val = f.validation.as_ref().map(|v| v.chi2_with);
@@ -735,7 +790,7 @@ pub fn diagnose(
     // The final residual, analysed (issue 11 item 1): modal frequencies
     // and damping estimated from the model's own traces.
     let dt = options.dt.unwrap_or(current.program.run.dt);
-    let analysis = solution_at_records(&current.program, &current.report, records, dt)
+    let analysis = solution_at_records(&current.program, &current.report, full, dt)
         .ok()
         .map(|sol| {
             let ch: Vec<(&str, &str)> = current
@@ -745,7 +800,7 @@ pub fn diagnose(
                 .map(|c| (c.name.as_str(), c.unit.as_str()))
                 .collect();
             let dof_ch: Vec<&str> = dofs.iter().map(|d| d.channel.as_str()).collect();
-            residual::from_traces_with_surfaces(records, &ch, &sol, &dof_ch, &[])
+            residual::from_traces_with_surfaces(full, &ch, &sol, &dof_ch, &[])
         });
     let (unexplained, surfaces) = match analysis {
         Some((u, s)) => (Some(u), s),
@@ -761,6 +816,7 @@ pub fn diagnose(
         surfaces,
         findings: acc,
         final_fit,
+        decimation: decimated.report,
         samples: n,
         fits,
         wall_time_s: clock.elapsed().as_secs_f64(),
@@ -798,6 +854,7 @@ fn try_all(
     tune: &[String],
     records: &[Trimmed],
     options: &DiagnoseOptions,
+    done: &(dyn Fn(usize) + Sync),
 ) -> Vec<Tried> {
     let one = |ci: usize| -> Tried {
         let cand = &all[ci];
@@ -828,7 +885,11 @@ fn try_all(
                 s.spawn(move || {
                     chunk
                         .into_iter()
-                        .map(|(i, ci)| (i, one(ci)))
+                        .map(|(i, ci)| {
+                            let r = one(ci);
+                            done(ci);
+                            (i, r)
+                        })
                         .collect::<Vec<_>>()
                 })
             })

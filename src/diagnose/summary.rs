@@ -42,6 +42,8 @@ pub struct DiagnoseSummary {
     pub signatures: Vec<String>,
     /// Wall time (s).
     pub wall_time_s: f64,
+    /// How the records were decimated for the fits, and their RK4 step.
+    pub decimation: super::decimate::Decimation,
     /// The diagram's name (for the account).
     #[serde(skip)]
     pub diagram_name: String,
@@ -75,6 +77,7 @@ impl DiagnoseSummary {
             unexplained: r.unexplained.clone(),
             signatures: r.signatures.clone(),
             wall_time_s: r.wall_time_s,
+            decimation: r.decimation.clone(),
             diagram_name: name.to_string(),
             records: records.to_vec(),
             samples: r.samples,
@@ -96,6 +99,9 @@ impl fmt::Display for DiagnoseSummary {
             r.fits,
             r.wall_time_s
         )?;
+        for line in r.decimation.lines(names) {
+            writeln!(out, "  {line}")?;
+        }
         writeln!(
             out,
             "The diagram as given, fitted (χ² {:.1}, BIC {:.1}):",

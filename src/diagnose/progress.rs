@@ -1,0 +1,82 @@
+//! What a diagnosis tells its caller as it works: events with counts
+//! ([`Event`]), heard by a [`Progress`] (the CLI draws a progress bar per
+//! round from them; [`Messages`] turns them into the one-line messages a
+//! plain `Fn(&str)` hears).
+
+use std::fmt;
+
+/// One step of a diagnosis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Event<'a> {
+    /// The diagram as given is being fitted.
+    Baseline,
+    /// A round of the search starts: `candidates` are fitted in it.
+    Round {
+        /// The round (1 = against the diagram as given).
+        round: usize,
+        /// Candidates the round fits.
+        candidates: usize,
+    },
+    /// One candidate of the round has been fitted (whole records and
+    /// halves); sent from the worker thread that fitted it.
+    Candidate {
+        /// The round.
+        round: usize,
+        /// The candidate's physics.
+        physics: &'a str,
+        /// The equation it enters.
+        equation: &'a str,
+    },
+    /// A candidate is accepted.
+    Accepted {
+        /// The physics accepted.
+        physics: &'a str,
+        /// The equation it enters.
+        equation: &'a str,
+    },
+}
+
+impl fmt::Display for Event<'_> {
+    /// The messages `seda diagnose` has always printed.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Event::Baseline => write!(f, "fitting the diagram as given"),
+            Event::Round { round, candidates } => {
+                write!(f, "round {round}: trying {candidates} candidates")
+            }
+            Event::Candidate {
+                round,
+                physics,
+                equation,
+            } => write!(f, "round {round}: fitted {physics} in the {equation} equation"),
+            Event::Accepted { physics, equation } => {
+                write!(f, "accepted {physics} in the {equation} equation")
+            }
+        }
+    }
+}
+
+/// Hears a diagnosis' [`Event`]s, from several worker threads.
+pub trait Progress: Sync {
+    /// One event.
+    fn event(&self, event: &Event<'_>);
+}
+
+/// A [`Progress`] that passes every event but [`Event::Candidate`] as its
+/// message to a plain callback.
+pub struct Messages<'a>(pub &'a (dyn Fn(&str) + Sync));
+
+impl Progress for Messages<'_> {
+    fn event(&self, event: &Event<'_>) {
+        if !matches!(event, Event::Candidate { .. }) {
+            (self.0)(&event.to_string());
+        }
+    }
+}
+
+/// A [`Progress`] that hears nothing.
+pub struct Silent;
+
+impl Progress for Silent {
+    fn event(&self, _: &Event<'_>) {}
+}
