@@ -39,6 +39,11 @@ pub struct DiagnoseArgs {
     /// candidates to confirm).
     #[arg(long, value_enum, default_value = "classic")]
     vocabulary: VocabularyArg,
+    /// Fit every sample with the diagram's RK4 step (by default records sampled far above their
+    /// dynamics are decimated for the fits, to at least 50 samples per shortest period, and a
+    /// longer step is taken where the diagram's solution does not change with it).
+    #[arg(long)]
+    full_rate: bool,
     /// Write the patched diagram (runs with `seda run`, fitted pots included).
     #[arg(long, value_name = "FILE.yaml")]
     out: Option<PathBuf>,
@@ -107,19 +112,16 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
             VocabularyArg::Classic => Vocabulary::Classic,
             VocabularyArg::Extended => Vocabulary::Extended,
         },
+        decimate: !a.full_rate,
         ..DiagnoseOptions::default()
     };
     if let Some(t) = a.threads {
         options.threads = t;
     }
-    let quiet = a.json;
-    let progress = move |m: &str| {
-        if !quiet || std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-            eprintln!("diagnose: {m}");
-        }
-    };
-    let r = seda::diagnose::diagnose(&file, &records, &options, &progress)
-        .map_err(Failure::classified)?;
+    let progress = Bars::new(std::io::IsTerminal::is_terminal(&std::io::stderr()));
+    let r = seda::diagnose::diagnose_with(&file, &records, &options, &progress);
+    progress.clear();
+    let r = r.map_err(Failure::classified)?;
     let names: Vec<String> = a.records.iter().map(|p| p.display().to_string()).collect();
     if let Some(out) = &a.out {
         let mut header = vec![
@@ -179,4 +181,68 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         out!("{summary}");
     }
     Ok(())
+}
+
+/// The progress of a diagnosis on a terminal: a spinner while the diagram
+/// as given is fitted, then a bar per round that advances per candidate
+/// fitted, cleared at the end. Off a terminal it draws nothing.
+struct Bars {
+    bar: Option<indicatif::ProgressBar>,
+    /// What has been accepted so far, for the bar's message.
+    accepted: std::sync::Mutex<Vec<String>>,
+}
+
+impl Bars {
+    fn new(terminal: bool) -> Self {
+        Bars {
+            bar: terminal.then(indicatif::ProgressBar::new_spinner),
+            accepted: std::sync::Mutex::new(Vec::new()),
+        }
+    }
+
+    fn clear(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl seda::diagnose::progress::Progress for Bars {
+    fn event(&self, e: &seda::diagnose::progress::Event<'_>) {
+        use seda::diagnose::progress::Event;
+        let Some(b) = &self.bar else { return };
+        match *e {
+            Event::Baseline => {
+                if let Ok(style) = indicatif::ProgressStyle::with_template(
+                    "{spinner} diagnose: fitting the diagram as given [{elapsed}]",
+                ) {
+                    b.set_style(style);
+                }
+                b.enable_steady_tick(std::time::Duration::from_millis(120));
+            }
+            Event::Round { round, candidates } => {
+                b.disable_steady_tick();
+                b.reset();
+                b.set_length(candidates as u64);
+                if let Ok(style) = indicatif::ProgressStyle::with_template(
+                    "diagnose: round {prefix}: {pos}/{len} candidates [{bar:30}] {elapsed} {msg}",
+                ) {
+                    b.set_style(style.progress_chars("=> "));
+                }
+                b.set_prefix(round.to_string());
+                let acc = self.accepted.lock().map(|a| a.join(", ")).unwrap_or_default();
+                b.set_message(if acc.is_empty() {
+                    String::new()
+                } else {
+                    format!("(found: {acc})")
+                });
+            }
+            Event::Candidate { .. } => b.inc(1),
+            Event::Accepted { physics, equation } => {
+                if let Ok(mut a) = self.accepted.lock() {
+                    a.push(format!("{physics} in {equation}"));
+                }
+            }
+        }
+    }
 }

@@ -30,7 +30,7 @@
 //!
 //! **Step.** When no step is given, the fits integrate with the diagram's
 //! `run.dt`. A step that resolves the dynamics far better than the noise
-//! needs costs time for nothing: the longest "round" step (1, 2, 5 × 10ᵏ s)
+//! needs costs time for nothing: the longest "round" step (1, 2, 2.5, 5 × 10ᵏ s)
 //! up to the decimated sample interval (and [`SAMPLES_PER_PERIOD`] steps
 //! per shortest period) is taken instead, provided the diagram as given,
 //! started at every record's first samples, runs the same at that step and
@@ -405,7 +405,7 @@ fn bandwidth(v: &[f64], noise: f64, fs: f64) -> Option<f64> {
     Some(highest as f64 * fs / l as f64)
 }
 
-/// Round steps (1, 2, 5 × 10ᵏ s) in (lo, hi], longest first.
+/// Round steps (1, 2, 2.5, 5 × 10ᵏ s) in (lo, hi], longest first.
 fn round_steps(lo: f64, hi: f64) -> Vec<f64> {
     let mut out = Vec::new();
     if !(lo > 0.0 && hi > lo && hi.is_finite()) {
@@ -413,7 +413,7 @@ fn round_steps(lo: f64, hi: f64) -> Vec<f64> {
     }
     let mut e = hi.log10().floor() as i32 + 1;
     while out.len() < 32 {
-        for m in [5.0, 2.0, 1.0] {
+        for m in [5.0, 2.5, 2.0, 1.0] {
             // division by an exact power of ten: the nearest double
             let s = if e >= 0 {
                 m * 10f64.powi(e)
@@ -642,7 +642,7 @@ mod tests {
     #[test]
     fn round_steps_are_longest_first_within_the_bounds() {
         let s = round_steps(0.002, 0.05);
-        assert_eq!(s, vec![0.05, 0.02, 0.01, 0.005]);
+        assert_eq!(s, vec![0.05, 0.025, 0.02, 0.01, 0.005, 0.0025]);
         assert!(round_steps(0.01, 0.01).is_empty());
     }
 }

@@ -505,9 +505,8 @@ pub fn diagnose_with(
             });
         }
     }
-    // The fits see decimated records, with a longer step where the
-    // dynamics allow it; the final residual analysis sees the full records.
-    let full = records;
+    // The fits and the residual analysis see decimated records, with a
+    // longer step where the dynamics allow it.
     let decimated = if options.decimate {
         decimate::decimate(&base, records, options.dt)
     } else {
@@ -790,7 +789,7 @@ pub fn diagnose_with(
     // The final residual, analysed (issue 11 item 1): modal frequencies
     // and damping estimated from the model's own traces.
     let dt = options.dt.unwrap_or(current.program.run.dt);
-    let analysis = solution_at_records(&current.program, &current.report, full, dt)
+    let analysis = solution_at_records(&current.program, &current.report, records, dt)
         .ok()
         .map(|sol| {
             let ch: Vec<(&str, &str)> = current
@@ -800,7 +799,7 @@ pub fn diagnose_with(
                 .map(|c| (c.name.as_str(), c.unit.as_str()))
                 .collect();
             let dof_ch: Vec<&str> = dofs.iter().map(|d| d.channel.as_str()).collect();
-            residual::from_traces_with_surfaces(full, &ch, &sol, &dof_ch, &[])
+            residual::from_traces_with_surfaces(records, &ch, &sol, &dof_ch, &[])
         });
     let (unexplained, surfaces) = match analysis {
         Some((u, s)) => (Some(u), s),
@@ -865,32 +864,24 @@ fn try_all(
         let val = validate(&file, &t, records, options.dt).ok();
         Ok((f, val))
     };
-    let threads = options.threads.max(1);
+    let threads = options.threads.max(1).min(tried.len().max(1));
     let mut out: Vec<Option<Tried>> = (0..tried.len()).map(|_| None).collect();
+    // a shared queue: a worker takes the next candidate when it is done
+    let next = std::sync::atomic::AtomicUsize::new(0);
     std::thread::scope(|s| {
-        let chunks: Vec<Vec<(usize, usize)>> = (0..threads)
-            .map(|k| {
-                tried
-                    .iter()
-                    .copied()
-                    .enumerate()
-                    .filter(|(i, _)| i % threads == k)
-                    .collect()
-            })
-            .collect();
-        let handles: Vec<_> = chunks
-            .into_iter()
-            .map(|chunk| {
-                let one = &one;
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                let (one, next) = (&one, &next);
                 s.spawn(move || {
-                    chunk
-                        .into_iter()
-                        .map(|(i, ci)| {
-                            let r = one(ci);
-                            done(ci);
-                            (i, r)
-                        })
-                        .collect::<Vec<_>>()
+                    let mut got = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&ci) = tried.get(i) else { break };
+                        let r = one(ci);
+                        done(ci);
+                        got.push((i, r));
+                    }
+                    got
                 })
             })
             .collect();
