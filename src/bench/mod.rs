@@ -867,3 +867,232 @@ impl std::fmt::Display for SuiteReport {
         }
     }
 }
+
+/// The synthetic roll decay of the diagnosis-speed benchmark: KVLCC2's
+/// fitted linear and quadratic damping and natural frequency
+/// (`diagrams/kvlcc2/quadratic.yaml`: α, β, ω0), lightly damped enough that
+/// the decay is still 300 × the noise after 195 s, with a concealed cubic
+/// restoring c3 (the hardening seda finds in the real record; the diagram
+/// as given has c3 = 0).
+pub const SYNTHETIC_ROLL_POTS: [(&str, f64); 4] = [
+    ("alpha", 2.354_115_438_324_219_7e-3),
+    ("beta", 1.058_284_442_955_892_7e-1),
+    ("omega0", 2.469_919_335_822_119_4),
+    ("c3", 0.86),
+];
+/// Length of the synthetic roll decay (s).
+pub const SYNTHETIC_ROLL_T_END: f64 = 195.0;
+/// Its sample interval (s): 100 Hz, as the KVLCC2 model tests.
+pub const SYNTHETIC_ROLL_SAMPLE: f64 = 0.01;
+/// Its noise (rad) and the seed of the noise.
+pub const SYNTHETIC_ROLL_NOISE: (f64, u64) = (1e-4, 195);
+
+/// The synthetic 195-s roll decay ([`SYNTHETIC_ROLL_POTS`]) of the roll
+/// diagram `program` (wired like `diagrams/roll_decay.yaml`), run at the
+/// diagram's step, sampled at 100 Hz, with fixed-seed Gaussian noise, as a
+/// record `roll_decay_195s.csv`.
+///
+/// # Errors
+/// [`BenchError::MissingPot`] if the diagram lacks one of the pots, and the
+/// engine's or the record's errors.
+pub fn synthetic_roll_decay(program: &Program) -> Result<crate::record::Trimmed, BenchError> {
+    use crate::engine::{RunSettings, simulate};
+    use crate::record::{Record, Selection};
+    let mut ov = Vec::new();
+    for (n, v) in SYNTHETIC_ROLL_POTS {
+        let i = program
+            .pot_index(n)
+            .ok_or_else(|| BenchError::MissingPot(n.to_string()))?;
+        ov.push((i, v));
+    }
+    let mut m = Machine::new(program, program.pot_values(&ov))?;
+    let x0 = m.initial_state();
+    let run = RunSettings {
+        t_end: SYNTHETIC_ROLL_T_END,
+        dt: program.run.dt,
+        sample: SYNTHETIC_ROLL_SAMPLE,
+        limit: program.run.limit,
+    };
+    let mut tr = simulate(&mut m, &x0, &run)?;
+    tr.add_noise(SYNTHETIC_ROLL_NOISE.0, SYNTHETIC_ROLL_NOISE.1);
+    let rec = Record::parse(std::path::Path::new("roll_decay_195s.csv"), &tr.to_csv())?;
+    let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
+    Ok(rec.select(&wanted, &[], &Selection::default())?)
+}
+
+/// One case of the diagnosis-speed benchmark ([`diagnose_speed`]).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DiagnoseSpeedCase {
+    /// The record, in words.
+    pub case: String,
+    /// The diagnosed diagram, as given.
+    pub diagram: String,
+    /// The candidate vocabulary: `classic` or `extended`.
+    pub vocabulary: String,
+    /// Samples of the record (all channels).
+    pub samples: usize,
+    /// Samples the fits saw (after decimation).
+    pub samples_fitted: usize,
+    /// Wall time of the whole diagnosis (s, best of `repeats`).
+    pub wall_time_s: f64,
+    /// Fits the diagnosis ran.
+    pub fits: usize,
+    /// The physics accepted, as `physics (equation)`.
+    pub found: Vec<String>,
+    /// How the record was decimated and the fits' RK4 step.
+    pub decimation: crate::diagnose::decimate::Decimation,
+}
+
+/// Figures of `seda bench --diagnose`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DiagnoseSpeedReport {
+    /// Every case, each with both vocabularies.
+    pub cases: Vec<DiagnoseSpeedCase>,
+    /// Worker threads the diagnoses used.
+    pub threads: usize,
+    /// Timed repeats; the best is reported.
+    pub repeats: usize,
+    /// Whether the records were decimated (`false`: `--full-rate`).
+    pub decimate: bool,
+    /// The target wall time of issue 11 (s).
+    pub target_s: f64,
+}
+
+/// Time `seda diagnose` (default options: the diagram's step or a longer
+/// one it allows, decimation unless `decimate` is false, the machine's
+/// cores up to 4) with the classic and the extended vocabulary on a
+/// synthetic 195-s roll decay at 100 Hz ([`synthetic_roll_decay`] of
+/// `roll_diagram`) and on each of `real` (a record path and its
+/// selection, e.g. the KVLCC2 roll decay from its release), best of
+/// `repeats`.
+///
+/// # Errors
+/// The diagram's, the records' or the diagnoses' errors.
+pub fn diagnose_speed(
+    roll_diagram: &std::path::Path,
+    real: &[(std::path::PathBuf, crate::record::Selection)],
+    repeats: usize,
+    decimate: bool,
+) -> Result<DiagnoseSpeedReport, BenchError> {
+    use crate::diagnose::library::Vocabulary;
+    use crate::diagnose::{DiagnoseOptions, diagnose};
+    use crate::record::Record;
+    if !(1..=MAX_REPEATS).contains(&repeats) {
+        return Err(BenchError::Settings(format!(
+            "--repeats {repeats}: from 1 to {MAX_REPEATS} timed runs"
+        )));
+    }
+    let program = crate::diagram::load(roll_diagram)?.program;
+    let file = crate::diagram::load_flat(roll_diagram)?;
+    let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
+    let mut records = vec![(
+        format!(
+            "synthetic {SYNTHETIC_ROLL_T_END:.0}-s roll decay at {:.0} Hz, σ = {:.0e} rad, concealed cubic restoring c3 = {}",
+            1.0 / SYNTHETIC_ROLL_SAMPLE,
+            SYNTHETIC_ROLL_NOISE.0,
+            SYNTHETIC_ROLL_POTS[3].1
+        ),
+        synthetic_roll_decay(&program)?,
+    )];
+    for (path, sel) in real {
+        let r = Record::load(path)?.select(&wanted, &wanted, sel)?;
+        records.push((path.display().to_string(), r));
+    }
+    let defaults = DiagnoseOptions::default();
+    let mut cases = Vec::new();
+    for (case, rec) in &records {
+        for (vocabulary, name) in [
+            (Vocabulary::Classic, "classic"),
+            (Vocabulary::Extended, "extended"),
+        ] {
+            let options = DiagnoseOptions {
+                vocabulary,
+                decimate,
+                ..defaults.clone()
+            };
+            let mut best = f64::INFINITY;
+            let mut last = None;
+            for _ in 0..repeats {
+                let start = Instant::now();
+                let r = diagnose(&file, std::slice::from_ref(rec), &options, &|_| {})?;
+                best = best.min(start.elapsed().as_secs_f64());
+                last = Some(r);
+            }
+            // `repeats` ≥ 1: the loop ran
+            let r = last.ok_or_else(|| BenchError::Settings("no diagnosis was run".into()))?;
+            cases.push(DiagnoseSpeedCase {
+                case: case.clone(),
+                diagram: roll_diagram.display().to_string(),
+                vocabulary: name.into(),
+                samples: rec.channels.iter().map(|c| c.t.len()).sum(),
+                samples_fitted: r.samples,
+                wall_time_s: best,
+                fits: r.fits,
+                found: r
+                    .findings
+                    .iter()
+                    .filter(|f| f.accepted)
+                    .map(|f| format!("{} ({})", f.physics, f.equation))
+                    .collect(),
+                decimation: r.decimation,
+            });
+        }
+    }
+    Ok(DiagnoseSpeedReport {
+        cases,
+        threads: defaults.threads,
+        repeats,
+        decimate,
+        target_s: 3.0,
+    })
+}
+
+impl std::fmt::Display for DiagnoseSpeedReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "Diagnosis speed ({} threads, best of {}; target ≤ {} s wall){}:",
+            self.threads,
+            self.repeats,
+            self.target_s,
+            if self.decimate {
+                ""
+            } else {
+                ", every sample at the diagram's step (--full-rate)"
+            }
+        )?;
+        let mut last_case = "";
+        for c in &self.cases {
+            if c.case != last_case {
+                writeln!(
+                    f,
+                    "  {} with {}: {} samples",
+                    c.case, c.diagram, c.samples
+                )?;
+                for line in c.decimation.lines(&[String::from("the record")]) {
+                    writeln!(f, "    {line}")?;
+                }
+                last_case = &c.case;
+            }
+            writeln!(
+                f,
+                "    {:<8} {:>7.3} s  {}  ({} fits of {} samples); found: {}",
+                c.vocabulary,
+                c.wall_time_s,
+                if c.wall_time_s <= self.target_s {
+                    "within target"
+                } else {
+                    "OVER TARGET"
+                },
+                c.fits,
+                c.samples_fitted,
+                if c.found.is_empty() {
+                    "nothing".to_string()
+                } else {
+                    c.found.join(", ")
+                }
+            )?;
+        }
+        Ok(())
+    }
+}

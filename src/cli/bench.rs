@@ -30,6 +30,14 @@ pub struct BenchArgs {
     /// Time the strip-theory back end instead: this hull at 100 frequencies (coefficients, forces, RAOs).
     #[arg(long, value_name = "HULL.yaml")]
     strip: Option<PathBuf>,
+    /// Time `seda diagnose` instead, with both vocabularies: a synthetic 195-s roll decay at 100 Hz
+    /// (diagrams/roll_decay.yaml, KVLCC2's damping, a concealed cubic restoring) and the KVLCC2 roll
+    /// decay tests/data/kvlcc2/model_test_21337.csv from its release (best of --repeats, at most 3).
+    #[arg(long)]
+    diagnose: bool,
+    /// With --diagnose: fit every sample at the diagram's RK4 step (no decimation).
+    #[arg(long, requires = "diagnose")]
+    full_rate: bool,
     #[arg(long)]
     json: bool,
 }
@@ -50,6 +58,9 @@ pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
     }
     if let Some(hull) = &a.strip {
         return bench_strip(hull, a.repeats, a.json);
+    }
+    if a.diagnose {
+        return bench_diagnose(a);
     }
     let program = load(&a.diagram)?;
     if a.fit {
@@ -83,6 +94,34 @@ pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
         a.repeats,
         Path::new("diagrams/hallberg_simplified.yaml"),
         &concealed,
+    )
+    .map_err(bench_failure)?;
+    if a.json {
+        super::print_json(&r);
+    } else {
+        out!("{r}");
+    }
+    Ok(())
+}
+
+/// `seda bench --diagnose`.
+fn bench_diagnose(a: &BenchArgs) -> Result<(), Failure> {
+    use seda::record::{Selection, Start};
+    let kvlcc2 = PathBuf::from("tests/data/kvlcc2/model_test_21337.csv");
+    let release = Selection {
+        from: Some(Start::Release),
+        ..Selection::default()
+    };
+    let real: Vec<(PathBuf, Selection)> = if kvlcc2.exists() {
+        vec![(kvlcc2, release)]
+    } else {
+        Vec::new()
+    };
+    let r = seda::bench::diagnose_speed(
+        Path::new("diagrams/roll_decay.yaml"),
+        &real,
+        a.repeats.min(3),
+        !a.full_rate,
     )
     .map_err(bench_failure)?;
     if a.json {
