@@ -222,20 +222,20 @@ impl seda::diagnose::progress::Progress for Bars {
             }
             Event::Round { round, candidates } => {
                 b.disable_steady_tick();
-                b.reset();
-                b.set_length(candidates as u64);
                 if let Ok(style) = indicatif::ProgressStyle::with_template(
-                    "diagnose: round {prefix}: {pos}/{len} candidates [{bar:30}] {elapsed} {msg}",
+                    "diagnose: round {prefix}: {pos}/{len} candidates [{bar:30}] {elapsed} {wide_msg}",
                 ) {
                     b.set_style(style.progress_chars("=> "));
                 }
-                b.set_prefix(round.to_string());
                 let acc = self.accepted.lock().map(|a| a.join(", ")).unwrap_or_default();
                 b.set_message(if acc.is_empty() {
                     String::new()
                 } else {
-                    format!("(found: {acc})")
+                    format!("found: {acc}")
                 });
+                b.set_prefix(round.to_string());
+                b.set_length(candidates as u64);
+                b.reset();
             }
             Event::Candidate { .. } => b.inc(1),
             Event::Accepted { physics, equation } => {
