@@ -1064,11 +1064,7 @@ impl std::fmt::Display for DiagnoseSpeedReport {
         let mut last_case = "";
         for c in &self.cases {
             if c.case != last_case {
-                writeln!(
-                    f,
-                    "  {} with {}: {} samples",
-                    c.case, c.diagram, c.samples
-                )?;
+                writeln!(f, "  {} with {}: {} samples", c.case, c.diagram, c.samples)?;
                 for line in c.decimation.lines(&[String::from("the record")]) {
                     writeln!(f, "    {line}")?;
                 }

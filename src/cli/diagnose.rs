@@ -227,7 +227,11 @@ impl seda::diagnose::progress::Progress for Bars {
                 ) {
                     b.set_style(style.progress_chars("=> "));
                 }
-                let acc = self.accepted.lock().map(|a| a.join(", ")).unwrap_or_default();
+                let acc = self
+                    .accepted
+                    .lock()
+                    .map(|a| a.join(", "))
+                    .unwrap_or_default();
                 b.set_message(if acc.is_empty() {
                     String::new()
                 } else {

@@ -392,9 +392,13 @@ fn bandwidth(v: &[f64], noise: f64, fs: f64) -> Option<f64> {
         .collect();
     upper.sort_by(f64::total_cmp);
     let floor = upper.get(upper.len() / 2).copied().unwrap_or(0.0) / std::f64::consts::LN_2;
-    let white = if noise.is_finite() { noise * noise * w2 } else { 0.0 };
+    let white = if noise.is_finite() {
+        noise * noise * w2
+    } else {
+        0.0
+    };
     let level = BAND_THRESHOLD * floor.max(white);
-    if !(level > 0.0) {
+    if level.is_nan() || level <= 0.0 {
         return None;
     }
     let highest = power
@@ -599,7 +603,12 @@ mod tests {
     fn a_slow_decay_sampled_fast_keeps_fifty_samples_per_period() {
         // a 2.54-s decay at 100 Hz (KVLCC2 roll): 254 samples per period, factor 5
         let w = 2.0 * std::f64::consts::PI / 2.54;
-        let r = record(100.0, 60.0, &|t| 0.1 * (-0.02 * t).exp() * (w * t).cos(), 1e-4);
+        let r = record(
+            100.0,
+            60.0,
+            &|t| 0.1 * (-0.02 * t).exp() * (w * t).cos(),
+            1e-4,
+        );
         let d = factor_of(0, &r);
         assert_eq!(d.factor, 5, "{d:?}");
         assert!((d.to_hz - 20.0).abs() < 1e-9);
@@ -634,9 +643,82 @@ mod tests {
     fn fifty_samples_per_period_is_left_alone() {
         // Hallberg-like: a 1.15-s period at 50 Hz (57 samples per period)
         let w = 2.0 * std::f64::consts::PI / 1.15;
-        let r = record(50.0, 30.0, &|t| 0.02 * (-0.1 * t).exp() * (w * t).cos(), 1e-4);
+        let r = record(
+            50.0,
+            30.0,
+            &|t| 0.02 * (-0.1 * t).exp() * (w * t).cos(),
+            1e-4,
+        );
         let d = factor_of(0, &r);
         assert_eq!(d.factor, 1, "{d:?}");
+    }
+
+    fn roll() -> (Program, crate::model::Diagram) {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("diagrams/roll_decay.yaml");
+        (
+            crate::diagram::load(&path).unwrap().program,
+            crate::diagram::load_flat(&path).unwrap(),
+        )
+    }
+
+    #[test]
+    fn the_chosen_step_runs_the_diagram_as_its_own_step_does() {
+        // RK4's global error ∝ dt⁴: at the chosen step the diagram's
+        // solution is within the tolerance of the solution at its own
+        // (12.5× shorter) step, not only of the one at half the step
+        let (program, _) = roll();
+        let rec = crate::bench::synthetic_roll_decay(&program).unwrap();
+        let d = decimate(&program, std::slice::from_ref(&rec), None);
+        let step = &d.report.step;
+        assert!(step.chosen && step.dt > program.run.dt, "{step:?}");
+        assert!(step.check.unwrap() <= STEP_TOLERANCE);
+        let fine = step_difference(&program, &d.records, program.run.dt).unwrap();
+        assert!(fine < 1e-3 * STEP_TOLERANCE, "{fine}");
+        let mut m = Machine::new(&program, program.pot_values(&[])).unwrap();
+        let r = &d.records[0];
+        let x0 = start_state(&program, m.initial_state(), r);
+        let times = &r.channels[0].t;
+        let mut at = |h: f64| {
+            let run = RunSettings {
+                t_end: times[times.len() - 1],
+                dt: h,
+                sample: h,
+                limit: 1e9,
+            };
+            simulate_at(&mut m, &x0, &run, times).unwrap().values[0].clone()
+        };
+        let (coarse, own) = (at(step.dt), at(program.run.dt));
+        let worst = coarse
+            .iter()
+            .zip(&own)
+            .map(|(a, b)| (a - b).abs() / r.channels[0].noise)
+            .fold(0.0, f64::max);
+        assert!(worst <= 16.0 / 15.0 * STEP_TOLERANCE, "{worst}");
+    }
+
+    #[test]
+    fn a_decimated_195_s_decay_still_gives_its_concealed_restoring() {
+        let (program, file) = roll();
+        let rec = crate::bench::synthetic_roll_decay(&program).unwrap();
+        let r = super::super::diagnose(
+            &file,
+            std::slice::from_ref(&rec),
+            &super::super::DiagnoseOptions::default(),
+            &|_| {},
+        )
+        .unwrap();
+        let d = &r.decimation.records[0];
+        assert_eq!((d.factor, d.samples_from), (5, 19_501), "{d:?}");
+        assert_eq!(r.samples, d.samples_to);
+        let first = &r.findings[0];
+        assert!(first.accepted, "{first:?}");
+        assert_eq!(first.physics, "nonlinear_restoring_cubic");
+        let c3 = &first.fitted[0];
+        let se = c3.stderr.unwrap();
+        assert!((c3.value - 0.86).abs() < 2.5 * se, "{c3:?}");
+        // the noise is the full record's
+        assert_eq!(r.noise[0].noise, rec.channels[0].noise);
     }
 
     #[test]

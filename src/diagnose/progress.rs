@@ -48,7 +48,10 @@ impl fmt::Display for Event<'_> {
                 round,
                 physics,
                 equation,
-            } => write!(f, "round {round}: fitted {physics} in the {equation} equation"),
+            } => write!(
+                f,
+                "round {round}: fitted {physics} in the {equation} equation"
+            ),
             Event::Accepted { physics, equation } => {
                 write!(f, "accepted {physics} in the {equation} equation")
             }
@@ -79,4 +82,39 @@ pub struct Silent;
 
 impl Progress for Silent {
     fn event(&self, _: &Event<'_>) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Mutex;
+
+    #[test]
+    fn messages_are_the_old_lines_without_the_candidates() {
+        let heard = Mutex::new(Vec::new());
+        let f = |m: &str| heard.lock().unwrap().push(m.to_string());
+        let p = Messages(&f);
+        p.event(&Event::Baseline);
+        p.event(&Event::Round {
+            round: 2,
+            candidates: 14,
+        });
+        p.event(&Event::Candidate {
+            round: 2,
+            physics: "cubic_damping",
+            equation: "phi",
+        });
+        p.event(&Event::Accepted {
+            physics: "cubic_damping",
+            equation: "phi",
+        });
+        assert_eq!(
+            *heard.lock().unwrap(),
+            [
+                "fitting the diagram as given",
+                "round 2: trying 14 candidates",
+                "accepted cubic_damping in the phi equation"
+            ]
+        );
+    }
 }
