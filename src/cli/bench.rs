@@ -1,5 +1,6 @@
 //! `seda bench`: time the compiled engine against hand-written Rust of the
-//! same equations, a fit, or the strip-theory back end.
+//! same equations, a fit, the strip-theory back end, or the speed of
+//! `seda diagnose` (`--diagnose`).
 
 use super::{Failure, PotArgs, load, load_hull, usage};
 use clap::Args;
