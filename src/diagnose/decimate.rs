@@ -267,6 +267,16 @@ fn factor_of(index: usize, rec: &Trimmed) -> RecordDecimation {
         d.reason = format!("{n} samples: kept as they are");
         return d;
     }
+    // a sample that is not a number stays, for the fit to report it
+    let finite = rec
+        .channels
+        .iter()
+        .all(|c| c.t.iter().chain(&c.v).all(|x| x.is_finite()) && c.t.len() == c.v.len());
+    if !finite {
+        d.reason =
+            "samples that are not finite numbers (or ragged channels): kept as they are".into();
+        return d;
+    }
     let period = rec
         .channels
         .iter()
