@@ -39,9 +39,11 @@
 //! Jacobian scaled by χ²_red).
 
 pub mod curves;
+pub mod decimate;
 pub mod evidence;
 pub mod library;
 pub mod physics;
+pub mod progress;
 pub mod residual;
 pub mod signature;
 pub mod summary;
@@ -72,6 +74,11 @@ pub struct DiagnoseOptions {
     pub dt: Option<f64>,
     /// Which entries of the candidate library are tried.
     pub vocabulary: library::Vocabulary,
+    /// Fit decimated copies of records sampled far above their dynamics,
+    /// and choose a longer RK4 step when `dt` is `None` and the diagram's
+    /// solution allows it ([`decimate`]); `false`: every sample, the
+    /// diagram's step.
+    pub decimate: bool,
 }
 
 impl Default for DiagnoseOptions {
@@ -86,6 +93,7 @@ impl Default for DiagnoseOptions {
                 .min(4),
             dt: None,
             vocabulary: library::Vocabulary::Classic,
+            decimate: true,
         }
     }
 }
@@ -293,7 +301,10 @@ pub struct DiagnoseReport {
     /// inertia; see [`surface`]); for pictures, not in the JSON.
     #[serde(skip)]
     pub surfaces: Vec<residual::NamedSurface>,
-    /// n: samples over all records and channels.
+    /// How the records were decimated for the fits, and the fits' RK4
+    /// step ([`decimate`]).
+    pub decimation: decimate::Decimation,
+    /// n: samples over all records and channels (as the fits see them).
     pub samples: usize,
     /// Fits made (each candidate is fitted twice: whole and halves).
     pub fits: usize,
@@ -626,13 +637,27 @@ fn par_map<T: Sync, R: Send>(
     out
 }
 
-/// Diagnose `file` (parsed, `extends` resolved) against `records`.
+/// Diagnose `file` (parsed, `extends` resolved) against `records`;
+/// `progress` hears what [`diagnose_with`] does, in words.
 pub fn diagnose(
     file: &Diagram,
     records: &[Trimmed],
     options: &DiagnoseOptions,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<DiagnoseReport, DiagnoseError> {
+    diagnose_with(file, records, options, &progress::Messages(progress))
+}
+
+/// Diagnose `file` (parsed, `extends` resolved) against `records`;
+/// `progress` hears its [`progress::Event`]s (rounds and candidates, with
+/// counts).
+pub fn diagnose_with(
+    file: &Diagram,
+    records: &[Trimmed],
+    options: &DiagnoseOptions,
+    progress: &dyn progress::Progress,
+) -> Result<DiagnoseReport, DiagnoseError> {
+    use progress::Event;
     let clock = Instant::now();
     let base = crate::diagram::compile_parsed(Path::new("<diagram>"), "", file)
         .map_err(|d| DiagnoseError::Baseline(ModelError::Compile(d)))?
@@ -675,11 +700,23 @@ pub fn diagnose(
             });
         }
     }
+    // The fits and the residual analysis see decimated records, with a
+    // longer step where the dynamics allow it.
+    let decimated = if options.decimate {
+        decimate::decimate(&base, records, options.dt)
+    } else {
+        decimate::as_given(&base, records, options.dt)
+    };
+    let records = &decimated.records[..];
+    let options = &DiagnoseOptions {
+        dt: decimated.dt,
+        ..options.clone()
+    };
     let n: usize = records
         .iter()
         .map(|r| r.channels.len() * r.channels[0].t.len())
         .sum();
-    progress("fitting the diagram as given");
+    progress.event(&Event::Baseline);
     let mut fits = 0;
     let baseline = fit_model(file, &tune, records, options.dt, vec![0.3, 0.6, 1.0])
         .map_err(DiagnoseError::Baseline)?;
@@ -733,8 +770,25 @@ pub fn diagnose(
         let fitted_values = fitted_lookup(&current);
         let current_file = library::apply(file, &patched_now, &fitted_values);
         let tried: Vec<usize> = (0..all.len()).filter(|i| !accepted.contains(i)).collect();
-        progress(&format!("round {round}: trying {} candidates", tried.len()));
-        let results = try_all(&all, &tried, &current_file, &current_tune, records, options);
+        progress.event(&Event::Round {
+            round,
+            candidates: tried.len(),
+        });
+        let results = try_all(
+            &all,
+            &tried,
+            &current_file,
+            &current_tune,
+            records,
+            options,
+            &|ci| {
+                progress.event(&Event::Candidate {
+                    round,
+                    physics: all[ci].physics,
+                    equation: &all[ci].equation,
+                })
+            },
+        );
         fits += tried.len();
         let mut round_findings: Vec<(usize, Finding, Option<Fitted>)> = Vec::new();
         for (ci, res) in tried.iter().zip(results) {
@@ -820,16 +874,11 @@ pub fn diagnose(
         for &k in passing.iter().take(PHYSICS_TESTS) {
             let (ci, _, fitted) = &round_findings[k];
             let Some(fitted) = fitted else { continue };
-            progress(&format!(
-                "testing {} in the {} equation on each {}",
-                all[*ci].physics,
-                all[*ci].equation,
-                if split.by == "blocks" {
-                    "block"
-                } else {
-                    "record"
-                }
-            ));
+            progress.event(&Event::Testing {
+                physics: all[*ci].physics,
+                equation: &all[*ci].equation,
+                units: split.by.as_str(),
+            });
             let t = test_physics(&mut ctx, &all[*ci], fitted);
             let f = &mut round_findings[k].1;
             f.kind = Some(t.kind.to_string());
@@ -887,10 +936,10 @@ pub fn diagnose(
                 f.equivalents = equivalents.clone();
                 accepted.push(ci);
                 accepted_fit = fitted;
-                progress(&format!(
-                    "accepted {} in the {} equation",
-                    f.physics, f.equation
-                ));
+                progress.event(&Event::Accepted {
+                    physics: &f.physics,
+                    equation: &f.equation,
+                });
             } else if f.verdict.is_empty() {
                 f.verdict = if f.kind.as_deref() == Some(EFFECTIVE) {
                     format!(
@@ -1123,6 +1172,7 @@ pub fn diagnose(
         surfaces,
         findings: acc,
         final_fit,
+        decimation: decimated.report,
         samples: n,
         fits,
         wall_time_s: clock.elapsed().as_secs_f64(),
@@ -1522,6 +1572,7 @@ fn try_all(
     tune: &[String],
     records: &[Trimmed],
     options: &DiagnoseOptions,
+    done: &(dyn Fn(usize) + Sync),
 ) -> Vec<Tried> {
     let one = |ci: &usize| -> Tried {
         let cand = &all[*ci];
@@ -1533,8 +1584,34 @@ fn try_all(
         // record can stall LM far from its optimum
         fit_model(&file, &t, records, options.dt, CANDIDATE_STAGES.to_vec())
     };
-    par_map(tried, options.threads, &one)
-        .into_iter()
+    let threads = options.threads.max(1).min(tried.len().max(1));
+    let mut out: Vec<Option<Tried>> = (0..tried.len()).map(|_| None).collect();
+    // a shared queue: a worker takes the next candidate when it is done
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                let (one, next) = (&one, &next);
+                s.spawn(move || {
+                    let mut got = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&ci) = tried.get(i) else { break };
+                        let r = one(&ci);
+                        done(ci);
+                        got.push((i, r));
+                    }
+                    got
+                })
+            })
+            .collect();
+        for h in handles {
+            for (i, r) in h.join().unwrap_or_default() {
+                out[i] = Some(r);
+            }
+        }
+    });
+    out.into_iter()
         .map(|r| r.unwrap_or(Err(ModelError::WorkerFailed)))
         .collect()
 }

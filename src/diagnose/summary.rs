@@ -53,6 +53,8 @@ pub struct DiagnoseSummary {
     pub warnings: Vec<String>,
     /// Wall time (s).
     pub wall_time_s: f64,
+    /// How the records were decimated for the fits, and their RK4 step.
+    pub decimation: super::decimate::Decimation,
     /// The diagram's name (for the account).
     #[serde(skip)]
     pub diagram_name: String,
@@ -91,6 +93,7 @@ impl DiagnoseSummary {
             on_bound: r.on_bound.clone(),
             warnings: r.warnings.clone(),
             wall_time_s: r.wall_time_s,
+            decimation: r.decimation.clone(),
             diagram_name: name.to_string(),
             records: records.to_vec(),
             samples: r.samples,
@@ -112,6 +115,9 @@ impl fmt::Display for DiagnoseSummary {
             r.fits,
             r.wall_time_s
         )?;
+        for line in r.decimation.lines(names) {
+            writeln!(out, "  {line}")?;
+        }
         writeln!(
             out,
             "The diagram as given, fitted (χ² {:.1}, BIC {:.1}):",
