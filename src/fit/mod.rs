@@ -23,10 +23,17 @@
 //! optimum (in scaled parameters) and χ²_red = Σ(r/σ)² / (n − p), the
 //! covariance is (JᵀJ)⁻¹ χ²_red, so that the standard errors stay honest
 //! when the noise estimate or the model is off; when JᵀJ is singular they
-//! are undetermined (`None`), never NaN.
+//! are undetermined (`None`), never NaN. Next to them, [`robust`] gives
+//! the HAC sandwich errors (Newey–West) that stay honest where the model is
+//! wrong and the residual is correlated; [`FittedPot::uncertainty`] picks
+//! the one to use. [`initial`] carries the fitted initial conditions into
+//! a diagram and pot files, so that `seda run` reproduces the fitted
+//! trace of each record.
 
 pub mod decay;
+pub mod initial;
 pub mod lm;
+pub mod robust;
 pub mod summary;
 
 use crate::engine::program::COEF_PLUS_ONE;
@@ -238,10 +245,35 @@ pub struct Initial {
     /// when the start was taken from the record, or when the normal
     /// matrix is singular and the error is undetermined.
     pub stderr: Option<f64>,
+    /// Robust (HAC sandwich, [`robust`]) standard error of a fitted start
+    /// (same unit); `None` where `stderr` is, or where the sandwich is not
+    /// finite.
+    pub robust_stderr: Option<f64>,
     /// Whether the start was fitted (`tune_initial`) rather than read off
     /// the record.
     #[serde(skip)]
     pub fitted: bool,
+    /// Whether the fit's residual was white ([`robust::Whiteness`]).
+    #[serde(skip)]
+    pub white: bool,
+}
+
+impl Initial {
+    /// The standard error to use: the nominal one where the fit's residual
+    /// is white, else the larger of nominal and robust — as
+    /// [`FittedPot::uncertainty`].
+    pub fn uncertainty(&self) -> Option<f64> {
+        pick(self.stderr, self.robust_stderr, self.white)
+    }
+}
+
+/// The standard error to use (see [`FittedPot::uncertainty`]).
+fn pick(nominal: Option<f64>, robust: Option<f64>, white: bool) -> Option<f64> {
+    match (nominal, robust) {
+        (Some(n), Some(r)) if !white => Some(n.max(r)),
+        (Some(n), _) => Some(n),
+        (None, _) => None,
+    }
 }
 
 /// The fit of one channel of one record.
@@ -276,9 +308,29 @@ pub struct FittedPot {
     /// `None` when the normal matrix JᵀJ is singular (the records do not
     /// determine the tuned pots together): the error is undetermined.
     pub stderr: Option<f64>,
+    /// Robust standard error of `value` (same unit): the HAC sandwich
+    /// (Newey–West, Bartlett weights, bandwidth from the residual's
+    /// autocorrelation per record; [`robust`]), honest where the residual
+    /// is correlated because the model is wrong. ≈ `stderr` on a white
+    /// residual. `None` where `stderr` is, or where it is not finite.
+    pub robust_stderr: Option<f64>,
+    /// Whether the fit's residual was white: every channel's lag-1
+    /// autocorrelation within [`robust::WHITE_Z`] = 3 standard errors
+    /// (1/√n) of zero ([`robust::Whiteness`]).
+    #[serde(skip)]
+    pub white: bool,
 }
 
 impl FittedPot {
+    /// The standard error to use: `stderr` (nominal) where the fit's
+    /// residual is white; where it is not — the lag-1 autocorrelation of
+    /// some channel's weighted residual beyond 3/√n, i.e. 3 standard
+    /// errors of white noise's — the larger of `stderr` and
+    /// `robust_stderr`. `None` when the nominal error is undetermined.
+    pub fn uncertainty(&self) -> Option<f64> {
+        pick(self.stderr, self.robust_stderr, self.white)
+    }
+
     /// The standard error relative to |value| (a fraction), when determined.
     pub fn relative_stderr(&self) -> Option<f64> {
         self.stderr.map(|e| e / self.value.abs().max(1e-300))
@@ -316,6 +368,9 @@ pub struct FitReport {
     pub wall_time_s: f64,
     /// Pots the records cannot determine, and other cautions.
     pub warnings: Vec<String>,
+    /// Whether the residual is white, per channel (lag-1 autocorrelation,
+    /// Bartlett bandwidth of the robust errors): [`robust`].
+    pub whiteness: robust::Whiteness,
     /// Every pot of the diagram after the fit (by pot index).
     #[serde(skip)]
     pub pot_values: Vec<f64>,
@@ -907,7 +962,7 @@ pub fn fit(
         .collect();
     // Standard errors of the scaled parameters and their correlation
     // (`None` when JᵀJ is singular, or an entry is not finite).
-    let (stderr_u, corr): (Vec<Option<f64>>, Option<Vec<Vec<f64>>>) = match cov {
+    let (stderr_u, corr): (Vec<Option<f64>>, Option<Vec<Vec<f64>>>) = match &cov {
         Some(c) => {
             let se = (0..n_params)
                 .map(|i| Some((c[(i, i)].max(0.0) * chi2_reduced).sqrt()).filter(|e| e.is_finite()))
@@ -924,6 +979,33 @@ pub fn fit(
         }
         None => (vec![None; n_params], None),
     };
+    // Robust (HAC sandwich) standard errors and the residual's whiteness.
+    let layout = robust::Layout {
+        channels: problem.setups.iter().map(|s| s.pairs.len()).collect(),
+        samples: problem.used.clone(),
+    };
+    let whiteness = robust::whiteness(&o.residuals, &layout);
+    let mut per_record = Vec::new();
+    let mut k = 0;
+    for &nc in &layout.channels {
+        per_record.push(
+            whiteness.bandwidth[k..k + nc]
+                .iter()
+                .copied()
+                .max()
+                .unwrap_or(0),
+        );
+        k += nc;
+    }
+    let robust_u: Vec<Option<f64>> = match &cov {
+        Some(c) => match robust::sandwich(&o.jacobian, &o.residuals, &layout, &per_record, c) {
+            Some(v) => (0..n_params)
+                .map(|i| Some(v[(i, i)].max(0.0).sqrt()).filter(|e| e.is_finite()))
+                .collect(),
+            None => vec![None; n_params],
+        },
+        None => vec![None; n_params],
+    };
     if corr.is_none() {
         warnings.push("the records do not determine the tuned pots together (singular normal matrix); standard errors are not available".into());
     }
@@ -932,6 +1014,12 @@ pub fn fit(
         .iter()
         .zip(&scale)
         .map(|(a, b)| a.map(|a| a * b))
+        .collect();
+    let robust_all: Vec<Option<f64>> = robust_u
+        .iter()
+        .zip(&stderr_all)
+        .zip(&scale)
+        .map(|((a, n), b)| n.and(a.map(|a| a * b)))
         .collect();
     for j in 0..n_params {
         if let Some(se) = stderr_all[j]
@@ -1007,7 +1095,9 @@ pub fn fit(
                     .map(|j| values_all[tuned.len() + j])
                     .unwrap_or(ic.value),
                 stderr: fitted.and_then(|j| stderr_all[tuned.len() + j]),
+                robust_stderr: fitted.and_then(|j| robust_all[tuned.len() + j]),
                 fitted: fitted.is_some(),
+                white: whiteness.white,
             });
         }
     }
@@ -1020,6 +1110,8 @@ pub fn fit(
                 value: values_all[j],
                 start: start[tuned[j]],
                 stderr: stderr_all[j],
+                robust_stderr: robust_all[j],
+                white: whiteness.white,
             })
             .collect(),
         correlation: corr.map(|c| c.iter().take(nt).map(|row| row[..nt].to_vec()).collect()),
@@ -1033,6 +1125,7 @@ pub fn fit(
         reason: o.reason,
         wall_time_s: clock.elapsed().as_secs_f64(),
         warnings,
+        whiteness,
         pot_values,
     })
 }

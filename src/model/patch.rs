@@ -4,7 +4,7 @@
 //! an edit that does not fit the diagram (a missing block, an id taken)
 //! instead of producing a diagram that fails later.
 
-use super::{Block, Diagram, Kind, Pot, Signal, Value};
+use super::{Block, Coef, Diagram, Kind, Pot, Signal, Value};
 use thiserror::Error;
 
 /// One typed edit.
@@ -28,6 +28,14 @@ pub enum Edit {
         block: String,
         /// The new input.
         input: Signal,
+    },
+    /// Set an integrator's initial condition (e.g. to a pot that holds a
+    /// fitted start, so that a pot file per record can change it).
+    SetInitial {
+        /// The integrator.
+        block: String,
+        /// Its new initial condition.
+        initial: Coef,
     },
     /// Record another signal under an existing channel's name (e.g. a
     /// measured signal that carries a transducer's zero error).
@@ -87,6 +95,15 @@ pub enum PatchError {
         /// Its kind.
         kind: &'static str,
     },
+    /// The edit sets the initial condition of a block that is not an
+    /// integrator.
+    #[error("block `{block}` is a {kind}: only integrators have an initial condition")]
+    NotAnIntegrator {
+        /// The block.
+        block: String,
+        /// Its kind.
+        kind: &'static str,
+    },
     /// The edit names a recorder channel the diagram does not have.
     #[error("the recorder has no channel `{0}`")]
     NoChannel(String),
@@ -128,6 +145,20 @@ impl Diagram {
                     }
                     k => {
                         return Err(PatchError::NotASum {
+                            block: block.clone(),
+                            kind: k.name(),
+                        });
+                    }
+                }
+            }
+            Edit::SetInitial { block, initial } => {
+                let b = self
+                    .block_mut(block)
+                    .ok_or_else(|| PatchError::NoBlock(block.clone()))?;
+                match &mut b.kind {
+                    Kind::Integrator { initial: i, .. } => *i = Some(initial.clone()),
+                    k => {
+                        return Err(PatchError::NotAnIntegrator {
                             block: block.clone(),
                             kind: k.name(),
                         });
