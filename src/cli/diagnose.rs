@@ -39,7 +39,9 @@ pub struct DiagnoseArgs {
     /// candidates to confirm).
     #[arg(long, value_enum, default_value = "classic")]
     vocabulary: VocabularyArg,
-    /// Write the patched diagram (runs with `seda run`, fitted pots included).
+    /// Write the patched diagram (runs with `seda run`, fitted pots and record 1's fitted
+    /// initial conditions included); beside it FILE.<record stem>.pots.yaml per record, its
+    /// initial conditions (`seda run FILE.yaml --pots FILE.<record>.pots.yaml` reproduces it).
     #[arg(long, value_name = "FILE.yaml")]
     out: Option<PathBuf>,
     /// Write the records against the diagram as given and as patched, with residual lanes (SVG);
@@ -68,6 +70,32 @@ fn beside(plot: &Path, suffix: &str) -> PathBuf {
     plot.with_file_name(format!("{stem}_{suffix}.svg"))
 }
 
+/// The pot file of each record's initial conditions beside `--out
+/// FILE.yaml`: `FILE.<record stem>.pots.yaml` (`FILE.<record stem>-<k>.pots.yaml`
+/// for the k-th record of a stem already used).
+fn start_pot_files(out: &Path, records: &[PathBuf]) -> Vec<PathBuf> {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let mut seen: Vec<String> = Vec::new();
+    records
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let mut rs = r
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| format!("record{}", k + 1));
+            if seen.contains(&rs) {
+                rs = format!("{rs}-{}", k + 1);
+            }
+            seen.push(rs.clone());
+            out.with_file_name(format!("{stem}.{rs}.pots.yaml"))
+        })
+        .collect()
+}
+
 pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     let mut outputs = OutputSet::new();
     outputs
@@ -75,6 +103,12 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         .inputs(&a.records)
         .inputs(&a.pots.pots);
     outputs.declare_all(a.out.iter().chain(&a.plot))?;
+    let start_files = a
+        .out
+        .as_ref()
+        .map(|o| start_pot_files(o, &a.records))
+        .unwrap_or_default();
+    outputs.declare_all(start_files.iter())?;
     if let Some(plot) = &a.plot {
         outputs.declare(&beside(plot, "decay"))?;
         outputs.declare(&beside(plot, "surface"))?;
@@ -121,6 +155,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     let r = seda::diagnose::diagnose(&file, &records, &options, &progress)
         .map_err(Failure::classified)?;
     let names: Vec<String> = a.records.iter().map(|p| p.display().to_string()).collect();
+    let mut reproduce = Vec::new();
     if let Some(out) = &a.out {
         let mut header = vec![
             format!(
@@ -142,8 +177,34 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
                 f.physics, f.equation, f.delta_bic
             ));
         }
+        header.push(
+            "Its integrators start at record 1's fitted initial conditions; the pot file of each record's (FILE.<record>.pots.yaml beside it) sets those of that record."
+                .to_string(),
+        );
         let y = seda::model::yaml::write(&r.patched, &header, &r.notes);
         outputs.stage(out, y.as_bytes())?;
+        let carried = seda::fit::initial::Carried {
+            diagram: r.patched.clone(),
+            records: r.final_initial.clone(),
+        };
+        for (k, path) in start_files.iter().enumerate() {
+            let header = vec![format!(
+                "Initial conditions of {} fitted by seda diagnose: run with `seda run {} --pots {}`.",
+                names[k],
+                out.display(),
+                path.display()
+            )];
+            let source = format!("seda diagnose {}", a.diagram.display());
+            if let Some(text) = carried.pot_file(k, &header, &source) {
+                let text = text.map_err(Failure::classified)?;
+                outputs.stage(path, text.as_bytes())?;
+                reproduce.push(seda::diagnose::summary::Reproduce {
+                    record: names[k].clone(),
+                    pots: path.display().to_string(),
+                    command: format!("seda run {} --pots {}", out.display(), path.display()),
+                });
+            }
+        }
     }
     if let Some(plot) = &a.plot {
         let pictures = seda::plot::charts::diagnosis_svgs(
@@ -172,7 +233,8 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         }
     }
     outputs.commit()?;
-    let summary = seda::diagnose::summary::DiagnoseSummary::new(&program.name, &r, &names);
+    let mut summary = seda::diagnose::summary::DiagnoseSummary::new(&program.name, &r, &names);
+    summary.reproduce = reproduce;
     if a.json {
         super::print_json_sorted(&summary);
     } else {

@@ -105,10 +105,12 @@ pub struct Validation {
     pub passed: bool,
 }
 
-/// A candidate's new pots as fitted. Serialised as two columns in the
-/// order of the list, as `seda diagnose --json` has always printed them:
-/// `values` (the fitted values) and `stderr` (their standard errors, `null`
-/// where undetermined).
+/// A candidate's new pots as fitted. Serialised as columns in the order of
+/// the list: `values` (the fitted values) and `stderr` (their nominal
+/// standard errors, `null` where undetermined), as `seda diagnose --json`
+/// has always printed them, and `robust_stderr` (their robust, HAC
+/// sandwich standard errors, [`crate::fit::robust`]; `null` where
+/// undetermined).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FittedPots(pub Vec<FittedPot>);
 
@@ -124,9 +126,11 @@ impl Serialize for FittedPots {
         use serde::ser::SerializeMap;
         let values: Vec<f64> = self.0.iter().map(|p| p.value).collect();
         let stderr: Vec<Option<f64>> = self.0.iter().map(|p| p.stderr).collect();
-        let mut m = s.serialize_map(Some(2))?;
+        let robust: Vec<Option<f64>> = self.0.iter().map(|p| p.robust_stderr).collect();
+        let mut m = s.serialize_map(Some(3))?;
         m.serialize_entry("values", &values)?;
         m.serialize_entry("stderr", &stderr)?;
+        m.serialize_entry("robust_stderr", &robust)?;
         m.end()
     }
 }
@@ -216,9 +220,13 @@ pub struct DiagnoseReport {
     /// Notes for the patched diagram's new blocks (id, comment).
     #[serde(skip)]
     pub notes: Vec<(String, String)>,
-    /// The final model's tuned pots (name, fitted value).
-    #[serde(skip)]
-    pub final_values: Vec<(String, f64)>,
+    /// The final model's tuned pots: name, fitted value, start, nominal
+    /// and robust standard errors (same unit as the pot).
+    pub final_pots: Vec<FittedPot>,
+    /// The final model's fitted initial conditions, record by record, each
+    /// with the pot of [`Self::patched`] that holds it (set it per record
+    /// with a pot file to reproduce that record with `seda run`).
+    pub final_initial: Vec<crate::fit::initial::RecordStarts>,
     /// The tuned pots of the final model and the initial conditions.
     #[serde(skip)]
     pub final_report: Option<FitReport>,
@@ -690,7 +698,8 @@ pub fn diagnose(
     acc.extend(findings);
     let patches: Vec<&crate::model::Patch> = accepted.iter().map(|&i| &all[i].patch).collect();
     let fv = fitted_lookup(&current);
-    let patched = library::apply(file, &patches, &fv);
+    let (patched, final_initial) =
+        reproducible(library::apply(file, &patches, &fv), &current.report, records, options.dt);
     let mut notes = Vec::new();
     for &i in &accepted {
         let c = &all[i];
@@ -766,15 +775,44 @@ pub fn diagnose(
         wall_time_s: clock.elapsed().as_secs_f64(),
         patched,
         notes,
-        final_values: current
-            .report
-            .pots
-            .iter()
-            .map(|p| (p.name.clone(), p.value))
-            .collect(),
+        final_pots: current.report.pots.clone(),
+        final_initial,
         final_report: Some(current.report),
         baseline_report,
     })
+}
+
+/// The patched diagram made reproducible (issue 11 item 7): every fitted
+/// start state held by a pot at record 1's value ([`crate::fit::initial`]),
+/// the RK4 step of the fits (`dt`, when given) and an end time that covers
+/// the longest record; and each record's start pots. A diagram the starts
+/// cannot be carried into is returned as it is, with no start pots.
+fn reproducible(
+    patched: Diagram,
+    report: &FitReport,
+    records: &[Trimmed],
+    dt: Option<f64>,
+) -> (Diagram, Vec<crate::fit::initial::RecordStarts>) {
+    let Ok(c) = crate::fit::initial::carry(&patched, report) else {
+        return (patched, Vec::new());
+    };
+    let mut d = c.diagram;
+    let longest = records
+        .iter()
+        .filter_map(|r| r.channels.first().and_then(|c| c.t.last()))
+        .fold(0.0f64, |a, &b| a.max(b));
+    if let Some(run) = d.run.as_mut() {
+        if let Some(dt) = dt {
+            run.dt = dt;
+            if run.sample.is_some_and(|s| s < dt) {
+                run.sample = Some(dt);
+            }
+        }
+        if run.t_end < longest {
+            run.t_end = longest;
+        }
+    }
+    (d, c.records)
 }
 
 /// The fitted pot values of a model, for writing them into a diagram.

@@ -18,6 +18,47 @@ pub struct NoiseSummary {
     pub record: Option<String>,
 }
 
+/// A final tuned pot: value, start and its standard errors (all in the
+/// pot's unit).
+#[derive(Debug, Clone, Serialize)]
+pub struct FinalPot {
+    /// The pot.
+    pub name: String,
+    /// The fitted value.
+    pub value: f64,
+    /// The value the fit started from.
+    pub start: f64,
+    /// Nominal standard error (Jacobian, scaled by χ²_red); `null` where
+    /// undetermined.
+    pub stderr: Option<f64>,
+    /// Robust standard error (HAC sandwich, [`crate::fit::robust`]).
+    pub robust_stderr: Option<f64>,
+    /// The one to use: `stderr` where the final residual is white, else
+    /// the larger of the two ([`crate::fit::FittedPot::uncertainty`]).
+    pub uncertainty: Option<f64>,
+}
+
+/// One record's fitted initial conditions, the record named by its path.
+#[derive(Debug, Clone, Serialize)]
+pub struct InitialSummary {
+    /// The record's path.
+    pub record: Option<String>,
+    /// Its start states, each with the pot of the patched diagram that
+    /// holds it.
+    pub pots: Vec<crate::fit::initial::StartPot>,
+}
+
+/// How to reproduce one record's diagnosed trace with `seda run`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Reproduce {
+    /// The record's path.
+    pub record: String,
+    /// The pot file of its initial conditions.
+    pub pots: String,
+    /// The command.
+    pub command: String,
+}
+
 /// What `seda diagnose` reports.
 #[derive(Debug, Clone, Serialize)]
 pub struct DiagnoseSummary {
@@ -26,6 +67,18 @@ pub struct DiagnoseSummary {
     /// The final model, fitted.
     #[serde(rename = "final")]
     pub final_fit: ModelFit,
+    /// Every tuned pot of the final model with its standard errors.
+    pub final_pots: Vec<FinalPot>,
+    /// The final model's initial conditions, record by record.
+    pub final_initial: Vec<InitialSummary>,
+    /// Whether the final model's residual is white (every channel's lag-1
+    /// autocorrelation within 3/√n): where it is not, the robust standard
+    /// errors count ([`FinalPot::uncertainty`]).
+    pub final_residual_white: Option<bool>,
+    /// `seda run` commands that reproduce each record's diagnosed trace
+    /// from the patched diagram (`--out`) and its pot files; empty without
+    /// `--out`.
+    pub reproduce: Vec<Reproduce>,
     /// Accepted findings first, then the rest.
     pub findings: Vec<Finding>,
     /// Fits made.
@@ -60,6 +113,28 @@ impl DiagnoseSummary {
         DiagnoseSummary {
             baseline: r.baseline.clone(),
             final_fit: r.final_fit.clone(),
+            final_pots: r
+                .final_pots
+                .iter()
+                .map(|p| FinalPot {
+                    name: p.name.clone(),
+                    value: p.value,
+                    start: p.start,
+                    stderr: p.stderr,
+                    robust_stderr: p.robust_stderr,
+                    uncertainty: p.uncertainty(),
+                })
+                .collect(),
+            final_initial: r
+                .final_initial
+                .iter()
+                .map(|s| InitialSummary {
+                    record: records.get(s.record).cloned(),
+                    pots: s.pots.clone(),
+                })
+                .collect(),
+            final_residual_white: r.final_report.as_ref().map(|f| f.whiteness.white),
+            reproduce: Vec::new(),
             findings: r.findings.clone(),
             fits: r.fits,
             noise: r
@@ -139,7 +214,13 @@ impl fmt::Display for DiagnoseSummary {
             writeln!(out, "  {}", f.explanation)?;
             for p in f.fitted.iter() {
                 match p.stderr {
-                    Some(e) => writeln!(out, "  {} = {:.5e} ± {e:.2e}", p.name, p.value)?,
+                    Some(e) => writeln!(
+                        out,
+                        "  {} = {:.5e} ± {e:.2e}{}",
+                        p.name,
+                        p.value,
+                        robust_note(p.robust_stderr, p.white)
+                    )?,
                     None => writeln!(
                         out,
                         "  {} = {:.5e} ± {}",
@@ -194,11 +275,71 @@ impl fmt::Display for DiagnoseSummary {
                 writeln!(out, "  try: {s}")?;
             }
         }
+        writeln!(
+            out,
+            "Final pots ({}):",
+            match r.final_residual_white {
+                Some(true) => "the residual is white: the nominal standard errors hold",
+                Some(false) => {
+                    "the residual is not white (lag-1 autocorrelation beyond 3/√n): use the larger of nominal and robust"
+                }
+                None => "whiteness unknown",
+            }
+        )?;
+        for p in &r.final_pots {
+            match (p.stderr, p.robust_stderr) {
+                (Some(e), Some(rb)) => writeln!(
+                    out,
+                    "  {:<10} {:.6e} ± {e:.2e} (robust ± {rb:.2e})",
+                    p.name, p.value
+                )?,
+                (Some(e), None) => writeln!(out, "  {:<10} {:.6e} ± {e:.2e}", p.name, p.value)?,
+                _ => writeln!(
+                    out,
+                    "  {:<10} {:.6e} ± {}",
+                    p.name,
+                    p.value,
+                    crate::fit::summary::UNDETERMINED
+                )?,
+            }
+        }
+        for s in &r.final_initial {
+            let starts: Vec<String> = s
+                .pots
+                .iter()
+                .map(|p| match p.stderr {
+                    Some(e) => format!("{} = {:.6e} ± {e:.1e}", p.name, p.value),
+                    None => format!("{} = {:.6e}", p.name, p.value),
+                })
+                .collect();
+            writeln!(
+                out,
+                "  {} starts with {}",
+                s.record.as_deref().unwrap_or("?"),
+                starts.join(", ")
+            )?;
+        }
+        if !r.reproduce.is_empty() {
+            writeln!(out, "To reproduce each record's diagnosed trace:")?;
+            for c in &r.reproduce {
+                writeln!(out, "  {}: {}", c.record, c.command)?;
+            }
+        }
         write!(
             out,
             "Final: χ² {:.1}, BIC {:.1}",
             r.final_fit.chi2, r.final_fit.bic
         )?;
         Ok(())
+    }
+}
+
+/// ` (robust ± r)` after a nominal standard error, flagged `, used` when
+/// the residual is not white and it is the larger.
+fn robust_note(robust: Option<f64>, white: bool) -> String {
+    match robust {
+        Some(r) if !white => format!(" (robust ± {r:.2e}; residual not white)"),
+        Some(r) => format!(" (robust ± {r:.2e})"),
+        None => String::new(),
     }
 }

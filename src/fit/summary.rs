@@ -64,6 +64,21 @@ pub struct FitSummary {
     /// Standard error of each tuned pot (same unit as the pot); `null`
     /// where undetermined (singular normal matrix).
     pub stderr: BTreeMap<String, Option<f64>>,
+    /// Robust (HAC sandwich, Newey–West) standard error of each tuned pot
+    /// (same unit as the pot): honest where the residual is correlated
+    /// because the model is wrong ([`super::robust`]); `null` where the
+    /// nominal `stderr` is, or where it is not finite.
+    pub robust_stderr: BTreeMap<String, Option<f64>>,
+    /// The standard error to use for each tuned pot (same unit): `stderr`
+    /// where the residual is white (`residual_white`), else the larger of
+    /// `stderr` and `robust_stderr`.
+    pub uncertainty: BTreeMap<String, Option<f64>>,
+    /// Whether the residual is white: every channel's lag-1
+    /// autocorrelation |ρ₁| ≤ 3/√n (`whiteness`).
+    pub residual_white: bool,
+    /// Per channel (in `rms` order): the residual's lag-1 autocorrelation
+    /// and the Bartlett bandwidth (lags) of the robust errors.
+    pub whiteness: super::robust::Whiteness,
     /// Cautions.
     pub warnings: Vec<String>,
     /// Wall time of the fit (s).
@@ -120,6 +135,18 @@ impl FitSummary {
                 .iter()
                 .map(|p| (p.name.clone(), p.stderr))
                 .collect(),
+            robust_stderr: report
+                .pots
+                .iter()
+                .map(|p| (p.name.clone(), p.robust_stderr))
+                .collect(),
+            uncertainty: report
+                .pots
+                .iter()
+                .map(|p| (p.name.clone(), p.uncertainty()))
+                .collect(),
+            residual_white: report.whiteness.white,
+            whiteness: report.whiteness.clone(),
             warnings: report.warnings.clone(),
             wall_time_s: report.wall_time_s,
             diagram_name: program.name.clone(),
@@ -154,7 +181,12 @@ impl FitSummary {
             .iter()
             .map(|p| {
                 let error = match p.stderr {
-                    Some(e) => format!(" ± {e:.3e}"),
+                    Some(e) => format!(
+                        " ± {e:.3e}{}",
+                        p.robust_stderr
+                            .map(|r| format!(" (robust ± {r:.3e})"))
+                            .unwrap_or_default()
+                    ),
                     None => format!(", standard error {UNDETERMINED},"),
                 };
                 PotFileEntry::described(
@@ -189,7 +221,12 @@ impl FitSummary {
                     ic.state,
                     ic.value,
                     match (ic.fitted, ic.stderr) {
-                        (true, Some(e)) => format!(" ± {e:.2e} (fitted)"),
+                        (true, Some(e)) => format!(
+                            " ± {e:.2e}{} (fitted)",
+                            ic.robust_stderr
+                                .map(|r| format!(", robust ± {r:.2e}"))
+                                .unwrap_or_default()
+                        ),
                         (true, None) => format!(" (fitted, standard error {UNDETERMINED})"),
                         (false, _) => String::new(),
                     }
@@ -222,19 +259,22 @@ impl fmt::Display for FitSummary {
         )?;
         writeln!(
             f,
-            "  {:<10} {:>14} {:>14} {:>12} {:>8}",
-            "pot", "start", "fitted", "std. error", "rel."
+            "  {:<10} {:>14} {:>14} {:>12} {:>8} {:>12}",
+            "pot", "start", "fitted", "std. error", "rel.", "robust"
         )?;
         for p in &r.pots {
             match (p.stderr, p.relative_stderr()) {
                 (Some(e), Some(rel)) => writeln!(
                     f,
-                    "  {:<10} {:>14.6e} {:>14.6e} {:>12.3e} {:>7.2}%",
+                    "  {:<10} {:>14.6e} {:>14.6e} {:>12.3e} {:>7.2}% {:>12}",
                     p.name,
                     p.start,
                     p.value,
                     e,
-                    100.0 * rel
+                    100.0 * rel,
+                    p.robust_stderr
+                        .map(|r| format!("{r:.3e}"))
+                        .unwrap_or_else(|| "—".into())
                 )?,
                 _ => writeln!(
                     f,
@@ -264,6 +304,18 @@ impl fmt::Display for FitSummary {
                 c.rms,
                 c.noise,
                 c.rms / c.noise.max(1e-300)
+            )?;
+        }
+        if r.whiteness.white {
+            writeln!(
+                f,
+                "  the residual is white (lag-1 autocorrelation within 3/√n on every channel): the nominal standard errors hold"
+            )?;
+        } else {
+            let worst = r.whiteness.lag1.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+            writeln!(
+                f,
+                "  the residual is not white (lag-1 autocorrelation up to {worst:.3}, beyond 3/√n): the model misses something; use the larger of the nominal and the robust standard errors"
             )?;
         }
         write!(f, "  χ²_red = {:.4} ({})", r.chi2_reduced, r.reason)
