@@ -227,7 +227,8 @@ pub struct DiagnoseReport {
     /// with the pot of [`Self::patched`] that holds it (set it per record
     /// with a pot file to reproduce that record with `seda run`).
     pub final_initial: Vec<crate::fit::initial::RecordStarts>,
-    /// The tuned pots of the final model and the initial conditions.
+    /// The tuned pots of the final model and the initial conditions; its
+    /// `pot_values` are by pot index of the compiled [`Self::patched`].
     #[serde(skip)]
     pub final_report: Option<FitReport>,
     /// The fit of the diagram as given.
@@ -698,8 +699,12 @@ pub fn diagnose(
     acc.extend(findings);
     let patches: Vec<&crate::model::Patch> = accepted.iter().map(|&i| &all[i].patch).collect();
     let fv = fitted_lookup(&current);
-    let (patched, final_initial) =
-        reproducible(library::apply(file, &patches, &fv), &current.report, records, options.dt);
+    let (patched, final_initial, patched_values) = reproducible(
+        library::apply(file, &patches, &fv),
+        &current.report,
+        records,
+        options.dt,
+    );
     let mut notes = Vec::new();
     for &i in &accepted {
         let c = &all[i];
@@ -777,7 +782,10 @@ pub fn diagnose(
         notes,
         final_pots: current.report.pots.clone(),
         final_initial,
-        final_report: Some(current.report),
+        final_report: Some(FitReport {
+            pot_values: patched_values.unwrap_or(current.report.pot_values.clone()),
+            ..current.report
+        }),
         baseline_report,
     })
 }
@@ -785,16 +793,26 @@ pub fn diagnose(
 /// The patched diagram made reproducible (issue 11 item 7): every fitted
 /// start state held by a pot at record 1's value ([`crate::fit::initial`]),
 /// the RK4 step of the fits (`dt`, when given) and an end time that covers
-/// the longest record; and each record's start pots. A diagram the starts
-/// cannot be carried into is returned as it is, with no start pots.
+/// the longest record; each record's start pots; and every pot's value by
+/// pot index of the compiled patched diagram (for [`DiagnoseReport::final_report`],
+/// whose pot values must index the patched diagram's pots). A diagram the
+/// starts cannot be carried into is returned as it is, with no start pots.
 fn reproducible(
     patched: Diagram,
     report: &FitReport,
     records: &[Trimmed],
     dt: Option<f64>,
-) -> (Diagram, Vec<crate::fit::initial::RecordStarts>) {
+) -> (
+    Diagram,
+    Vec<crate::fit::initial::RecordStarts>,
+    Option<Vec<f64>>,
+) {
     let Ok(c) = crate::fit::initial::carry(&patched, report) else {
-        return (patched, Vec::new());
+        return (patched, Vec::new(), None);
+    };
+    let Ok(compiled) = crate::diagram::compile_parsed(Path::new("<patched>"), "", &c.diagram)
+    else {
+        return (patched, Vec::new(), None);
     };
     let mut d = c.diagram;
     let longest = records
@@ -812,7 +830,7 @@ fn reproducible(
             run.t_end = longest;
         }
     }
-    (d, c.records)
+    (d, c.records, Some(compiled.program.pot_values(&[])))
 }
 
 /// The fitted pot values of a model, for writing them into a diagram.

@@ -26,7 +26,9 @@
 //!
 //! The bandwidth L of a record is the largest of its channels' ([`bandwidth`]):
 //! from the residual's autocorrelation ρ_k, 0 when |ρ₁| < 2/√n, else the
-//! lag before the first where |ρ_k| falls below 2/√n, extended while |ρ| comes back above 3/√n within one
+//! larger of Andrews' (1991) AR(1) plug-in for the Bartlett kernel,
+//! 1.1447 (α n)^(1/3) with α = 4ρ₁²/((1 − ρ₁)²(1 + ρ₁)²), and the lag
+//! before the first where |ρ_k| falls below 2/√n, extended while |ρ| comes back above 3/√n within one
 //! oscillation period of ρ (four times the lag of its first zero
 //! crossing), so that a residual oscillating at a modal frequency with a
 //! slowly varying envelope is counted over its envelope's correlation
@@ -89,7 +91,12 @@ pub fn bandwidth(r: &[f64]) -> usize {
     // one oscillation period of ρ: four times its first zero crossing
     let zero = (1..=rho.len()).find(|&k| lag(k) <= 0.0).unwrap_or(first);
     let period = (4 * zero).max(4);
-    let mut l = first - 1;
+    // Andrews' (1991) plug-in for the Bartlett kernel, from an AR(1) fit
+    // to the residual (φ = ρ₁): L = 1.1447 (α n)^(1/3), α = 4φ²/((1 − φ)²(1 + φ)²)
+    let phi = lag(1).clamp(-0.97, 0.97);
+    let alpha = 4.0 * phi * phi / ((1.0 - phi).powi(2) * (1.0 + phi).powi(2));
+    let andrews = (1.1447 * (alpha * n as f64).cbrt()).floor() as usize;
+    let mut l = (first - 1).max(andrews);
     let mut k = first;
     while k <= rho.len() {
         let end = (k + period).min(rho.len());

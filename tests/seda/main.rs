@@ -42,5 +42,8 @@ mod strip_cli;
 mod strip_hull;
 /// Sections against published values.
 mod strip_section;
+/// Robust standard errors against the scatter of estimates; `seda run` of
+/// a patched diagram reproduces the diagnosed traces.
+mod uncertainty;
 /// Bad input: positioned messages, exit 2, nothing written.
 mod validation;
