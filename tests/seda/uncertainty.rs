@@ -311,3 +311,133 @@ fn linear_damping_on_a_quadratic_record_widens_its_error() {
         assert!(d < 8.0 * used, "{d} against {used}");
     }
 }
+
+/// Issue 11 item 7: the patched diagram of a diagnosis of two concealed
+/// records (tests/data/concealed: dry friction in the heave rig), written
+/// with its pot file per record and run as `seda run` runs it, reproduces
+/// the diagnosed trace of each record to 1e-9 — and the residual RMS the
+/// diagnosis reported; without record 2's pot file, record 2 is not
+/// reproduced (its fitted initial conditions are what it needs). The JSON
+/// lists every final pot with its standard errors.
+#[test]
+fn seda_run_of_the_patched_diagram_reproduces_every_record() {
+    let dir = root().join("tests/data/concealed");
+    let flat = simplified();
+    let wanted = vec!["z".to_string(), "theta".to_string()];
+    let recs: Vec<Trimmed> = ["test1.csv", "test2.csv"]
+        .iter()
+        .map(|f| {
+            seda::record::Record::load(&dir.join(f))
+                .unwrap()
+                .select(&wanted, &[], &Default::default())
+                .unwrap()
+        })
+        .collect();
+    let opts = seda::diagnose::DiagnoseOptions {
+        max_findings: 1,
+        ..Default::default()
+    };
+    let r = seda::diagnose::diagnose(&flat, &recs, &opts, &|_| {}).unwrap();
+    let accepted: Vec<&str> = r
+        .findings
+        .iter()
+        .filter(|f| f.accepted)
+        .map(|f| f.physics.as_str())
+        .collect();
+    assert_eq!(accepted, ["coulomb_friction"]);
+    // the JSON: every final pot with value, start and both errors; the starts per record
+    let names: Vec<String> = ["test1.csv", "test2.csv"].map(String::from).to_vec();
+    let summary = seda::diagnose::summary::DiagnoseSummary::new("t", &r, &names);
+    let json: serde_json::Value = serde_json::to_value(&summary).unwrap();
+    let pots = json["final_pots"].as_array().unwrap();
+    assert_eq!(pots.len(), 5, "{pots:?}"); // a_z, n_z, a_t, n_t, fc_z
+    for p in pots {
+        for key in [
+            "name",
+            "value",
+            "start",
+            "stderr",
+            "robust_stderr",
+            "uncertainty",
+        ] {
+            assert!(!p[key].is_null(), "{key} of {p}");
+        }
+    }
+    assert_eq!(json["final_initial"].as_array().unwrap().len(), 2);
+    assert!(json["findings"][0]["robust_stderr"].is_array());
+    // write the patched diagram and the pot files, as `seda diagnose --out` does
+    let out = tmp("patched.yaml");
+    std::fs::write(&out, seda::model::yaml::write(&r.patched, &[], &r.notes)).unwrap();
+    let carried = seda::fit::initial::Carried {
+        diagram: r.patched.clone(),
+        records: r.final_initial.clone(),
+    };
+    let patched = seda::diagram::load(&out).unwrap().program;
+    let fr = r.final_report.as_ref().unwrap();
+    let dt = patched.run.dt;
+    let diagnosed = seda::fit::solution_at_records(&patched, fr, &recs, dt).unwrap();
+    // `seda run FILE --pots POTS`: the run settings and pots of the files
+    let run_with = |pots: Option<&Path>| {
+        let files = pots.map(|p| vec![p.to_path_buf()]).unwrap_or_default();
+        let values =
+            seda::pots::values(&patched, &seda::pots::PotSources::files(files), &[]).unwrap();
+        let mut m = seda::Machine::new(&patched, values).unwrap();
+        let x0 = m.initial_state();
+        seda::simulate(&mut m, &x0, &patched.run).unwrap()
+    };
+    for (k, rec) in recs.iter().enumerate() {
+        let pot_path = out.with_file_name(format!("patched.test{}.pots.yaml", k + 1));
+        let text = carried.pot_file(k, &[], "test").unwrap().unwrap();
+        std::fs::write(&pot_path, text).unwrap();
+        let trace = run_with(Some(&pot_path));
+        let mut worst: f64 = 0.0;
+        for ch in &rec.channels {
+            let tc = patched
+                .channels
+                .iter()
+                .position(|c| c.name == ch.name)
+                .unwrap();
+            let mut ss = 0.0;
+            for (i, (&t, &d)) in ch.t.iter().zip(&ch.v).enumerate() {
+                let j = trace
+                    .t
+                    .iter()
+                    .position(|&s| (s - t).abs() < 1e-9)
+                    .unwrap_or_else(|| panic!("record time {t} is not a sample of the run"));
+                let v = trace.values[tc][j];
+                worst = worst.max((v - diagnosed[k][tc][i]).abs());
+                ss += (v - d).powi(2);
+            }
+            let rms = (ss / ch.v.len() as f64).sqrt();
+            let reported = r
+                .final_fit
+                .rms
+                .iter()
+                .find(|c| c.record == k && c.channel == ch.name)
+                .unwrap()
+                .rms;
+            assert!(
+                (rms / reported - 1.0).abs() < 1e-9,
+                "record {k} {}: {rms} against {reported}",
+                ch.name
+            );
+        }
+        assert!(
+            worst < 1e-9,
+            "record {k}: seda run differs from the diagnosis by {worst:e}"
+        );
+    }
+    // record 2 with the diagram's own (record 1's) starts: not its trace
+    let plain = run_with(None);
+    let tc = patched
+        .channels
+        .iter()
+        .position(|c| c.name == "theta")
+        .unwrap();
+    let j = plain
+        .t
+        .iter()
+        .position(|&s| (s - recs[1].channels[1].t[0]).abs() < 1e-9)
+        .unwrap();
+    assert!((plain.values[tc][j] - diagnosed[1][tc][0]).abs() > 0.02);
+}
