@@ -70,6 +70,73 @@ pub fn autocorrelation(r: &[f64], max_lag: usize) -> Vec<f64> {
         .collect()
 }
 
+/// In-place radix-2 FFT of (`re`, `im`), length a power of two; `inverse`
+/// for the inverse transform without the 1/N.
+fn fft(re: &mut [f64], im: &mut [f64], inverse: bool) {
+    let n = re.len();
+    let mut j = 0;
+    for i in 1..n {
+        let mut bit = n >> 1;
+        while j & bit != 0 {
+            j ^= bit;
+            bit >>= 1;
+        }
+        j |= bit;
+        if i < j {
+            re.swap(i, j);
+            im.swap(i, j);
+        }
+    }
+    let sign = if inverse { 1.0 } else { -1.0 };
+    // twiddles e^(∓2πik/n), k < n/2, computed once
+    let twiddle: Vec<(f64, f64)> = (0..n / 2)
+        .map(|k| (sign * std::f64::consts::TAU * k as f64 / n as f64).sin_cos())
+        .collect();
+    let mut len = 2;
+    while len <= n {
+        let stride = n / len;
+        for start in (0..n).step_by(len) {
+            for k in 0..len / 2 {
+                let (ws, wc) = twiddle[k * stride];
+                let (a, b) = (start + k, start + k + len / 2);
+                let (xr, xi) = (re[b] * wc - im[b] * ws, re[b] * ws + im[b] * wc);
+                re[b] = re[a] - xr;
+                im[b] = im[a] - xi;
+                re[a] += xr;
+                im[a] += xi;
+            }
+        }
+        len <<= 1;
+    }
+}
+
+/// [`autocorrelation`] by FFT (zero-padded to at least 2n, so that the
+/// circular correlation is the linear one): O(n log n) instead of
+/// O(n · max_lag), for long records; equal to rounding.
+fn autocorrelation_fft(r: &[f64], max_lag: usize) -> Vec<f64> {
+    let n = r.len();
+    if n < 3 {
+        return Vec::new();
+    }
+    let mean = r.iter().sum::<f64>() / n as f64;
+    let size = (2 * n).next_power_of_two();
+    let mut re = vec![0.0; size];
+    let mut im = vec![0.0; size];
+    for (a, x) in re.iter_mut().zip(r) {
+        *a = x - mean;
+    }
+    fft(&mut re, &mut im, false);
+    for (a, b) in re.iter_mut().zip(im.iter_mut()) {
+        *a = *a * *a + *b * *b;
+        *b = 0.0;
+    }
+    fft(&mut re, &mut im, true);
+    let c0 = re[0];
+    (1..=max_lag.min(n - 1))
+        .map(|k| if c0 > 0.0 { re[k] / c0 } else { 0.0 })
+        .collect()
+}
+
 /// The Bartlett bandwidth L (lags) for a residual series `r` (module docs):
 /// 0 for a white series, at most n/4.
 pub fn bandwidth(r: &[f64]) -> usize {
@@ -78,7 +145,16 @@ pub fn bandwidth(r: &[f64]) -> usize {
     if max_lag == 0 {
         return 0;
     }
-    let rho = autocorrelation(r, max_lag);
+    // white at lag 1: no need for the rest
+    let rho1 = autocorrelation(r, 1).first().copied().unwrap_or(0.0);
+    if rho1.abs() < 2.0 / (n as f64).sqrt() {
+        return 0;
+    }
+    let rho = if max_lag > 64 {
+        autocorrelation_fft(r, max_lag)
+    } else {
+        autocorrelation(r, max_lag)
+    };
     let lag = |k: usize| rho[k - 1]; // ρ_k, k ≥ 1
     let (b2, b3) = (2.0 / (n as f64).sqrt(), WHITE_Z / (n as f64).sqrt());
     // first lag inside the 2/√n band
@@ -265,6 +341,19 @@ mod tests {
         let l = bandwidth(&res);
         let v = sandwich(&j, &res, &layout, &[l], &inv).unwrap();
         (nominal, v[(0, 0)].sqrt())
+    }
+
+    #[test]
+    fn the_fft_autocorrelation_is_the_direct_one() {
+        let g = gauss(1000, 9);
+        let r: Vec<f64> = (0..1000)
+            .map(|i| (i as f64 * 0.05).sin() + 0.3 * g[i])
+            .collect();
+        let (a, b) = (autocorrelation(&r, 250), autocorrelation_fft(&r, 250));
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-12, "{x} {y}");
+        }
     }
 
     #[test]

@@ -315,7 +315,7 @@ impl fmt::Display for FitSummary {
             let worst = r.whiteness.lag1.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
             writeln!(
                 f,
-                "  the residual is not white (lag-1 autocorrelation up to {worst:.3}, beyond 3/√n): the model misses something; use the larger of the nominal and the robust standard errors"
+                "  the residual is not white (lag-1 autocorrelation up to {worst:.3}, beyond 3/√n: the model misses something, or the noise is coloured): use the larger of the nominal and the robust standard errors"
             )?;
         }
         write!(f, "  χ²_red = {:.4} ({})", r.chi2_reduced, r.reason)
