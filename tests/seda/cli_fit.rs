@@ -255,6 +255,34 @@ fn diagnose_reports_in_json_and_writes_a_runnable_patched_diagram() {
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.contains("seda diagnose: coulomb_friction in the z equation"));
+    // and with each record's fitted initial conditions, as the report says
+    let reproduce = j["reproduce"].as_array().unwrap();
+    assert_eq!(reproduce.len(), 2);
+    let pots2 = out.with_file_name("diagnosed.test2.pots.yaml");
+    assert_eq!(reproduce[1]["pots"], pots2.to_str().unwrap());
+    let (code, stdout, err) = seda(&[
+        "run",
+        out.to_str().unwrap(),
+        "--pots",
+        pots2.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // test 2 is released in pitch: its fitted start, not record 1's
+    let run: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let theta = run["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "theta")
+        .unwrap();
+    assert!(
+        (theta["max"].as_f64().unwrap() - 0.03).abs() < 1e-3,
+        "{theta}"
+    );
+    for p in j["final_pots"].as_array().unwrap() {
+        assert!(p["robust_stderr"].is_number(), "{p}");
+    }
     // before and after, with residuals, for each record and channel
     let pic = Svg::read(&svg);
     let lanes = pic.y_labels();
