@@ -792,8 +792,9 @@ pub fn diagnose(
 
 /// The patched diagram made reproducible (issue 11 item 7): every fitted
 /// start state held by a pot at record 1's value ([`crate::fit::initial`]),
-/// the RK4 step of the fits (`dt`, when given) and an end time that covers
-/// the longest record; each record's start pots; and every pot's value by
+/// the RK4 step of the fits (`dt`, when given), an end time that covers
+/// the longest record and the records' sample interval (when they share
+/// one that is whole RK4 steps); each record's start pots; and every pot's value by
 /// pot index of the compiled patched diagram (for [`DiagnoseReport::final_report`],
 /// whose pot values must index the patched diagram's pots). A diagram the
 /// starts cannot be carried into is returned as it is, with no start pots.
@@ -829,8 +830,31 @@ fn reproducible(
         if run.t_end < longest {
             run.t_end = longest;
         }
+        if let Some(h) = common_interval(records, run.dt) {
+            run.sample = Some(h);
+        }
     }
     (d, c.records, Some(compiled.program.pot_values(&[])))
+}
+
+/// The sample interval every record shares, when each is sampled
+/// uniformly (to 1e-6 of the interval) and it is a whole number of RK4
+/// steps `dt`: then `seda run` records at the records' own times.
+fn common_interval(records: &[Trimmed], dt: f64) -> Option<f64> {
+    let mut h: Option<f64> = None;
+    for r in records {
+        let t = &r.channels.first()?.t;
+        let step = (t.last()? - t.first()?) / (t.len().checked_sub(1)?.max(1)) as f64;
+        let uniform = t
+            .windows(2)
+            .all(|w| ((w[1] - w[0]) - step).abs() < 1e-6 * step);
+        if !uniform || h.is_some_and(|h| (h - step).abs() > 1e-6 * step) {
+            return None;
+        }
+        h = Some(step);
+    }
+    let k = (h? / dt).round();
+    (k >= 1.0 && (h? / dt - k).abs() < 1e-6).then_some(k * dt)
 }
 
 /// The fitted pot values of a model, for writing them into a diagram.
