@@ -20,7 +20,9 @@
 //! poor start: first the first 30 % of every record, then 60 %, then all.
 //!
 //! Uncertainties: with J the Jacobian of the weighted residuals at the
-//! optimum (in scaled parameters) and χ²_red = Σ(r/σ)² / (n − p), the
+//! optimum (in scaled parameters; central differences over ± half each
+//! parameter's standard error, so that the switches of a dry friction do
+//! not make it: see `secant_jacobian`) and χ²_red = Σ(r/σ)² / (n − p), the
 //! covariance is (JᵀJ)⁻¹ χ²_red, so that the standard errors stay honest
 //! when the noise estimate or the model is off; when JᵀJ is singular they
 //! are undetermined (`None`), never NaN. Next to them, [`robust`] gives
@@ -303,7 +305,8 @@ pub struct FittedPot {
     /// The value the fit started from.
     pub start: f64,
     /// Standard error of `value` (same unit): from the Jacobian J of the
-    /// weighted residuals at the optimum, √(diag (JᵀJ)⁻¹ · χ²_red), so
+    /// weighted residuals at the optimum (central differences over ± half
+    /// the standard error), √(diag (JᵀJ)⁻¹ · χ²_red), so
     /// that it stays honest when the noise estimate or the model is off.
     /// `None` when the normal matrix JᵀJ is singular (the records do not
     /// determine the tuned pots together): the error is undetermined.
@@ -545,9 +548,17 @@ impl Problem<'_> {
         // Per set: each record's channels, once run (or reused).
         type Partial = Result<Vec<Option<Vec<Vec<f64>>>>, EngineError>;
         let mut out: Vec<Partial> = us.iter().map(|_| Ok(vec![None; n_rec])).collect();
+        // a set whose pots cannot be bound (e.g. a mass stepped to 0) fails
+        for (i, x0) in init.iter().enumerate() {
+            if x0.is_empty() && !self.program.states.is_empty() {
+                out[i] = Err(EngineError::Settings(
+                    "the pots of this parameter set cannot be bound".into(),
+                ));
+            }
+        }
         for r in 0..n_rec {
             let lanes: Vec<usize> = (0..us.len())
-                .filter(|&i| only[i].is_none_or(|q| q == r))
+                .filter(|&i| only[i].is_none_or(|q| q == r) && out[i].is_ok())
                 .collect();
             if let Some((_, _, pred)) = &self.last {
                 for i in (0..us.len()).filter(|i| !lanes.contains(i)) {
@@ -944,8 +955,10 @@ pub fn fit(
     };
     let m = o.residuals.len();
     let chi2_reduced = 2.0 * o.cost / (m - n_params).max(1) as f64;
-    // Covariance of the scaled parameters.
-    let jtj = o.jacobian.transpose() * &o.jacobian;
+    // Covariance of the scaled parameters, from the secant Jacobian over
+    // the parameters' own uncertainty (see `secant_jacobian`).
+    let jacobian = secant_jacobian(&mut problem, &u, &o.jacobian, chi2_reduced, &lower, &upper);
+    let jtj = jacobian.transpose() * &jacobian;
     let cov = jtj.clone().try_inverse();
     let mut warnings = Vec::new();
     let names_all: Vec<String> = tuned
@@ -998,7 +1011,7 @@ pub fn fit(
         k += nc;
     }
     let robust_u: Vec<Option<f64>> = match &cov {
-        Some(c) => match robust::sandwich(&o.jacobian, &o.residuals, &layout, &per_record, c) {
+        Some(c) => match robust::sandwich(&jacobian, &o.residuals, &layout, &per_record, c) {
             Some(v) => (0..n_params)
                 .map(|i| Some(v[(i, i)].max(0.0).sqrt()).filter(|e| e.is_finite()))
                 .collect(),
@@ -1128,6 +1141,71 @@ pub fn fit(
         whiteness,
         pot_values,
     })
+}
+
+/// The Jacobian for the covariance: central differences over ± half the
+/// standard error each parameter has by the minimiser's tangent Jacobian
+/// `tangent` (forward steps of 1e-6), at least that step, inside the
+/// bounds. On a smooth model the two agree to the curvature over σ/2; on a
+/// model with switches (sign x′ of dry friction changes inside an RK4
+/// step) the tangent Jacobian holds the jumps a 1e-6 step straddles, and
+/// its standard errors came out up to 5× too small against the scatter
+/// over noise seeds (`tests/seda/uncertainty.rs`); the secant over the
+/// scale of the uncertainty averages them out. 2p runs, batched. A column
+/// whose runs fail keeps the tangent one; without a tangent covariance
+/// (singular), the tangent Jacobian is returned.
+fn secant_jacobian(
+    problem: &mut Problem<'_>,
+    u: &[f64],
+    tangent: &nalgebra::DMatrix<f64>,
+    chi2_reduced: f64,
+    lower: &[f64],
+    upper: &[f64],
+) -> nalgebra::DMatrix<f64> {
+    use lm::Problem as _;
+    let n = u.len();
+    let Some(c) = (tangent.transpose() * tangent).try_inverse() else {
+        return tangent.clone();
+    };
+    let mut ups = Vec::with_capacity(2 * n);
+    let mut steps = Vec::with_capacity(n);
+    for j in 0..n {
+        let floor = 1e-6 * u[j].abs().max(1.0);
+        let sigma = (c[(j, j)].max(0.0) * chi2_reduced).sqrt();
+        let h = if sigma.is_finite() {
+            (0.5 * sigma).max(floor)
+        } else {
+            floor
+        };
+        // the interval [u − h, u + h], moved (or shrunk) inside the bounds
+        let width = (upper[j] - lower[j]).min(2.0 * h);
+        let lo = (u[j] - 0.5 * width).max(lower[j]).min(upper[j] - width);
+        let (a, b) = (lo, lo + width);
+        let (mut ua, mut ub) = (u.to_vec(), u.to_vec());
+        ua[j] = a;
+        ub[j] = b;
+        ups.push(ua);
+        ups.push(ub);
+        steps.push(b - a);
+    }
+    let mut rs = vec![Vec::new(); ups.len()];
+    let ok = problem.residuals_many(&ups, &mut rs);
+    let m = tangent.nrows();
+    let mut jac = tangent.clone();
+    for j in 0..n {
+        let (ra, rb) = (&rs[2 * j], &rs[2 * j + 1]);
+        if ok.get(2 * j) == Some(&true)
+            && ok.get(2 * j + 1) == Some(&true)
+            && ra.len() == m
+            && rb.len() == m
+            && steps[j] > 0.0
+        {
+            for i in 0..m {
+                jac[(i, j)] = (rb[i] - ra[i]) / steps[j];
+            }
+        }
+    }
+    jac
 }
 
 /// The fitted diagram's solution at every sample of every record, with the

@@ -441,3 +441,37 @@ fn seda_run_of_the_patched_diagram_reproduces_every_record() {
         .unwrap();
     assert!((plain.values[tc][j] - diagnosed[1][tc][0]).abs() > 0.02);
 }
+
+/// Dry friction (0.4 kp in the heave guides, the concealed case) fitted
+/// with the true model: sign(z′) switches inside RK4 steps, so that the
+/// residual is not smooth in the pots. A tangent Jacobian (steps of 1e-6)
+/// straddles those jumps and gave the friction errors 5× too small on a
+/// quarter of the seeds (1e-3 against a scatter of 5.7e-3); the secant
+/// over ± σ/2 that the fit uses gives every seed's error within a factor
+/// 2 of the scatter over 12 noise seeds, and their mean within 30 %.
+#[test]
+fn dry_friction_errors_match_the_scatter_over_seeds() {
+    let truth = with(&simplified(), "coulomb_friction", "z", &[-0.4]);
+    let mut tune = TUNE.to_vec();
+    tune.push("fc_z");
+    let (mut est, mut errors) = (Vec::new(), Vec::new());
+    for seed in 1..=12 {
+        let recs = records(&truth, seed, &|_| 0.0);
+        let r = fit_to(&truth, &tune, &recs);
+        let p = r.pot("fc_z").unwrap();
+        est.push(p.value);
+        errors.push(p.uncertainty().unwrap());
+    }
+    let scatter = sd(&est);
+    for e in &errors {
+        assert!(
+            (0.5..2.0).contains(&(e / scatter)),
+            "{e} against the scatter {scatter}: {errors:?}"
+        );
+    }
+    let mean = errors.iter().sum::<f64>() / errors.len() as f64;
+    assert!(
+        (mean / scatter - 1.0).abs() < 0.3,
+        "{mean} against {scatter}"
+    );
+}
