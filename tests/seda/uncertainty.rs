@@ -246,7 +246,7 @@ fn coloured_noise_scatter_is_what_the_robust_errors_say() {
             robust[j]
         );
     }
-    // 64 estimates: the nominal 3 σ misses the truth often, the robust 3 σ (almost) never
+    // 64 estimates: the nominal 3 σ misses the truth often (21 times), the robust 3 σ once
     assert!(miss_nominal >= 8, "nominal 3 σ missed {miss_nominal} of 64");
     assert!(miss_used <= 1, "robust 3 σ missed {miss_used} of 64");
 }
