@@ -218,6 +218,12 @@ pub struct FitOptions {
     pub max_iterations: usize,
     /// Record-length continuation stages (fractions); `[1.0]` for none.
     pub stages: Vec<f64>,
+    /// Standard errors from the secant Jacobian over ± half each
+    /// parameter's standard error (2p more runs of the diagram, batched):
+    /// true by default. False takes the minimiser's tangent Jacobian (no
+    /// extra runs; errors up to 5× too small where the model switches, as
+    /// a dry friction does), for fits whose errors are not used.
+    pub secant_errors: bool,
 }
 
 impl Default for FitOptions {
@@ -229,6 +235,7 @@ impl Default for FitOptions {
             dt: None,
             max_iterations: 100,
             stages: vec![0.3, 0.6, 1.0],
+            secant_errors: true,
         }
     }
 }
@@ -957,7 +964,11 @@ pub fn fit(
     let chi2_reduced = 2.0 * o.cost / (m - n_params).max(1) as f64;
     // Covariance of the scaled parameters, from the secant Jacobian over
     // the parameters' own uncertainty (see `secant_jacobian`).
-    let jacobian = secant_jacobian(&mut problem, &u, &o.jacobian, chi2_reduced, &lower, &upper);
+    let jacobian = if options.secant_errors {
+        secant_jacobian(&mut problem, &u, &o.jacobian, chi2_reduced, &lower, &upper)
+    } else {
+        o.jacobian.clone()
+    };
     let jtj = jacobian.transpose() * &jacobian;
     let cov = jtj.clone().try_inverse();
     let mut warnings = Vec::new();

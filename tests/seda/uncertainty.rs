@@ -135,6 +135,15 @@ fn with(
 }
 
 fn fit_to(file: &seda::model::Diagram, tune: &[&str], recs: &[Trimmed]) -> FitReport {
+    fit_with(file, tune, recs, true)
+}
+
+fn fit_with(
+    file: &seda::model::Diagram,
+    tune: &[&str],
+    recs: &[Trimmed],
+    secant_errors: bool,
+) -> FitReport {
     let p = seda::diagram::compile_parsed(Path::new("model"), "", file)
         .unwrap()
         .program;
@@ -142,6 +151,7 @@ fn fit_to(file: &seda::model::Diagram, tune: &[&str], recs: &[Trimmed]) -> FitRe
         tune: tune.iter().map(|s| s.to_string()).collect(),
         tune_initial: true,
         dt: Some(0.005),
+        secant_errors,
         ..FitOptions::default()
     };
     fit(&p, p.pot_values(&[]), recs, &options, &mut |_, _| {}).unwrap()
@@ -454,15 +464,20 @@ fn dry_friction_errors_match_the_scatter_over_seeds() {
     let truth = with(&simplified(), "coulomb_friction", "z", &[-0.4]);
     let mut tune = TUNE.to_vec();
     tune.push("fc_z");
-    let (mut est, mut errors) = (Vec::new(), Vec::new());
+    let (mut est, mut errors, mut tangent) = (Vec::new(), Vec::new(), Vec::new());
     for seed in 1..=12 {
         let recs = records(&truth, seed, &|_| 0.0);
         let r = fit_to(&truth, &tune, &recs);
         let p = r.pot("fc_z").unwrap();
         est.push(p.value);
         errors.push(p.uncertainty().unwrap());
+        let t = fit_with(&truth, &tune, &recs, false);
+        tangent.push(t.pot("fc_z").unwrap().stderr.unwrap());
     }
     let scatter = sd(&est);
+    // the tangent Jacobian's errors: a quarter of them 5× too small
+    let small = tangent.iter().filter(|&&e| e < 0.3 * scatter).count();
+    assert!(small >= 2, "{tangent:?} against the scatter {scatter}");
     for e in &errors {
         assert!(
             (0.5..2.0).contains(&(e / scatter)),
