@@ -171,10 +171,12 @@ pub struct OnBound {
     pub bound: String,
 }
 
-/// A candidate's new pots as fitted. Serialised as two columns in the
-/// order of the list, as `seda diagnose --json` has always printed them:
-/// `values` (the fitted values) and `stderr` (their standard errors, `null`
-/// where undetermined).
+/// A candidate's new pots as fitted. Serialised as columns in the order of
+/// the list: `values` (the fitted values) and `stderr` (their nominal
+/// standard errors, `null` where undetermined), as `seda diagnose --json`
+/// has always printed them, and `robust_stderr` (their robust, HAC
+/// sandwich standard errors, [`crate::fit::robust`]; `null` where
+/// undetermined).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FittedPots(pub Vec<FittedPot>);
 
@@ -190,9 +192,11 @@ impl Serialize for FittedPots {
         use serde::ser::SerializeMap;
         let values: Vec<f64> = self.0.iter().map(|p| p.value).collect();
         let stderr: Vec<Option<f64>> = self.0.iter().map(|p| p.stderr).collect();
-        let mut m = s.serialize_map(Some(2))?;
+        let robust: Vec<Option<f64>> = self.0.iter().map(|p| p.robust_stderr).collect();
+        let mut m = s.serialize_map(Some(3))?;
         m.serialize_entry("values", &values)?;
         m.serialize_entry("stderr", &stderr)?;
+        m.serialize_entry("robust_stderr", &robust)?;
         m.end()
     }
 }
@@ -316,10 +320,15 @@ pub struct DiagnoseReport {
     /// Notes for the patched diagram's new blocks (id, comment).
     #[serde(skip)]
     pub notes: Vec<(String, String)>,
-    /// The final model's tuned pots (name, fitted value).
-    #[serde(skip)]
-    pub final_values: Vec<(String, f64)>,
-    /// The tuned pots of the final model and the initial conditions.
+    /// The final model's tuned pots: name, fitted value, start, nominal
+    /// and robust standard errors (same unit as the pot).
+    pub final_pots: Vec<FittedPot>,
+    /// The final model's fitted initial conditions, record by record, each
+    /// with the pot of [`Self::patched`] that holds it (set it per record
+    /// with a pot file to reproduce that record with `seda run`).
+    pub final_initial: Vec<crate::fit::initial::RecordStarts>,
+    /// The tuned pots of the final model and the initial conditions; its
+    /// `pot_values` are by pot index of the compiled [`Self::patched`].
     #[serde(skip)]
     pub final_report: Option<FitReport>,
     /// The fit of the diagram as given.
@@ -1036,7 +1045,12 @@ pub fn diagnose_with(
     acc.extend(findings);
     let patches: Vec<&crate::model::Patch> = accepted.iter().map(|&i| &all[i].patch).collect();
     let fv = fitted_lookup(&current);
-    let patched = library::apply(file, &patches, &fv);
+    let (patched, final_initial, patched_values) = reproducible(
+        library::apply(file, &patches, &fv),
+        &current.report,
+        records,
+        options.dt,
+    );
     let mut notes = Vec::new();
     for &i in &accepted {
         let c = &all[i];
@@ -1178,13 +1192,12 @@ pub fn diagnose_with(
         wall_time_s: clock.elapsed().as_secs_f64(),
         patched,
         notes,
-        final_values: current
-            .report
-            .pots
-            .iter()
-            .map(|p| (p.name.clone(), p.value))
-            .collect(),
-        final_report: Some(current.report),
+        final_pots: current.report.pots.clone(),
+        final_initial,
+        final_report: Some(FitReport {
+            pot_values: patched_values.unwrap_or(current.report.pot_values.clone()),
+            ..current.report
+        }),
         baseline_report,
     })
 }
@@ -1267,8 +1280,8 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
                             // one unit cannot know a pot better than all
                             // units together (Fisher information adds):
                             // the joint error is the floor
-                            let joint = fc.report.pot(p).and_then(|j| j.stderr);
-                            let e = match (q.stderr, joint) {
+                            let joint = fc.report.pot(p).and_then(|j| j.uncertainty());
+                            let e = match (q.uncertainty(), joint) {
                                 (Some(e), Some(j)) => Some(e.max(j)),
                                 (e, _) => e,
                             };
@@ -1321,10 +1334,12 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
             // the other units must know every pot nearly as well as all
             // units together (or, without a joint error, tell it from 0)
             let determined = others.iter().zip(&pots).all(|(o, p)| {
-                o.is_some_and(|(v, e)| match fc.report.pot(p).and_then(|p| p.stderr) {
-                    Some(e_all) => e <= physics::DETERMINED_RATIO * e_all,
-                    None => v.abs() >= physics::DETERMINED * e,
-                })
+                o.is_some_and(
+                    |(v, e)| match fc.report.pot(p).and_then(|p| p.uncertainty()) {
+                        Some(e_all) => e <= physics::DETERMINED_RATIO * e_all,
+                        None => v.abs() >= physics::DETERMINED * e,
+                    },
+                )
             });
             let informative = d_alone < -ctx.threshold
                 && determined
@@ -1549,6 +1564,73 @@ fn reciprocity(file: &Diagram, dofs: &[Dof], f: &Fitted) -> Vec<String> {
         }
     }
     out
+}
+
+/// The patched diagram made reproducible (issue 11 item 7): every fitted
+/// start state held by a pot at record 1's value ([`crate::fit::initial`]),
+/// the RK4 step of the fits (`dt`, when given), an end time that covers
+/// the longest record and the records' sample interval (when they share
+/// one that is whole RK4 steps); each record's start pots; and every pot's value by
+/// pot index of the compiled patched diagram (for [`DiagnoseReport::final_report`],
+/// whose pot values must index the patched diagram's pots). A diagram the
+/// starts cannot be carried into is returned as it is, with no start pots.
+fn reproducible(
+    patched: Diagram,
+    report: &FitReport,
+    records: &[Trimmed],
+    dt: Option<f64>,
+) -> (
+    Diagram,
+    Vec<crate::fit::initial::RecordStarts>,
+    Option<Vec<f64>>,
+) {
+    let Ok(c) = crate::fit::initial::carry(&patched, report) else {
+        return (patched, Vec::new(), None);
+    };
+    let Ok(compiled) = crate::diagram::compile_parsed(Path::new("<patched>"), "", &c.diagram)
+    else {
+        return (patched, Vec::new(), None);
+    };
+    let mut d = c.diagram;
+    let longest = records
+        .iter()
+        .filter_map(|r| r.channels.first().and_then(|c| c.t.last()))
+        .fold(0.0f64, |a, &b| a.max(b));
+    if let Some(run) = d.run.as_mut() {
+        if let Some(dt) = dt {
+            run.dt = dt;
+            if run.sample.is_some_and(|s| s < dt) {
+                run.sample = Some(dt);
+            }
+        }
+        if run.t_end < longest {
+            run.t_end = longest;
+        }
+        if let Some(h) = common_interval(records, run.dt) {
+            run.sample = Some(h);
+        }
+    }
+    (d, c.records, Some(compiled.program.pot_values(&[])))
+}
+
+/// The sample interval every record shares, when each is sampled
+/// uniformly (to 1e-6 of the interval) and it is a whole number of RK4
+/// steps `dt`: then `seda run` records at the records' own times.
+fn common_interval(records: &[Trimmed], dt: f64) -> Option<f64> {
+    let mut h: Option<f64> = None;
+    for r in records {
+        let t = &r.channels.first()?.t;
+        let step = (t.last()? - t.first()?) / (t.len().checked_sub(1)?.max(1)) as f64;
+        let uniform = t
+            .windows(2)
+            .all(|w| ((w[1] - w[0]) - step).abs() < 1e-6 * step);
+        if !uniform || h.is_some_and(|h| (h - step).abs() > 1e-6 * step) {
+            return None;
+        }
+        h = Some(step);
+    }
+    let k = (h? / dt).round();
+    (k >= 1.0 && (h? / dt - k).abs() < 1e-6).then_some(k * dt)
 }
 
 /// The fitted pot values of a model, for writing them into a diagram.

@@ -19,7 +19,8 @@
 //!   the values differ beyond their uncertainty when Q exceeds the
 //!   χ²_{U−1} quantile at 1 − [`CONSISTENCY_ALPHA`] (Wilson–Hilferty).
 //!   e_u is the pot's standard error from the unit's fit
-//!   ([`crate::fit::FittedPot::stderr`]), floored at its error from all
+//!   ([`crate::fit::FittedPot::uncertainty`]: the larger of the nominal
+//!   and the robust error where the residual is not white), floored at its error from all
 //!   units together: information adds over units, so no unit alone knows
 //!   a pot better than all of them (and a unit's error conditional on the
 //!   shared pots would otherwise ignore their uncertainty).

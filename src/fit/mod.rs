@@ -20,13 +20,22 @@
 //! poor start: first the first 30 % of every record, then 60 %, then all.
 //!
 //! Uncertainties: with J the Jacobian of the weighted residuals at the
-//! optimum (in scaled parameters) and χ²_red = Σ(r/σ)² / (n − p), the
+//! optimum (in scaled parameters; central differences over ± half each
+//! parameter's standard error, so that the switches of a dry friction do
+//! not make it: see `secant_jacobian`) and χ²_red = Σ(r/σ)² / (n − p), the
 //! covariance is (JᵀJ)⁻¹ χ²_red, so that the standard errors stay honest
 //! when the noise estimate or the model is off; when JᵀJ is singular they
-//! are undetermined (`None`), never NaN.
+//! are undetermined (`None`), never NaN. Next to them, [`robust`] gives
+//! the HAC sandwich errors (Newey–West) that stay honest where the model is
+//! wrong and the residual is correlated; [`FittedPot::uncertainty`] picks
+//! the one to use. [`initial`] carries the fitted initial conditions into
+//! a diagram and pot files, so that `seda run` reproduces the fitted
+//! trace of each record.
 
 pub mod decay;
+pub mod initial;
 pub mod lm;
+pub mod robust;
 pub mod summary;
 
 use crate::engine::program::COEF_PLUS_ONE;
@@ -209,6 +218,12 @@ pub struct FitOptions {
     pub max_iterations: usize,
     /// Record-length continuation stages (fractions); `[1.0]` for none.
     pub stages: Vec<f64>,
+    /// Standard errors from the secant Jacobian over ± half each
+    /// parameter's standard error (2p more runs of the diagram, batched):
+    /// true by default. False takes the minimiser's tangent Jacobian (no
+    /// extra runs; errors up to 5× too small where the model switches, as
+    /// a dry friction does), for fits whose errors are not used.
+    pub secant_errors: bool,
 }
 
 impl Default for FitOptions {
@@ -220,6 +235,7 @@ impl Default for FitOptions {
             dt: None,
             max_iterations: 100,
             stages: vec![0.3, 0.6, 1.0],
+            secant_errors: true,
         }
     }
 }
@@ -238,10 +254,35 @@ pub struct Initial {
     /// when the start was taken from the record, or when the normal
     /// matrix is singular and the error is undetermined.
     pub stderr: Option<f64>,
+    /// Robust (HAC sandwich, [`robust`]) standard error of a fitted start
+    /// (same unit); `None` where `stderr` is, or where the sandwich is not
+    /// finite.
+    pub robust_stderr: Option<f64>,
     /// Whether the start was fitted (`tune_initial`) rather than read off
     /// the record.
     #[serde(skip)]
     pub fitted: bool,
+    /// Whether the fit's residual was white ([`robust::Whiteness`]).
+    #[serde(skip)]
+    pub white: bool,
+}
+
+impl Initial {
+    /// The standard error to use: the nominal one where the fit's residual
+    /// is white, else the larger of nominal and robust — as
+    /// [`FittedPot::uncertainty`].
+    pub fn uncertainty(&self) -> Option<f64> {
+        pick(self.stderr, self.robust_stderr, self.white)
+    }
+}
+
+/// The standard error to use (see [`FittedPot::uncertainty`]).
+fn pick(nominal: Option<f64>, robust: Option<f64>, white: bool) -> Option<f64> {
+    match (nominal, robust) {
+        (Some(n), Some(r)) if !white => Some(n.max(r)),
+        (Some(n), _) => Some(n),
+        (None, _) => None,
+    }
 }
 
 /// The fit of one channel of one record.
@@ -271,14 +312,35 @@ pub struct FittedPot {
     /// The value the fit started from.
     pub start: f64,
     /// Standard error of `value` (same unit): from the Jacobian J of the
-    /// weighted residuals at the optimum, √(diag (JᵀJ)⁻¹ · χ²_red), so
+    /// weighted residuals at the optimum (central differences over ± half
+    /// the standard error), √(diag (JᵀJ)⁻¹ · χ²_red), so
     /// that it stays honest when the noise estimate or the model is off.
     /// `None` when the normal matrix JᵀJ is singular (the records do not
     /// determine the tuned pots together): the error is undetermined.
     pub stderr: Option<f64>,
+    /// Robust standard error of `value` (same unit): the HAC sandwich
+    /// (Newey–West, Bartlett weights, bandwidth from the residual's
+    /// autocorrelation per record; [`robust`]), honest where the residual
+    /// is correlated because the model is wrong. ≈ `stderr` on a white
+    /// residual. `None` where `stderr` is, or where it is not finite.
+    pub robust_stderr: Option<f64>,
+    /// Whether the fit's residual was white: every channel's lag-1
+    /// autocorrelation within [`robust::WHITE_Z`] = 3 standard errors
+    /// (1/√n) of zero ([`robust::Whiteness`]).
+    #[serde(skip)]
+    pub white: bool,
 }
 
 impl FittedPot {
+    /// The standard error to use: `stderr` (nominal) where the fit's
+    /// residual is white; where it is not — the lag-1 autocorrelation of
+    /// some channel's weighted residual beyond 3/√n, i.e. 3 standard
+    /// errors of white noise's — the larger of `stderr` and
+    /// `robust_stderr`. `None` when the nominal error is undetermined.
+    pub fn uncertainty(&self) -> Option<f64> {
+        pick(self.stderr, self.robust_stderr, self.white)
+    }
+
     /// The standard error relative to |value| (a fraction), when determined.
     pub fn relative_stderr(&self) -> Option<f64> {
         self.stderr.map(|e| e / self.value.abs().max(1e-300))
@@ -316,6 +378,9 @@ pub struct FitReport {
     pub wall_time_s: f64,
     /// Pots the records cannot determine, and other cautions.
     pub warnings: Vec<String>,
+    /// Whether the residual is white, per channel (lag-1 autocorrelation,
+    /// Bartlett bandwidth of the robust errors): [`robust`].
+    pub whiteness: robust::Whiteness,
     /// Every pot of the diagram after the fit (by pot index).
     #[serde(skip)]
     pub pot_values: Vec<f64>,
@@ -490,9 +555,17 @@ impl Problem<'_> {
         // Per set: each record's channels, once run (or reused).
         type Partial = Result<Vec<Option<Vec<Vec<f64>>>>, EngineError>;
         let mut out: Vec<Partial> = us.iter().map(|_| Ok(vec![None; n_rec])).collect();
+        // a set whose pots cannot be bound (e.g. a mass stepped to 0) fails
+        for (i, x0) in init.iter().enumerate() {
+            if x0.is_empty() && !self.program.states.is_empty() {
+                out[i] = Err(EngineError::Settings(
+                    "the pots of this parameter set cannot be bound".into(),
+                ));
+            }
+        }
         for r in 0..n_rec {
             let lanes: Vec<usize> = (0..us.len())
-                .filter(|&i| only[i].is_none_or(|q| q == r))
+                .filter(|&i| only[i].is_none_or(|q| q == r) && out[i].is_ok())
                 .collect();
             if let Some((_, _, pred)) = &self.last {
                 for i in (0..us.len()).filter(|i| !lanes.contains(i)) {
@@ -889,8 +962,14 @@ pub fn fit(
     };
     let m = o.residuals.len();
     let chi2_reduced = 2.0 * o.cost / (m - n_params).max(1) as f64;
-    // Covariance of the scaled parameters.
-    let jtj = o.jacobian.transpose() * &o.jacobian;
+    // Covariance of the scaled parameters, from the secant Jacobian over
+    // the parameters' own uncertainty (see `secant_jacobian`).
+    let jacobian = if options.secant_errors {
+        secant_jacobian(&mut problem, &u, &o.jacobian, chi2_reduced, &lower, &upper)
+    } else {
+        o.jacobian.clone()
+    };
+    let jtj = jacobian.transpose() * &jacobian;
     let cov = jtj.clone().try_inverse();
     let mut warnings = Vec::new();
     let names_all: Vec<String> = tuned
@@ -907,7 +986,7 @@ pub fn fit(
         .collect();
     // Standard errors of the scaled parameters and their correlation
     // (`None` when JᵀJ is singular, or an entry is not finite).
-    let (stderr_u, corr): (Vec<Option<f64>>, Option<Vec<Vec<f64>>>) = match cov {
+    let (stderr_u, corr): (Vec<Option<f64>>, Option<Vec<Vec<f64>>>) = match &cov {
         Some(c) => {
             let se = (0..n_params)
                 .map(|i| Some((c[(i, i)].max(0.0) * chi2_reduced).sqrt()).filter(|e| e.is_finite()))
@@ -924,6 +1003,33 @@ pub fn fit(
         }
         None => (vec![None; n_params], None),
     };
+    // Robust (HAC sandwich) standard errors and the residual's whiteness.
+    let layout = robust::Layout {
+        channels: problem.setups.iter().map(|s| s.pairs.len()).collect(),
+        samples: problem.used.clone(),
+    };
+    let whiteness = robust::whiteness(&o.residuals, &layout);
+    let mut per_record = Vec::new();
+    let mut k = 0;
+    for &nc in &layout.channels {
+        per_record.push(
+            whiteness.bandwidth[k..k + nc]
+                .iter()
+                .copied()
+                .max()
+                .unwrap_or(0),
+        );
+        k += nc;
+    }
+    let robust_u: Vec<Option<f64>> = match &cov {
+        Some(c) => match robust::sandwich(&jacobian, &o.residuals, &layout, &per_record, c) {
+            Some(v) => (0..n_params)
+                .map(|i| Some(v[(i, i)].max(0.0).sqrt()).filter(|e| e.is_finite()))
+                .collect(),
+            None => vec![None; n_params],
+        },
+        None => vec![None; n_params],
+    };
     if corr.is_none() {
         warnings.push("the records do not determine the tuned pots together (singular normal matrix); standard errors are not available".into());
     }
@@ -932,6 +1038,12 @@ pub fn fit(
         .iter()
         .zip(&scale)
         .map(|(a, b)| a.map(|a| a * b))
+        .collect();
+    let robust_all: Vec<Option<f64>> = robust_u
+        .iter()
+        .zip(&stderr_all)
+        .zip(&scale)
+        .map(|((a, n), b)| n.and(a.map(|a| a * b)))
         .collect();
     for j in 0..n_params {
         if let Some(se) = stderr_all[j]
@@ -1007,7 +1119,9 @@ pub fn fit(
                     .map(|j| values_all[tuned.len() + j])
                     .unwrap_or(ic.value),
                 stderr: fitted.and_then(|j| stderr_all[tuned.len() + j]),
+                robust_stderr: fitted.and_then(|j| robust_all[tuned.len() + j]),
                 fitted: fitted.is_some(),
+                white: whiteness.white,
             });
         }
     }
@@ -1020,6 +1134,8 @@ pub fn fit(
                 value: values_all[j],
                 start: start[tuned[j]],
                 stderr: stderr_all[j],
+                robust_stderr: robust_all[j],
+                white: whiteness.white,
             })
             .collect(),
         correlation: corr.map(|c| c.iter().take(nt).map(|row| row[..nt].to_vec()).collect()),
@@ -1033,8 +1149,74 @@ pub fn fit(
         reason: o.reason,
         wall_time_s: clock.elapsed().as_secs_f64(),
         warnings,
+        whiteness,
         pot_values,
     })
+}
+
+/// The Jacobian for the covariance: central differences over ± half the
+/// standard error each parameter has by the minimiser's tangent Jacobian
+/// `tangent` (forward steps of 1e-6), at least that step, inside the
+/// bounds. On a smooth model the two agree to the curvature over σ/2; on a
+/// model with switches (sign x′ of dry friction changes inside an RK4
+/// step) the tangent Jacobian holds the jumps a 1e-6 step straddles, and
+/// its standard errors came out up to 5× too small against the scatter
+/// over noise seeds (`tests/seda/uncertainty.rs`); the secant over the
+/// scale of the uncertainty averages them out. 2p runs, batched. A column
+/// whose runs fail keeps the tangent one; without a tangent covariance
+/// (singular), the tangent Jacobian is returned.
+fn secant_jacobian(
+    problem: &mut Problem<'_>,
+    u: &[f64],
+    tangent: &nalgebra::DMatrix<f64>,
+    chi2_reduced: f64,
+    lower: &[f64],
+    upper: &[f64],
+) -> nalgebra::DMatrix<f64> {
+    use lm::Problem as _;
+    let n = u.len();
+    let Some(c) = (tangent.transpose() * tangent).try_inverse() else {
+        return tangent.clone();
+    };
+    let mut ups = Vec::with_capacity(2 * n);
+    let mut steps = Vec::with_capacity(n);
+    for j in 0..n {
+        let floor = 1e-6 * u[j].abs().max(1.0);
+        let sigma = (c[(j, j)].max(0.0) * chi2_reduced).sqrt();
+        let h = if sigma.is_finite() {
+            (0.5 * sigma).max(floor)
+        } else {
+            floor
+        };
+        // the interval [u − h, u + h], moved (or shrunk) inside the bounds
+        let width = (upper[j] - lower[j]).min(2.0 * h);
+        let lo = (u[j] - 0.5 * width).max(lower[j]).min(upper[j] - width);
+        let (a, b) = (lo, lo + width);
+        let (mut ua, mut ub) = (u.to_vec(), u.to_vec());
+        ua[j] = a;
+        ub[j] = b;
+        ups.push(ua);
+        ups.push(ub);
+        steps.push(b - a);
+    }
+    let mut rs = vec![Vec::new(); ups.len()];
+    let ok = problem.residuals_many(&ups, &mut rs);
+    let m = tangent.nrows();
+    let mut jac = tangent.clone();
+    for j in 0..n {
+        let (ra, rb) = (&rs[2 * j], &rs[2 * j + 1]);
+        if ok.get(2 * j) == Some(&true)
+            && ok.get(2 * j + 1) == Some(&true)
+            && ra.len() == m
+            && rb.len() == m
+            && steps[j] > 0.0
+        {
+            for i in 0..m {
+                jac[(i, j)] = (rb[i] - ra[i]) / steps[j];
+            }
+        }
+    }
+    jac
 }
 
 /// The fitted diagram's solution at every sample of every record, with the
