@@ -419,6 +419,12 @@ impl Classify for DiagnoseError {
 /// Kass–Raftery scale).
 pub const EQUIVALENT_BIC: f64 = 2.0;
 
+/// Out-of-sample evidence the second halves must give a candidate
+/// (n_eff/2 · ln(χ²_with/χ²_without) below minus this): 2, "positive" on
+/// the Kass–Raftery scale — a candidate that improves the held-out χ² by
+/// a rounding only helps in-sample.
+pub const HALVES_EVIDENCE: f64 = 2.0;
+
 /// Candidates that pass the evidence and are put to the physics tests in a
 /// round at most, best first (each test is two fits per record).
 pub const PHYSICS_TESTS: usize = 3;
@@ -1421,14 +1427,32 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
         let with = validate(&cand_file, &tune_c, ctx.records, dt).ok();
         ctx.fits += 1;
         if let (Some(Some(w)), Some(v)) = (ctx.halves_without, with) {
+            // out-of-sample evidence on the second halves, with half the
+            // current model's effective samples: it must at least be
+            // "positive" (Kass–Raftery), not a rounding of χ²
+            let n_half = 0.5 * ctx.current.evidence.n_eff.max(2.0);
+            let d = n_half * (v.max(1e-300) / w.max(1e-300)).ln();
             validation = Some(Validation {
                 method: "second-halves".into(),
                 chi2_without: w,
                 chi2_with: v,
-                passed: v < w,
+                passed: d < -HALVES_EVIDENCE,
             });
         }
     }
+    // a term that improves no unit fitted alone only reconciles the pots
+    // the units share (with two or more units; every true effect of the
+    // tests improves at least the record it dominates)
+    let alone_best = transfer
+        .as_ref()
+        .map(|t| {
+            t.units
+                .iter()
+                .map(|u| u.delta_bic_alone)
+                .filter(|d| d.is_finite())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .unwrap_or(f64::NAN);
     let (kind, reason) = if let Some(c) =
         consistency.as_ref().filter(|c| c.tested() && !c.consistent)
     {
@@ -1452,6 +1476,14 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
                 "it helps only in-sample: with its value fitted on the other {unit_word} it does not predict {} better (ΔBIC out of sample {:+.1})",
                 worse.join(", "),
                 t.delta_bic_out
+            ),
+        )
+    } else if ctx.units.len() >= 2 && alone_best.is_finite() && alone_best > -ctx.threshold {
+        (
+            EFFECTIVE,
+            format!(
+                "it improves none of the {unit_word} fitted alone (best ΔBIC {alone_best:+.1}, accepting needs < −{}): it only reconciles the pots the {unit_word} share, which a missing effect of another kind demands as well",
+                ctx.threshold
             ),
         )
     } else if let Some(v) = validation

@@ -38,6 +38,11 @@
 //!   record pins down and the other does not transfers as noise). The term generalises when
 //!   Σ d_out < 0; it "only helps in-sample" otherwise.
 //!
+//! A term that improves **no** unit fitted alone (its ΔBIC on each unit,
+//! with the diagram's pots free there too, above −threshold) helps only by
+//! reconciling the pots the units share — which any missing effect can
+//! demand — and is effective too.
+//!
 //! Where no unit is informative (a term that only one record excites), the
 //! records' second halves are predicted from fits to their first halves —
 //! but only where every second half still moves (its RMS above
@@ -53,7 +58,9 @@ use serde::Serialize;
 
 /// Significance of the consistency test: values differ beyond their
 /// uncertainty when Q exceeds the χ² quantile at 1 − α (0.001: Q > 10.8
-/// for two units, a 3.3-σ difference).
+/// for two units, a 3.3-σ difference, with errors that are robust where
+/// the residual is not white; at 0.01 a true sensor offset of Hallberg's
+/// two records already fails one seed in four).
 pub const CONSISTENCY_ALPHA: f64 = 0.001;
 
 /// A pot the other units "determine" when its error from them is at most
