@@ -113,6 +113,33 @@ impl BOp {
     }
 }
 
+/// One instruction of the single run's evaluation code ([`Machine::code`],
+/// built from the bound operations by `Machine::build_code`): short sums
+/// carry their terms inline (no indirection through `terms`), a solved
+/// loop of two unknowns has its own instruction, and a sum of no terms is
+/// a constant written once. Each does exactly its operation's arithmetic.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Inst {
+    /// `sig[out] = t`.
+    Time { out: u32 },
+    /// `sig[out] = k·sig[x]`.
+    Lin1 { out: u32, x: u32, k: f64 },
+    /// `sig[out] = k0·sig[x0] + k1·sig[x1]`.
+    Lin2 { out: u32, x: [u32; 2], k: [f64; 2] },
+    /// `sig[out] = (k0·sig[x0] + k1·sig[x1]) + k2·sig[x2]`.
+    Lin3 { out: u32, x: [u32; 3], k: [f64; 3] },
+    /// A solved linear loop of two unknowns: its terms are
+    /// `Machine::pairs[first ..]`, group g (x, x², x³, x|x|, x·y) ending
+    /// `ends[g]` terms in; the unknowns go to `outs`.
+    Multi2 {
+        first: u32,
+        ends: [u16; GROUPS],
+        outs: [u32; 2],
+    },
+    /// Any other operation, as bound.
+    Op(BOp),
+}
+
 /// A linear algebraic loop, solved: every unknown is a weighted sum of the
 /// same polynomial terms of outside signals.
 #[derive(Debug, Clone)]
@@ -137,12 +164,14 @@ pub(super) struct Multi {
 }
 
 /// One term of a solved loop of two unknowns: its signal slots and its
-/// weight in each unknown, together so that one load brings both weights.
+/// weight in each unknown, together so that one load brings both weights
+/// (aligned, so that the load can be an operand of the multiplication).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(16))]
 struct Pair2 {
+    w: [f64; 2],
     x: u32,
     y: u32,
-    w: [f64; 2],
 }
 
 /// A non-linear algebraic loop, bound, with its Newton workspace.
@@ -171,6 +200,12 @@ pub struct Machine<'p> {
     pub(super) ops: Vec<BOp>,
     /// `ops[..n_time_ops]` depend on time alone.
     pub(super) n_time_ops: usize,
+    /// What an evaluation executes: `ops` as [`Inst`]s
+    /// (`code[..n_time_code]` depend on time alone).
+    code: Vec<Inst>,
+    n_time_code: usize,
+    /// The terms of the code's [`Inst::Multi2`]s.
+    pairs: Vec<Pair2>,
     last_t: f64,
     pub(super) terms: Vec<BTerm>,
     loops: Vec<BoundLoop>,
@@ -305,6 +340,9 @@ impl<'p> Machine<'p> {
             sig: vec![0.0; program.n_slots],
             ops: Vec::new(),
             n_time_ops: 0,
+            code: Vec::new(),
+            n_time_code: 0,
+            pairs: Vec::new(),
             last_t: f64::NAN,
             terms: Vec::new(),
             loops: Vec::new(),
@@ -383,7 +421,91 @@ impl<'p> Machine<'p> {
         }
         self.state_slots = self.program.states.iter().map(|s| s.slot).collect();
         self.deriv_slots = self.program.states.iter().map(|s| s.deriv_slot).collect();
+        self.build_code();
         Ok(self)
+    }
+
+    /// Translate the bound operations (verified, time-only ones first) into
+    /// the evaluation code: sums of one to three terms inline, a sum of no
+    /// terms written once as the constant it is (the start of a sum,
+    /// `sum_start`), solved loops of two unknowns as [`Inst::Multi2`].
+    fn build_code(&mut self) {
+        let mut code = Vec::with_capacity(self.ops.len());
+        let mut pairs = Vec::new();
+        let mut n_time_code = 0;
+        for (i, op) in self.ops.iter().enumerate() {
+            let inst = match *op {
+                BOp::Lin { out, first, n } => {
+                    let t = &self.terms[first as usize..(first + n) as usize];
+                    match *t {
+                        [] => {
+                            self.sig[out as usize] = sum_start();
+                            None
+                        }
+                        [a] => Some(Inst::Lin1 {
+                            out,
+                            x: a.slot,
+                            k: a.k,
+                        }),
+                        [a, b] => Some(Inst::Lin2 {
+                            out,
+                            x: [a.slot, b.slot],
+                            k: [a.k, b.k],
+                        }),
+                        [a, b, c] => Some(Inst::Lin3 {
+                            out,
+                            x: [a.slot, b.slot, c.slot],
+                            k: [a.k, b.k, c.k],
+                        }),
+                        _ => Some(Inst::Op(*op)),
+                    }
+                }
+                BOp::Time { out } => Some(Inst::Time { out }),
+                BOp::Multi { index } => match self.multi2(index as usize, pairs.len()) {
+                    Some((inst, terms)) => {
+                        pairs.extend_from_slice(terms);
+                        Some(inst)
+                    }
+                    None => Some(Inst::Op(*op)),
+                },
+                other => Some(Inst::Op(other)),
+            };
+            if let Some(inst) = inst {
+                code.push(inst);
+                if i < self.n_time_ops {
+                    n_time_code += 1;
+                }
+            }
+        }
+        self.code = code;
+        self.n_time_code = n_time_code;
+        self.pairs = pairs;
+    }
+
+    /// The [`Inst::Multi2`] of solved loop `index` with its terms placed at
+    /// `first`, if it is a loop of two unknowns whose packed terms fit the
+    /// instruction (fewer than 2¹⁶) and name only verified slots.
+    fn multi2(&self, index: usize, first: usize) -> Option<(Inst, &[Pair2])> {
+        let m = &self.multis[index];
+        let n = self.sig.len() as u32;
+        let (&[o0, o1], true) = (&m.outs[..], m.pairs.len() == m.slots.len()) else {
+            return None;
+        };
+        let ok = m.pairs.len() < usize::from(u16::MAX)
+            && o0 < n
+            && o1 < n
+            && m.pairs.iter().all(|p| p.x < n && p.y < n)
+            && m.ends[GROUPS - 1] as usize == m.pairs.len();
+        ok.then(|| {
+            (
+                Inst::Multi2 {
+                    first: first as u32,
+                    ends: m.ends.map(|e| e as u16),
+                    outs: [o0, o1],
+                },
+                &m.pairs[..],
+            )
+        })
     }
 
     /// Bind one non-loop operation; constants are written into `sig` now.
@@ -924,40 +1046,131 @@ impl<'p> Machine<'p> {
     /// into `self.sig` and the state derivatives into `dx`.
     #[inline(always)]
     pub fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), EngineError> {
+        {
+            let mut slots = Slots(&mut self.sig);
+            // With one entry per state (always, from the steppers) the copy
+            // loops run for the length of `x`, a constant where the
+            // stepper's is ([`super::Rk4`] for a few states), so they
+            // unroll; otherwise the shorter of the two decides, as `zip`
+            // does.
+            if self.state_slots.len() == x.len() {
+                for (&s, &xi) in self.state_slots[..x.len()].iter().zip(x) {
+                    slots.set(s, xi);
+                }
+            } else {
+                for (&s, &xi) in self.state_slots.iter().zip(x) {
+                    slots.set(s, xi);
+                }
+            }
+        }
+        self.eval(t)?;
+        let slots = Slots(&mut self.sig);
+        if self.deriv_slots.len() == dx.len() {
+            for (&s, d) in self.deriv_slots[..dx.len()].iter().zip(dx.iter_mut()) {
+                *d = slots.get(s);
+            }
+        } else {
+            for (&s, d) in self.deriv_slots.iter().zip(dx.iter_mut()) {
+                *d = slots.get(s);
+            }
+        }
+        Ok(())
+    }
+
+    /// RK4's stages 2 to 4 and the update of `x` (see
+    /// [`super::Rk4::step_from_k1`]) for a machine of exactly `N` states,
+    /// with each stage's state written straight into the states' signals
+    /// and each stage's derivatives read straight from theirs, instead of
+    /// through stage vectors: the same operations in the same order as
+    /// [`super::System`]'s stages over [`Machine::derivatives`], so the
+    /// results are the same to the bit.
+    #[inline(always)]
+    pub(super) fn rk4_stages<const N: usize>(
+        &mut self,
+        t: f64,
+        t_next: f64,
+        x: &mut [f64; N],
+        k1: &[f64; N],
+    ) -> Result<(), EngineError> {
+        let (Ok(ss), Ok(ds)) = (
+            <[u32; N]>::try_from(&self.state_slots[..]),
+            <[u32; N]>::try_from(&self.deriv_slots[..]),
+        ) else {
+            return super::rk4::stages_over_derivatives(self, t, t_next, x, k1);
+        };
+        let h = t_next - t;
+        let half = 0.5 * h;
+        let put = |m: &mut Self, k: &[f64; N], c: f64| {
+            let mut slots = Slots(&mut m.sig);
+            for i in 0..N {
+                slots.set(ss[i], x[i] + c * k[i]);
+            }
+        };
+        let get = |m: &mut Self| -> [f64; N] {
+            let slots = Slots(&mut m.sig);
+            std::array::from_fn(|i| slots.get(ds[i]))
+        };
+        put(self, k1, half);
+        self.eval(t + half)?;
+        let k2 = get(self);
+        put(self, &k2, half);
+        self.eval(t + half)?;
+        let k3 = get(self);
+        put(self, &k3, h);
+        self.eval(t_next)?;
+        let k4 = get(self);
+        let sixth = h / 6.0;
+        for i in 0..N {
+            x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        Ok(())
+    }
+
+    /// Run the evaluation code at time `t` over the signals (states already
+    /// in place): the time-only part only if `t` differs from the previous
+    /// evaluation's time.
+    #[inline(always)]
+    fn eval(&mut self, t: f64) -> Result<(), EngineError> {
         // Disjoint borrows of the parts, so the loop keeps them in registers.
         let Machine {
             program,
             sig,
-            ops,
-            n_time_ops,
+            code,
+            n_time_code,
             last_t,
             terms,
             loops,
             multis,
-            state_slots,
-            deriv_slots,
+            pairs,
             ..
         } = self;
         let p: &Program = program;
         let mut slots = Slots(sig);
-        // With one entry per state (always, from the steppers) the copy
-        // loops run for the length of `x`, a constant where the stepper's
-        // is ([`super::Rk4`] for a few states), so they unroll; otherwise
-        // the shorter of the two decides, as `zip` does.
-        if state_slots.len() == x.len() {
-            for (&s, &xi) in state_slots[..x.len()].iter().zip(x) {
-                slots.set(s, xi);
-            }
-        } else {
-            for (&s, &xi) in state_slots.iter().zip(x) {
-                slots.set(s, xi);
-            }
-        }
-        let start = if t == *last_t { *n_time_ops } else { 0 };
+        let start = if t == *last_t { *n_time_code } else { 0 };
         *last_t = t;
-        for op in &ops[start..] {
-            match *op {
-                BOp::Multi { index } => {
+        let z = sum_start();
+        for inst in &code[start..] {
+            match *inst {
+                Inst::Multi2 { first, ends, outs } => {
+                    let n = ends[GROUPS - 1] as usize;
+                    let f = first as usize;
+                    multi2(&pairs[f..f + n], ends, outs, &mut slots)
+                }
+                Inst::Lin1 { out, x, k } => {
+                    let v = z + k * slots.get(x);
+                    slots.set(out, v);
+                }
+                Inst::Lin2 { out, x, k } => {
+                    let v = (z + k[0] * slots.get(x[0])) + k[1] * slots.get(x[1]);
+                    slots.set(out, v);
+                }
+                Inst::Lin3 { out, x, k } => {
+                    let v = ((z + k[0] * slots.get(x[0])) + k[1] * slots.get(x[1]))
+                        + k[2] * slots.get(x[2]);
+                    slots.set(out, v);
+                }
+                Inst::Time { out } => slots.set(out, t),
+                Inst::Op(BOp::Multi { index }) => {
                     let m = &mut multis[index as usize];
                     if m.outs.len() == 2 {
                         m.apply2(&mut slots)
@@ -965,17 +1178,10 @@ impl<'p> Machine<'p> {
                         m.apply(&mut slots)
                     }
                 }
-                BOp::Loop { index } => newton(p, &mut loops[index as usize], terms, slots.0, t)?,
-                _ => exec(op, terms, &mut slots, t),
-            }
-        }
-        if deriv_slots.len() == dx.len() {
-            for (&s, d) in deriv_slots[..dx.len()].iter().zip(dx.iter_mut()) {
-                *d = slots.get(s);
-            }
-        } else {
-            for (&s, d) in deriv_slots.iter().zip(dx.iter_mut()) {
-                *d = slots.get(s);
+                Inst::Op(BOp::Loop { index }) => {
+                    newton(p, &mut loops[index as usize], terms, slots.0, t)?
+                }
+                Inst::Op(ref op) => exec(op, terms, &mut slots, t),
             }
         }
         Ok(())
@@ -1120,6 +1326,130 @@ impl Multi {
         for (&o, &a) in self.outs.iter().zip(&self.acc) {
             sig.set(o, a);
         }
+    }
+}
+
+/// Add one group of a solved loop of two unknowns to the sums `acc`:
+/// `acc[r] += w[r]·g` for each term in order, g the group's function of
+/// the term's signals. Groups of up to four terms (all of Hallberg's) are
+/// unrolled, without a loop to set up.
+#[inline(always)]
+fn group2(ts: &[Pair2], acc: &mut P2, sig: &Slots, g: impl Fn(&Slots, &Pair2) -> f64) {
+    let mut term = |t: &Pair2| *acc = acc.add_mul(P2::load(&t.w), P2::splat(g(sig, t)));
+    match ts {
+        [] => {}
+        [a] => term(a),
+        [a, b] => {
+            term(a);
+            term(b);
+        }
+        [a, b, c] => {
+            term(a);
+            term(b);
+            term(c);
+        }
+        [a, b, c, d] => {
+            term(a);
+            term(b);
+            term(c);
+            term(d);
+        }
+        _ => ts.iter().for_each(term),
+    }
+}
+
+/// [`Inst::Multi2`]: both unknowns of a solved loop from its terms `ts`
+/// (groups ending at `ends`), the same products and sums in the same order
+/// as [`Multi::apply2`].
+#[inline(always)]
+fn multi2(ts: &[Pair2], ends: [u16; GROUPS], outs: [u32; 2], sig: &mut Slots) {
+    let [e0, e1, e2, e3, _] = ends.map(usize::from);
+    let mut acc = P2::splat(0.0);
+    // `Machine::multi2` made the ends non-decreasing up to `ts.len()`
+    let (lin, rest) = ts.split_at(e0);
+    let (sq, rest) = rest.split_at(e1 - e0);
+    let (cu, rest) = rest.split_at(e2 - e1);
+    let (xa, pr) = rest.split_at(e3 - e2);
+    group2(lin, &mut acc, sig, |s, t| s.get(t.x));
+    group2(sq, &mut acc, sig, |s, t| {
+        let v = s.get(t.x);
+        v * v
+    });
+    group2(cu, &mut acc, sig, |s, t| {
+        let v = s.get(t.x);
+        v * v * v
+    });
+    group2(xa, &mut acc, sig, |s, t| {
+        let v = s.get(t.x);
+        v * v.abs()
+    });
+    group2(pr, &mut acc, sig, |s, t| s.get(t.x) * s.get(t.y));
+    let [a0, a1] = acc.get();
+    sig.set(outs[0], a0);
+    sig.set(outs[1], a1);
+}
+
+/// Two f64 side by side (the sums of a solved loop of two unknowns), so
+/// that a term adds to both with one multiplication and one addition of
+/// pairs: in SSE2 registers on x86-64 (the compiler otherwise pairs up
+/// terms, not unknowns, and shuffles); each lane is the same IEEE
+/// product and sum as scalar code.
+///
+/// The SSE2 intrinsics are `unsafe` only because they require the
+/// processor feature: SSE2 is part of every x86-64 processor and enabled
+/// in this build (the `cfg`); they touch no memory.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+#[derive(Clone, Copy)]
+struct P2(std::arch::x86_64::__m128d);
+
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+impl P2 {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        // SAFETY: SSE2 is enabled (see the type's documentation).
+        P2(unsafe { std::arch::x86_64::_mm_set1_pd(v) })
+    }
+    #[inline(always)]
+    fn load(w: &[f64; 2]) -> Self {
+        // SAFETY: as for `splat`.
+        P2(unsafe { std::arch::x86_64::_mm_set_pd(w[1], w[0]) })
+    }
+    /// `self + w·g`, lane by lane.
+    #[inline(always)]
+    fn add_mul(self, w: P2, g: P2) -> Self {
+        use std::arch::x86_64::{_mm_add_pd, _mm_mul_pd};
+        // SAFETY: as for `splat`.
+        P2(unsafe { _mm_add_pd(self.0, _mm_mul_pd(w.0, g.0)) })
+    }
+    #[inline(always)]
+    fn get(self) -> [f64; 2] {
+        use std::arch::x86_64::{_mm_cvtsd_f64, _mm_unpackhi_pd};
+        // SAFETY: as for `splat`.
+        unsafe { [_mm_cvtsd_f64(self.0), _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0))] }
+    }
+}
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+#[derive(Clone, Copy)]
+struct P2([f64; 2]);
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+impl P2 {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        P2([v, v])
+    }
+    #[inline(always)]
+    fn load(w: &[f64; 2]) -> Self {
+        P2(*w)
+    }
+    #[inline(always)]
+    fn add_mul(self, w: P2, g: P2) -> Self {
+        P2([self.0[0] + w.0[0] * g.0[0], self.0[1] + w.0[1] * g.0[1]])
+    }
+    #[inline(always)]
+    fn get(self) -> [f64; 2] {
+        self.0
     }
 }
 
@@ -1432,4 +1762,11 @@ mod tests {
         let mut s = vec![1.0, 2.0, 2.0, 4.0];
         assert!(!lu_solve(&mut s, &mut [1.0, 1.0], 2));
     }
+}
+
+/// The value `Iterator::sum` of `f64` starts from: a short sum starts from
+/// it, as `lin_value` does, so that it rounds exactly as a longer one would.
+#[inline(always)]
+pub(super) fn sum_start() -> f64 {
+    std::iter::empty::<f64>().sum()
 }

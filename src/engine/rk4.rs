@@ -24,12 +24,71 @@ pub trait System {
     /// The derivatives x' = f(t, x) into `dx` (same length as `x`); an
     /// error stops the run (e.g. a loop that cannot be solved).
     fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), EngineError>;
+
+    /// RK4's stages 2 to 4 and the update of `x` from (t, x) to `t_next`,
+    /// given `k1 = f(t, x)`, for a system of exactly `N` states: by
+    /// default [`System::derivatives`] on stage vectors; a system may do
+    /// the same arithmetic without them ([`super::Machine`] writes each
+    /// stage straight into its signals).
+    #[inline(always)]
+    fn rk4_stages<const N: usize>(
+        &mut self,
+        t: f64,
+        t_next: f64,
+        x: &mut [f64; N],
+        k1: &[f64; N],
+    ) -> Result<(), EngineError>
+    where
+        Self: Sized,
+    {
+        stages_over_derivatives(self, t, t_next, x, k1)
+    }
+}
+
+/// [`System::rk4_stages`] over [`System::derivatives`]: the stages in local
+/// arrays of a size known when compiling (kept in registers, the stage
+/// loops unrolled).
+#[inline(always)]
+pub(super) fn stages_over_derivatives<const N: usize, S: System>(
+    sys: &mut S,
+    t: f64,
+    t_next: f64,
+    x: &mut [f64; N],
+    k1: &[f64; N],
+) -> Result<(), EngineError> {
+    let h = t_next - t;
+    let half = 0.5 * h;
+    let stage = |x: &[f64; N], k: &[f64; N], c: f64| -> [f64; N] {
+        std::array::from_fn(|i| x[i] + c * k[i])
+    };
+    let mut k2 = [0.0; N];
+    sys.derivatives(t + half, &stage(x, k1, half), &mut k2)?;
+    let mut k3 = [0.0; N];
+    sys.derivatives(t + half, &stage(x, &k2, half), &mut k3)?;
+    let mut k4 = [0.0; N];
+    sys.derivatives(t_next, &stage(x, &k3, h), &mut k4)?;
+    let sixth = h / 6.0;
+    for i in 0..N {
+        x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+    Ok(())
 }
 
 impl System for super::Machine<'_> {
     #[inline(always)]
     fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), EngineError> {
         super::Machine::derivatives(self, t, x, dx)
+    }
+
+    #[inline(always)]
+    fn rk4_stages<const N: usize>(
+        &mut self,
+        t: f64,
+        t_next: f64,
+        x: &mut [f64; N],
+        k1: &[f64; N],
+    ) -> Result<(), EngineError> {
+        super::Machine::rk4_stages(self, t, t_next, x, k1)
     }
 }
 
@@ -115,20 +174,7 @@ impl Rk4 {
     ) -> Result<(), EngineError> {
         let x: &mut [f64; N] = x.try_into().expect("N states");
         let k1: [f64; N] = self.k1[..].try_into().expect("N stage values");
-        let h = t_next - t;
-        let half = 0.5 * h;
-        let stage = |k: &[f64; N], c: f64| -> [f64; N] { std::array::from_fn(|i| x[i] + c * k[i]) };
-        let mut k2 = [0.0; N];
-        sys.derivatives(t + half, &stage(&k1, half), &mut k2)?;
-        let mut k3 = [0.0; N];
-        sys.derivatives(t + half, &stage(&k2, half), &mut k3)?;
-        let mut k4 = [0.0; N];
-        sys.derivatives(t_next, &stage(&k3, h), &mut k4)?;
-        let sixth = h / 6.0;
-        for i in 0..N {
-            x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
-        Ok(())
+        sys.rk4_stages(t, t_next, x, &k1)
     }
 
     /// [`Rk4::step_from_k1`] for any number of states, with the stages in
