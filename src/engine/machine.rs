@@ -136,6 +136,10 @@ pub(super) enum Inst {
         ends: [u16; GROUPS],
         outs: [u32; 2],
     },
+    /// `sig[out] = sin(sig[input])`.
+    Sin { out: u32, input: u32 },
+    /// `sig[out] = cos(sig[input])`.
+    Cos { out: u32, input: u32 },
     /// Any other operation, as bound.
     Op(BOp),
 }
@@ -206,6 +210,10 @@ pub struct Machine<'p> {
     n_time_code: usize,
     /// The terms of the code's [`Inst::Multi2`]s.
     pairs: Vec<Pair2>,
+    /// The last operation, when it is a solved loop of two unknowns and
+    /// all before it depend on time alone (Hallberg's eq. 8: everything
+    /// between two forcing evaluations), taken out of `code`.
+    tail: Option<Tail2>,
     last_t: f64,
     pub(super) terms: Vec<BTerm>,
     loops: Vec<BoundLoop>,
@@ -343,6 +351,7 @@ impl<'p> Machine<'p> {
             code: Vec::new(),
             n_time_code: 0,
             pairs: Vec::new(),
+            tail: None,
             last_t: f64::NAN,
             terms: Vec::new(),
             loops: Vec::new(),
@@ -430,7 +439,7 @@ impl<'p> Machine<'p> {
     /// terms written once as the constant it is (the start of a sum,
     /// `sum_start`), solved loops of two unknowns as [`Inst::Multi2`].
     fn build_code(&mut self) {
-        let mut code = Vec::with_capacity(self.ops.len());
+        let mut code: Vec<Inst> = Vec::with_capacity(self.ops.len());
         let mut pairs = Vec::new();
         let mut n_time_code = 0;
         for (i, op) in self.ops.iter().enumerate() {
@@ -461,6 +470,8 @@ impl<'p> Machine<'p> {
                     }
                 }
                 BOp::Time { out } => Some(Inst::Time { out }),
+                BOp::Sin { out, input } => Some(Inst::Sin { out, input }),
+                BOp::Cos { out, input } => Some(Inst::Cos { out, input }),
                 BOp::Multi { index } => match self.multi2(index as usize, pairs.len()) {
                     Some((inst, terms)) => {
                         pairs.extend_from_slice(terms);
@@ -476,6 +487,27 @@ impl<'p> Machine<'p> {
                     n_time_code += 1;
                 }
             }
+        }
+        self.tail = None;
+        if code.len() == n_time_code + 1
+            && let Some(&Inst::Multi2 { first, ends, outs }) = code.last()
+        {
+            let mut groups: [Vec<Term2>; GROUPS] = Default::default();
+            let mut start = first as usize;
+            for (g, &e) in groups.iter_mut().zip(&ends) {
+                let end = first as usize + e as usize;
+                *g = pairs[start..end]
+                    .iter()
+                    .map(|p| Term2 {
+                        w: P2::load(&p.w),
+                        x: p.x,
+                        y: p.y,
+                    })
+                    .collect();
+                start = end;
+            }
+            self.tail = Some(Tail2 { groups, outs });
+            code.pop();
         }
         self.code = code;
         self.n_time_code = n_time_code;
@@ -1131,13 +1163,67 @@ impl<'p> Machine<'p> {
     /// evaluation's time.
     #[inline(always)]
     fn eval(&mut self, t: f64) -> Result<(), EngineError> {
+        let start = if t == self.last_t {
+            self.n_time_code
+        } else {
+            0
+        };
+        self.last_t = t;
+        if start < self.code.len() {
+            self.run_code(start, t)?;
+        }
+        if let Some(tail) = &self.tail {
+            tail.apply(&mut Slots(&mut self.sig));
+        }
+        Ok(())
+    }
+
+    /// Run `code[start..]` at time `t`: the instructions that need only the
+    /// signals (the forcing's sums and sines) in a loop that keeps little
+    /// in registers, the rest from the first other one on in
+    /// [`Machine::run_general`].
+    #[inline(never)]
+    fn run_code(&mut self, start: usize, t: f64) -> Result<(), EngineError> {
+        let mut slots = Slots(&mut self.sig);
+        let z = sum_start();
+        for (i, inst) in self.code.iter().enumerate().skip(start) {
+            match *inst {
+                Inst::Time { out } => slots.set(out, t),
+                Inst::Lin1 { out, x, k } => {
+                    let v = z + k * slots.get(x);
+                    slots.set(out, v);
+                }
+                Inst::Lin2 { out, x, k } => {
+                    let v = (z + k[0] * slots.get(x[0])) + k[1] * slots.get(x[1]);
+                    slots.set(out, v);
+                }
+                Inst::Lin3 { out, x, k } => {
+                    let v = ((z + k[0] * slots.get(x[0])) + k[1] * slots.get(x[1]))
+                        + k[2] * slots.get(x[2]);
+                    slots.set(out, v);
+                }
+                Inst::Sin { out, input } => {
+                    let v = slots.get(input).sin();
+                    slots.set(out, v);
+                }
+                Inst::Cos { out, input } => {
+                    let v = slots.get(input).cos();
+                    slots.set(out, v);
+                }
+                _ => return self.run_general(i, t),
+            }
+        }
+        Ok(())
+    }
+
+    /// Run `code[start..]` at time `t`, any instruction.
+    #[inline(never)]
+    fn run_general(&mut self, start: usize, t: f64) -> Result<(), EngineError> {
         // Disjoint borrows of the parts, so the loop keeps them in registers.
         let Machine {
             program,
             sig,
             code,
-            n_time_code,
-            last_t,
             terms,
             loops,
             multis,
@@ -1146,8 +1232,6 @@ impl<'p> Machine<'p> {
         } = self;
         let p: &Program = program;
         let mut slots = Slots(sig);
-        let start = if t == *last_t { *n_time_code } else { 0 };
-        *last_t = t;
         let z = sum_start();
         for inst in &code[start..] {
             match *inst {
@@ -1170,6 +1254,14 @@ impl<'p> Machine<'p> {
                     slots.set(out, v);
                 }
                 Inst::Time { out } => slots.set(out, t),
+                Inst::Sin { out, input } => {
+                    let v = slots.get(input).sin();
+                    slots.set(out, v);
+                }
+                Inst::Cos { out, input } => {
+                    let v = slots.get(input).cos();
+                    slots.set(out, v);
+                }
                 Inst::Op(BOp::Multi { index }) => {
                     let m = &mut multis[index as usize];
                     if m.outs.len() == 2 {
@@ -1329,6 +1421,77 @@ impl Multi {
     }
 }
 
+/// A term of [`Tail2`]: both weights as a pair, and the signal slots.
+#[derive(Debug, Clone, Copy)]
+struct Term2 {
+    w: P2,
+    x: u32,
+    y: u32,
+}
+
+/// A solved loop of two unknowns evaluated on its own after the code
+/// (`Machine::tail`): its terms by group (x, x², x³, x|x|, x·y), every
+/// slot verified (`Machine::multi2`).
+#[derive(Debug, Clone)]
+struct Tail2 {
+    groups: [Vec<Term2>; GROUPS],
+    outs: [u32; 2],
+}
+
+impl Tail2 {
+    /// Both unknowns: the same products and sums in the same order as
+    /// [`Multi::apply2`].
+    #[inline(always)]
+    fn apply(&self, sig: &mut Slots) {
+        let [lin, sq, cu, xa, pr] = &self.groups;
+        let mut acc = P2::splat(0.0);
+        let term = |acc: &mut P2, t: &Term2, v: f64| *acc = acc.add_mul(t.w, P2::splat(v));
+        group(lin, &mut acc, |a, t| term(a, t, sig.get(t.x)));
+        group(sq, &mut acc, |a, t| {
+            let v = sig.get(t.x);
+            term(a, t, v * v)
+        });
+        group(cu, &mut acc, |a, t| {
+            let v = sig.get(t.x);
+            term(a, t, v * v * v)
+        });
+        group(xa, &mut acc, |a, t| {
+            let v = sig.get(t.x);
+            term(a, t, v * v.abs())
+        });
+        group(pr, &mut acc, |a, t| term(a, t, sig.get(t.x) * sig.get(t.y)));
+        let [a0, a1] = acc.get();
+        sig.set(self.outs[0], a0);
+        sig.set(self.outs[1], a1);
+    }
+}
+
+/// `f(acc, t)` for each term of a group in order; groups of up to four
+/// terms are unrolled (no loop to set up).
+#[inline(always)]
+fn group<T>(ts: &[T], acc: &mut P2, mut f: impl FnMut(&mut P2, &T)) {
+    match ts {
+        [] => {}
+        [a] => f(acc, a),
+        [a, b] => {
+            f(acc, a);
+            f(acc, b);
+        }
+        [a, b, c] => {
+            f(acc, a);
+            f(acc, b);
+            f(acc, c);
+        }
+        [a, b, c, d] => {
+            f(acc, a);
+            f(acc, b);
+            f(acc, c);
+            f(acc, d);
+        }
+        _ => ts.iter().for_each(|t| f(acc, t)),
+    }
+}
+
 /// Add one group of a solved loop of two unknowns to the sums `acc`:
 /// `acc[r] += w[r]·g` for each term in order, g the group's function of
 /// the term's signals. Groups of up to four terms (all of Hallberg's) are
@@ -1399,7 +1562,7 @@ fn multi2(ts: &[Pair2], ends: [u16; GROUPS], outs: [u32; 2], sig: &mut Slots) {
 /// processor feature: SSE2 is part of every x86-64 processor and enabled
 /// in this build (the `cfg`); they touch no memory.
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 struct P2(std::arch::x86_64::__m128d);
 
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
@@ -1430,7 +1593,7 @@ impl P2 {
 }
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 struct P2([f64; 2]);
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
