@@ -88,6 +88,18 @@ struct KMulti {
     /// precomputed so that the inner loop of a loop of two unknowns does no
     /// multiplication or bounds check per term.
     offs: Vec<(usize, usize)>,
+    /// For a loop of two unknowns: each block's terms (block-major), each
+    /// with its row offsets and its two weights for the block's lanes, so
+    /// that the inner loop walks one array in order.
+    blocks: Vec<BTerm2>,
+}
+
+/// One term of a solved loop of two unknowns for one block of lanes.
+#[derive(Clone, Copy)]
+struct BTerm2 {
+    w: [[f64; W]; 2],
+    x: usize,
+    y: usize,
 }
 
 impl<'p> Batch<'p> {
@@ -233,6 +245,25 @@ impl Kernel {
                     .iter()
                     .map(|&(x, y)| (x as usize * l, y as usize * l))
                     .collect(),
+                blocks: if mu.outs.len() == 2 && mu.w.len() == 2 * mu.slots.len() {
+                    let ms = &ms;
+                    (0..l / W)
+                        .flat_map(|b| {
+                            mu.slots.iter().enumerate().map(move |(t, &(x, y))| BTerm2 {
+                                w: [0, 1].map(|r| {
+                                    std::array::from_fn(|w| {
+                                        let lane = b * W + w;
+                                        ms.get(lane).unwrap_or(first).multis[mi].w[2 * t + r]
+                                    })
+                                }),
+                                x: x as usize * l + b * W,
+                                y: y as usize * l + b * W,
+                            })
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                },
             })
             .collect();
         Some(Kernel {
@@ -425,37 +456,36 @@ impl Kernel {
                     let m = &self.multis[index as usize];
                     let [n0, n1, n2, n3, _] = m.n.map(usize::from);
                     let (e1, e2, e3) = (n0 + n1, n0 + n1 + n2, n0 + n1 + n2 + n3);
-                    if let &[o0, o1] = &m.outs[..] {
-                        let offs = &m.offs[..];
-                        debug_assert_eq!(m.w.len(), 2 * offs.len() * l);
-                        for bl in 0..nb {
+                    if let (&[o0, o1], false) = (&m.outs[..], m.blocks.is_empty()) {
+                        let nt = m.offs.len();
+                        for (bl, ts) in m.blocks.chunks_exact(nt).enumerate() {
                             let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
-                            let off = bl * W;
                             let sg: &[f64] = sig;
                             // One loop per term group, as the single run.
-                            let mut term = |t: usize, g: [f64; W]| {
-                                let w0 = at(&m.w, 2 * t * l + off);
-                                let w1 = at(&m.w, (2 * t + 1) * l + off);
+                            let mut term = |t: &BTerm2, g: [f64; W]| {
                                 for w in 0..W {
-                                    a0[w] += w0[w] * g[w];
-                                    a1[w] += w1[w] * g[w];
+                                    a0[w] += t.w[0][w] * g[w];
+                                    a1[w] += t.w[1][w] * g[w];
                                 }
                             };
-                            let x = |t: usize| at(sg, offs[t].0 + off);
-                            for t in 0..n0 {
-                                term(t, x(t));
+                            let (lin, rest) = ts.split_at(n0);
+                            let (sq, rest) = rest.split_at(n1);
+                            let (cu, rest) = rest.split_at(n2);
+                            let (xa, pr) = rest.split_at(n3);
+                            for t in lin {
+                                term(t, at(sg, t.x));
                             }
-                            for t in n0..e1 {
-                                term(t, map1(x(t), |v| v * v));
+                            for t in sq {
+                                term(t, map1(at(sg, t.x), |v| v * v));
                             }
-                            for t in e1..e2 {
-                                term(t, map1(x(t), |v| v * v * v));
+                            for t in cu {
+                                term(t, map1(at(sg, t.x), |v| v * v * v));
                             }
-                            for t in e2..e3 {
-                                term(t, map1(x(t), |v| v * v.abs()));
+                            for t in xa {
+                                term(t, map1(at(sg, t.x), |v| v * v.abs()));
                             }
-                            for t in e3..offs.len() {
-                                let (xv, yv) = (x(t), at(sg, offs[t].1 + off));
+                            for t in pr {
+                                let (xv, yv) = (at(sg, t.x), at(sg, t.y));
                                 let mut g = xv;
                                 for w in 0..W {
                                     g[w] = xv[w] * yv[w];
