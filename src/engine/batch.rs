@@ -349,8 +349,15 @@ impl Kernel {
     /// Evaluate every lane at time `t` and states `x` (`x[state * l + lane]`);
     /// the state derivatives go to `dx`, the signals stay in `self.sig`.
     #[inline(always)]
-    fn derivatives(&mut self, p: &Program, t: f64, last_t: &mut f64, x: &[f64], dx: &mut [f64]) {
-        let l = self.l;
+    fn derivatives<const NB: usize>(
+        &mut self,
+        p: &Program,
+        t: f64,
+        last_t: &mut f64,
+        x: &[f64],
+        dx: &mut [f64],
+    ) {
+        let l = lanes::<NB>(self.l);
         let nb = l / W;
         let sig = &mut self.sig;
         for (i, st) in p.states.iter().enumerate() {
@@ -688,7 +695,7 @@ fn run_kernel_best(
             return unsafe { run_kernel_avx(p, machines, kn, x0, run, times, pre) };
         }
     }
-    run_kernel(p, machines, kn, x0, run, times, pre)
+    run_kernel_blocks(p, machines, kn, x0, run, times, pre)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -702,13 +709,48 @@ fn run_kernel_avx(
     times: &[f64],
     pre: &[Option<Result<Trace, EngineError>>],
 ) -> Vec<Result<Trace, EngineError>> {
-    run_kernel(p, machines, kn, x0, run, times, pre)
+    run_kernel_blocks(p, machines, kn, x0, run, times, pre)
+}
+
+/// [`run_kernel`] with the number of blocks known when compiling for
+/// batches of up to four blocks (16 lanes), so that every loop over the
+/// lanes has a constant length; other sizes take the general instance.
+#[inline(always)]
+fn run_kernel_blocks(
+    p: &Program,
+    machines: &[&Result<Machine<'_>, EngineError>],
+    kn: &mut Kernel,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: &[f64],
+    pre: &[Option<Result<Trace, EngineError>>],
+) -> Vec<Result<Trace, EngineError>> {
+    match kn.l / W {
+        1 => run_kernel::<1>(p, machines, kn, x0, run, times, pre),
+        2 => run_kernel::<2>(p, machines, kn, x0, run, times, pre),
+        3 => run_kernel::<3>(p, machines, kn, x0, run, times, pre),
+        4 => run_kernel::<4>(p, machines, kn, x0, run, times, pre),
+        _ => run_kernel::<0>(p, machines, kn, x0, run, times, pre),
+    }
+}
+
+/// The number of lanes of a kernel of `l` lanes, as a constant when the
+/// caller was instantiated for `NB` blocks (`NB > 0`, and then `l` is
+/// `NB · W`: the dispatch in [`run_kernel_blocks`] chose `NB` from it).
+#[inline(always)]
+fn lanes<const NB: usize>(l: usize) -> usize {
+    if NB > 0 {
+        debug_assert_eq!(l, NB * W);
+        NB * W
+    } else {
+        l
+    }
 }
 
 /// The lock-step run of the kernel's lanes: [`super::simulate_at`] over
 /// rows of lanes.
 #[inline(always)]
-fn run_kernel(
+fn run_kernel<const NB: usize>(
     p: &Program,
     machines: &[&Result<Machine<'_>, EngineError>],
     kn: &mut Kernel,
@@ -718,7 +760,7 @@ fn run_kernel(
     pre: &[Option<Result<Trace, EngineError>>],
 ) -> Vec<Result<Trace, EngineError>> {
     let n = p.states.len();
-    let l = kn.l;
+    let l = lanes::<NB>(kn.l);
     let members = kn.members.clone();
     let real = members.len();
     // Lanes that already failed (a wrong initial state) start dead, and so
@@ -769,7 +811,7 @@ fn run_kernel(
             }
         };
 
-    kn.derivatives(p, 0.0, &mut last_t, &x, &mut k1);
+    kn.derivatives::<NB>(p, 0.0, &mut last_t, &x, &mut k1);
     while next_sample < n_samples && sample_time(next_sample) <= 1e-9 * run.dt {
         record(kn, sample_time(next_sample), &mut traces, &mut failed);
         next_sample += 1;
@@ -794,15 +836,15 @@ fn run_kernel(
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k1) {
             *tm = xi + half * k;
         }
-        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k2);
+        kn.derivatives::<NB>(p, t + half, &mut last_t, &tmp, &mut k2);
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k2) {
             *tm = xi + half * k;
         }
-        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k3);
+        kn.derivatives::<NB>(p, t + half, &mut last_t, &tmp, &mut k3);
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k3) {
             *tm = xi + h * k;
         }
-        kn.derivatives(p, t_next, &mut last_t, &tmp, &mut k4);
+        kn.derivatives::<NB>(p, t_next, &mut last_t, &tmp, &mut k4);
         let sixth = h / 6.0;
         for ((((xi, a), b), c), d) in x.iter_mut().zip(&k1).zip(&k2).zip(&k3).zip(&k4) {
             *xi += sixth * (a + 2.0 * (b + c) + d);
@@ -846,7 +888,7 @@ fn run_kernel(
                 }
             }
         }
-        kn.derivatives(p, t_next, &mut last_t, &x, &mut k1);
+        kn.derivatives::<NB>(p, t_next, &mut last_t, &x, &mut k1);
         let mut clobbered = false;
         while next_sample < n_samples {
             let ts = sample_time(next_sample);
@@ -855,7 +897,7 @@ fn run_kernel(
             }
             if (ts - t_next).abs() <= 1e-9 * run.dt {
                 if clobbered {
-                    kn.derivatives(p, t_next, &mut last_t, &x, &mut scratch);
+                    kn.derivatives::<NB>(p, t_next, &mut last_t, &x, &mut scratch);
                 }
                 record(kn, ts, &mut traces, &mut failed);
             } else {
@@ -869,7 +911,7 @@ fn run_kernel(
                     x_interp[i] =
                         h00 * x_prev[i] + h10 * h * f_prev[i] + h01 * x[i] + h11 * h * k1[i];
                 }
-                kn.derivatives(p, ts, &mut last_t, &x_interp, &mut scratch);
+                kn.derivatives::<NB>(p, ts, &mut last_t, &x_interp, &mut scratch);
                 record(kn, ts, &mut traces, &mut failed);
                 clobbered = true;
             }
