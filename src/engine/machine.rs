@@ -1588,7 +1588,12 @@ impl P2 {
     fn get(self) -> [f64; 2] {
         use std::arch::x86_64::{_mm_cvtsd_f64, _mm_unpackhi_pd};
         // SAFETY: as for `splat`.
-        unsafe { [_mm_cvtsd_f64(self.0), _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0))] }
+        unsafe {
+            [
+                _mm_cvtsd_f64(self.0),
+                _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)),
+            ]
+        }
     }
 }
 
@@ -1908,6 +1913,13 @@ fn lu_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
     true
 }
 
+/// The value `Iterator::sum` of `f64` starts from: a short sum starts from
+/// it, as `lin_value` does, so that it rounds exactly as a longer one would.
+#[inline(always)]
+pub(super) fn sum_start() -> f64 {
+    std::iter::empty::<f64>().sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1925,11 +1937,4 @@ mod tests {
         let mut s = vec![1.0, 2.0, 2.0, 4.0];
         assert!(!lu_solve(&mut s, &mut [1.0, 1.0], 2));
     }
-}
-
-/// The value `Iterator::sum` of `f64` starts from: a short sum starts from
-/// it, as `lin_value` does, so that it rounds exactly as a longer one would.
-#[inline(always)]
-pub(super) fn sum_start() -> f64 {
-    std::iter::empty::<f64>().sum()
 }
