@@ -18,6 +18,14 @@
 //! - the operations that depend on time alone (the wave forcing) come
 //!   first and are skipped when an evaluation repeats the previous time, as
 //!   RK4's stages 2 and 3 do, and its last stage and the next step's first.
+//!
+//! The bound operations are then translated into the evaluation code
+//! (`Inst`): sums of up to three terms carry them inline, a solved loop of
+//! two unknowns that ends the evaluation (Hallberg's eq. 8) runs on its own
+//! over its terms by group, in SSE2 pairs (both unknowns per term), and
+//! RK4's stages are written straight into the states' signals and read
+//! from the derivatives' (`Machine::rk4_stages`). Every path does the same
+//! IEEE operations in the same order, so traces are bit-identical.
 
 use super::EngineError;
 use super::program::{Function, Op, Program};
