@@ -88,6 +88,18 @@ struct KMulti {
     /// precomputed so that the inner loop of a loop of two unknowns does no
     /// multiplication or bounds check per term.
     offs: Vec<(usize, usize)>,
+    /// For a loop of two unknowns: each block's terms (block-major), each
+    /// with its row offsets and its two weights for the block's lanes, so
+    /// that the inner loop walks one array in order.
+    blocks: Vec<BTerm2>,
+}
+
+/// One term of a solved loop of two unknowns for one block of lanes.
+#[derive(Clone, Copy)]
+struct BTerm2 {
+    w: [[f64; W]; 2],
+    x: usize,
+    y: usize,
 }
 
 impl<'p> Batch<'p> {
@@ -233,6 +245,25 @@ impl Kernel {
                     .iter()
                     .map(|&(x, y)| (x as usize * l, y as usize * l))
                     .collect(),
+                blocks: if mu.outs.len() == 2 && mu.w.len() == 2 * mu.slots.len() {
+                    let ms = &ms;
+                    (0..l / W)
+                        .flat_map(|b| {
+                            mu.slots.iter().enumerate().map(move |(t, &(x, y))| BTerm2 {
+                                w: [0, 1].map(|r| {
+                                    std::array::from_fn(|w| {
+                                        let lane = b * W + w;
+                                        ms.get(lane).unwrap_or(first).multis[mi].w[2 * t + r]
+                                    })
+                                }),
+                                x: x as usize * l + b * W,
+                                y: y as usize * l + b * W,
+                            })
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                },
             })
             .collect();
         Some(Kernel {
@@ -318,8 +349,15 @@ impl Kernel {
     /// Evaluate every lane at time `t` and states `x` (`x[state * l + lane]`);
     /// the state derivatives go to `dx`, the signals stay in `self.sig`.
     #[inline(always)]
-    fn derivatives(&mut self, p: &Program, t: f64, last_t: &mut f64, x: &[f64], dx: &mut [f64]) {
-        let l = self.l;
+    fn derivatives<const NB: usize>(
+        &mut self,
+        p: &Program,
+        t: f64,
+        last_t: &mut f64,
+        x: &[f64],
+        dx: &mut [f64],
+    ) {
+        let l = lanes::<NB>(self.l);
         let nb = l / W;
         let sig = &mut self.sig;
         for (i, st) in p.states.iter().enumerate() {
@@ -425,37 +463,36 @@ impl Kernel {
                     let m = &self.multis[index as usize];
                     let [n0, n1, n2, n3, _] = m.n.map(usize::from);
                     let (e1, e2, e3) = (n0 + n1, n0 + n1 + n2, n0 + n1 + n2 + n3);
-                    if let &[o0, o1] = &m.outs[..] {
-                        let offs = &m.offs[..];
-                        debug_assert_eq!(m.w.len(), 2 * offs.len() * l);
-                        for bl in 0..nb {
+                    if let (&[o0, o1], false) = (&m.outs[..], m.blocks.is_empty()) {
+                        let nt = m.offs.len();
+                        for (bl, ts) in m.blocks.chunks_exact(nt).enumerate() {
                             let (mut a0, mut a1) = ([0.0; W], [0.0; W]);
-                            let off = bl * W;
                             let sg: &[f64] = sig;
                             // One loop per term group, as the single run.
-                            let mut term = |t: usize, g: [f64; W]| {
-                                let w0 = at(&m.w, 2 * t * l + off);
-                                let w1 = at(&m.w, (2 * t + 1) * l + off);
+                            let mut term = |t: &BTerm2, g: [f64; W]| {
                                 for w in 0..W {
-                                    a0[w] += w0[w] * g[w];
-                                    a1[w] += w1[w] * g[w];
+                                    a0[w] += t.w[0][w] * g[w];
+                                    a1[w] += t.w[1][w] * g[w];
                                 }
                             };
-                            let x = |t: usize| at(sg, offs[t].0 + off);
-                            for t in 0..n0 {
-                                term(t, x(t));
+                            let (lin, rest) = ts.split_at(n0);
+                            let (sq, rest) = rest.split_at(n1);
+                            let (cu, rest) = rest.split_at(n2);
+                            let (xa, pr) = rest.split_at(n3);
+                            for t in lin {
+                                term(t, at(sg, t.x));
                             }
-                            for t in n0..e1 {
-                                term(t, map1(x(t), |v| v * v));
+                            for t in sq {
+                                term(t, map1(at(sg, t.x), |v| v * v));
                             }
-                            for t in e1..e2 {
-                                term(t, map1(x(t), |v| v * v * v));
+                            for t in cu {
+                                term(t, map1(at(sg, t.x), |v| v * v * v));
                             }
-                            for t in e2..e3 {
-                                term(t, map1(x(t), |v| v * v.abs()));
+                            for t in xa {
+                                term(t, map1(at(sg, t.x), |v| v * v.abs()));
                             }
-                            for t in e3..offs.len() {
-                                let (xv, yv) = (x(t), at(sg, offs[t].1 + off));
+                            for t in pr {
+                                let (xv, yv) = (at(sg, t.x), at(sg, t.y));
                                 let mut g = xv;
                                 for w in 0..W {
                                     g[w] = xv[w] * yv[w];
@@ -658,7 +695,7 @@ fn run_kernel_best(
             return unsafe { run_kernel_avx(p, machines, kn, x0, run, times, pre) };
         }
     }
-    run_kernel(p, machines, kn, x0, run, times, pre)
+    run_kernel_blocks(p, machines, kn, x0, run, times, pre)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -672,13 +709,48 @@ fn run_kernel_avx(
     times: &[f64],
     pre: &[Option<Result<Trace, EngineError>>],
 ) -> Vec<Result<Trace, EngineError>> {
-    run_kernel(p, machines, kn, x0, run, times, pre)
+    run_kernel_blocks(p, machines, kn, x0, run, times, pre)
+}
+
+/// [`run_kernel`] with the number of blocks known when compiling for
+/// batches of up to four blocks (16 lanes), so that every loop over the
+/// lanes has a constant length; other sizes take the general instance.
+#[inline(always)]
+fn run_kernel_blocks(
+    p: &Program,
+    machines: &[&Result<Machine<'_>, EngineError>],
+    kn: &mut Kernel,
+    x0: &[Vec<f64>],
+    run: &RunSettings,
+    times: &[f64],
+    pre: &[Option<Result<Trace, EngineError>>],
+) -> Vec<Result<Trace, EngineError>> {
+    match kn.l / W {
+        1 => run_kernel::<1>(p, machines, kn, x0, run, times, pre),
+        2 => run_kernel::<2>(p, machines, kn, x0, run, times, pre),
+        3 => run_kernel::<3>(p, machines, kn, x0, run, times, pre),
+        4 => run_kernel::<4>(p, machines, kn, x0, run, times, pre),
+        _ => run_kernel::<0>(p, machines, kn, x0, run, times, pre),
+    }
+}
+
+/// The number of lanes of a kernel of `l` lanes, as a constant when the
+/// caller was instantiated for `NB` blocks (`NB > 0`, and then `l` is
+/// `NB · W`: the dispatch in [`run_kernel_blocks`] chose `NB` from it).
+#[inline(always)]
+fn lanes<const NB: usize>(l: usize) -> usize {
+    if NB > 0 {
+        debug_assert_eq!(l, NB * W);
+        NB * W
+    } else {
+        l
+    }
 }
 
 /// The lock-step run of the kernel's lanes: [`super::simulate_at`] over
 /// rows of lanes.
 #[inline(always)]
-fn run_kernel(
+fn run_kernel<const NB: usize>(
     p: &Program,
     machines: &[&Result<Machine<'_>, EngineError>],
     kn: &mut Kernel,
@@ -688,7 +760,7 @@ fn run_kernel(
     pre: &[Option<Result<Trace, EngineError>>],
 ) -> Vec<Result<Trace, EngineError>> {
     let n = p.states.len();
-    let l = kn.l;
+    let l = lanes::<NB>(kn.l);
     let members = kn.members.clone();
     let real = members.len();
     // Lanes that already failed (a wrong initial state) start dead, and so
@@ -739,7 +811,7 @@ fn run_kernel(
             }
         };
 
-    kn.derivatives(p, 0.0, &mut last_t, &x, &mut k1);
+    kn.derivatives::<NB>(p, 0.0, &mut last_t, &x, &mut k1);
     while next_sample < n_samples && sample_time(next_sample) <= 1e-9 * run.dt {
         record(kn, sample_time(next_sample), &mut traces, &mut failed);
         next_sample += 1;
@@ -764,15 +836,15 @@ fn run_kernel(
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k1) {
             *tm = xi + half * k;
         }
-        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k2);
+        kn.derivatives::<NB>(p, t + half, &mut last_t, &tmp, &mut k2);
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k2) {
             *tm = xi + half * k;
         }
-        kn.derivatives(p, t + half, &mut last_t, &tmp, &mut k3);
+        kn.derivatives::<NB>(p, t + half, &mut last_t, &tmp, &mut k3);
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k3) {
             *tm = xi + h * k;
         }
-        kn.derivatives(p, t_next, &mut last_t, &tmp, &mut k4);
+        kn.derivatives::<NB>(p, t_next, &mut last_t, &tmp, &mut k4);
         let sixth = h / 6.0;
         for ((((xi, a), b), c), d) in x.iter_mut().zip(&k1).zip(&k2).zip(&k3).zip(&k4) {
             *xi += sixth * (a + 2.0 * (b + c) + d);
@@ -816,7 +888,7 @@ fn run_kernel(
                 }
             }
         }
-        kn.derivatives(p, t_next, &mut last_t, &x, &mut k1);
+        kn.derivatives::<NB>(p, t_next, &mut last_t, &x, &mut k1);
         let mut clobbered = false;
         while next_sample < n_samples {
             let ts = sample_time(next_sample);
@@ -825,7 +897,7 @@ fn run_kernel(
             }
             if (ts - t_next).abs() <= 1e-9 * run.dt {
                 if clobbered {
-                    kn.derivatives(p, t_next, &mut last_t, &x, &mut scratch);
+                    kn.derivatives::<NB>(p, t_next, &mut last_t, &x, &mut scratch);
                 }
                 record(kn, ts, &mut traces, &mut failed);
             } else {
@@ -839,7 +911,7 @@ fn run_kernel(
                     x_interp[i] =
                         h00 * x_prev[i] + h10 * h * f_prev[i] + h01 * x[i] + h11 * h * k1[i];
                 }
-                kn.derivatives(p, ts, &mut last_t, &x_interp, &mut scratch);
+                kn.derivatives::<NB>(p, ts, &mut last_t, &x_interp, &mut scratch);
                 record(kn, ts, &mut traces, &mut failed);
                 clobbered = true;
             }
