@@ -311,6 +311,9 @@ impl seda::diagnose::progress::Progress for Bars {
             } => b.set_message(format!(
                 "testing {physics} in {equation} on each of the {units}"
             )),
+            Event::Rejudging { findings } => b.set_message(format!(
+                "judging the {findings} findings again, each against the others"
+            )),
             Event::Accepted { physics, equation } => {
                 if let Ok(mut a) = self.accepted.lock() {
                     a.push(format!("{physics} in {equation}"));

@@ -1035,6 +1035,149 @@ pub fn diagnose_with(
             acc.push(findings.remove(pos));
         }
     }
+    // The kinds judged again on the final model: each accepted term is
+    // tested against the model of all the others (a term tested early, on a
+    // model still missing other physics, can look like a stand-in); terms
+    // found effective leave the set and the rest are tested again, until
+    // every term of the set is physical against the others of the set.
+    if accepted.len() > 1 {
+        progress.event(&Event::Rejudging {
+            findings: accepted.len(),
+        });
+        let fv = fitted_lookup(&current);
+        let mut set: Vec<usize> = accepted.clone();
+        let mut verdicts: Vec<(usize, Tested)> = Vec::new();
+        loop {
+            let mut out = Vec::new();
+            for &ci in &set {
+                let others: Vec<usize> = set.iter().copied().filter(|&j| j != ci).collect();
+                let gone: Vec<String> = accepted
+                    .iter()
+                    .filter(|j| !others.contains(j))
+                    .flat_map(|&j| all[j].pots())
+                    .collect();
+                let values = |n: &str| {
+                    if gone.iter().any(|g| g == n) {
+                        None
+                    } else {
+                        fv(n)
+                    }
+                };
+                let patches: Vec<&crate::model::Patch> =
+                    others.iter().map(|&i| &all[i].patch).collect();
+                let f_others = library::apply(file, &patches, &values);
+                let mut tune_others = tune.clone();
+                tune_others.extend(others.iter().flat_map(|&i| all[i].pots()));
+                let mut tune_with = tune_others.clone();
+                tune_with.extend(all[ci].pots());
+                let with_values = |n: &str| {
+                    if all[ci].pots().iter().any(|p| p == n) {
+                        fv(n)
+                    } else {
+                        values(n)
+                    }
+                };
+                let f_with = library::apply(&f_others, &[&all[ci].patch], &with_values);
+                fits += 2;
+                let (Ok(m), Ok(fc)) = (
+                    fit_model(&f_others, &tune_others, records, options.dt, vec![1.0]),
+                    fit_model(&f_with, &tune_with, records, options.dt, vec![1.0]),
+                ) else {
+                    continue;
+                };
+                let mut ctx = Round {
+                    file: &f_others,
+                    tune: &tune_others,
+                    records,
+                    units: &units,
+                    split: &split,
+                    dt: options.dt,
+                    threads: options.threads,
+                    threshold: options.bic_threshold,
+                    current: &m,
+                    base_units: None,
+                    halves_without: None,
+                    fits: 0,
+                };
+                let t = test_physics(&mut ctx, &all[ci], &fc);
+                fits += ctx.fits;
+                out.push((ci, t));
+            }
+            let effective: Vec<usize> = out
+                .iter()
+                .filter(|(_, t)| t.kind == EFFECTIVE)
+                .map(|(ci, _)| *ci)
+                .collect();
+            for (ci, t) in out {
+                verdicts.retain(|(j, _)| *j != ci);
+                verdicts.push((ci, t));
+            }
+            if effective.is_empty() {
+                break;
+            }
+            set.retain(|j| !effective.contains(j));
+            if set.is_empty() {
+                break;
+            }
+        }
+        for (ci, t) in verdicts {
+            let Some(f) = acc
+                .iter_mut()
+                .find(|f| f.physics == all[ci].physics && f.equation == all[ci].equation)
+            else {
+                continue;
+            };
+            let physical = set.contains(&ci);
+            f.kind = Some(if physical { PHYSICAL } else { EFFECTIVE }.to_string());
+            f.kind_reason = if physical {
+                format!(
+                    "tested against the final model of the other physical findings: {}",
+                    t.reason
+                )
+            } else if t.kind == EFFECTIVE {
+                format!(
+                    "tested against the final model of the other physical findings: {}",
+                    t.reason
+                )
+            } else {
+                format!(
+                    "it passes only beside terms that are themselves effective (its tests beside them: {})",
+                    t.reason
+                )
+            };
+            f.consistency = t.consistency;
+            f.transfer = t.transfer;
+            f.validation = t.validation;
+        }
+        // the model of the physical findings, for the residual analysis
+        physical_model = None;
+        if set.len() < accepted.len() {
+            let gone: Vec<String> = accepted
+                .iter()
+                .filter(|j| !set.contains(j))
+                .flat_map(|&j| all[j].pots())
+                .collect();
+            let values = |n: &str| {
+                if gone.iter().any(|g| g == n) {
+                    None
+                } else {
+                    fv(n)
+                }
+            };
+            let patches: Vec<&crate::model::Patch> = set.iter().map(|&i| &all[i].patch).collect();
+            let mut t = tune.clone();
+            t.extend(set.iter().flat_map(|&i| all[i].pots()));
+            fits += 1;
+            physical_model = fit_model(
+                &library::apply(file, &patches, &values),
+                &t,
+                records,
+                options.dt,
+                vec![1.0],
+            )
+            .ok();
+        }
+    }
     let any_effective = acc.iter().any(|f| f.kind.as_deref() == Some(EFFECTIVE));
     if !any_effective {
         physical_model = None;
@@ -1440,19 +1583,6 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
             });
         }
     }
-    // a term that improves no unit fitted alone only reconciles the pots
-    // the units share (with two or more units; every true effect of the
-    // tests improves at least the record it dominates)
-    let alone_best = transfer
-        .as_ref()
-        .map(|t| {
-            t.units
-                .iter()
-                .map(|u| u.delta_bic_alone)
-                .filter(|d| d.is_finite())
-                .fold(f64::INFINITY, f64::min)
-        })
-        .unwrap_or(f64::NAN);
     let (kind, reason) = if let Some(c) =
         consistency.as_ref().filter(|c| c.tested() && !c.consistent)
     {
@@ -1476,14 +1606,6 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
                 "it helps only in-sample: with its value fitted on the other {unit_word} it does not predict {} better (ΔBIC out of sample {:+.1})",
                 worse.join(", "),
                 t.delta_bic_out
-            ),
-        )
-    } else if ctx.units.len() >= 2 && alone_best.is_finite() && alone_best > -ctx.threshold {
-        (
-            EFFECTIVE,
-            format!(
-                "it improves none of the {unit_word} fitted alone (best ΔBIC {alone_best:+.1}, accepting needs < −{}): it only reconciles the pots the {unit_word} share, which a missing effect of another kind demands as well",
-                ctx.threshold
             ),
         )
     } else if let Some(v) = validation

@@ -38,10 +38,10 @@
 //!   record pins down and the other does not transfers as noise). The term generalises when
 //!   Σ d_out < 0; it "only helps in-sample" otherwise.
 //!
-//! A term that improves **no** unit fitted alone (its ΔBIC on each unit,
-//! with the diagram's pots free there too, above −threshold) helps only by
-//! reconciling the pots the units share — which any missing effect can
-//! demand — and is effective too.
+//! (A term that improves no record fitted alone, but reconciles the pots
+//! the records share, is *not* called a stand-in: that is how an
+//! amplitude-dependent term shows between records of different amplitude —
+//! Hallberg's heave damping does exactly that.)
 //!
 //! Where no unit is informative (a term that only one record excites), the
 //! records' second halves are predicted from fits to their first halves —

@@ -37,6 +37,12 @@ pub enum Event<'a> {
         /// What the records are split into: `records`, `blocks` or `none`.
         units: &'a str,
     },
+    /// The accepted findings are judged again, each against the final
+    /// model of the others.
+    Rejudging {
+        /// Findings accepted.
+        findings: usize,
+    },
     /// A candidate is accepted.
     Accepted {
         /// The physics accepted.
@@ -69,6 +75,10 @@ impl fmt::Display for Event<'_> {
             } => write!(
                 f,
                 "testing {physics} in the {equation} equation on each of the {units}"
+            ),
+            Event::Rejudging { findings } => write!(
+                f,
+                "judging the {findings} findings again, each against the others"
             ),
             Event::Accepted { physics, equation } => {
                 write!(f, "accepted {physics} in the {equation} equation")
