@@ -1129,12 +1129,7 @@ pub fn diagnose_with(
             };
             let physical = set.contains(&ci);
             f.kind = Some(if physical { PHYSICAL } else { EFFECTIVE }.to_string());
-            f.kind_reason = if physical {
-                format!(
-                    "tested against the final model of the other physical findings: {}",
-                    t.reason
-                )
-            } else if t.kind == EFFECTIVE {
+            f.kind_reason = if physical || t.kind == EFFECTIVE {
                 format!(
                     "tested against the final model of the other physical findings: {}",
                     t.reason
