@@ -1610,7 +1610,7 @@ fn test_physics(ctx: &mut Round, cand: &Candidate, fc: &Fitted) -> Tested {
         (
             EFFECTIVE,
             format!(
-                "it helps only in-sample: fitted to the first halves it predicts the second halves worse (χ² {:.1} → {:.1})",
+                "it helps only in-sample: fitted to the first halves it does not predict the second halves better by positive evidence (χ² {:.1} → {:.1}; needs n_eff/2 · ln(ratio) < −{HALVES_EVIDENCE})",
                 v.chi2_without, v.chi2_with
             ),
         )
