@@ -849,12 +849,21 @@ fn run_kernel<const NB: usize>(
         for ((((xi, a), b), c), d) in x.iter_mut().zip(&k1).zip(&k2).zip(&k3).zip(&k4) {
             *xi += sixth * (a + 2.0 * (b + c) + d);
         }
-        // Divergence, lane by lane.
-        // One pass without early exit (it vectorises); NaN and ±inf count.
+        // Divergence, lane by lane. A sum of |x| by block that passes the
+        // test proves that every |x| does and that none is NaN (a sum of
+        // non-negative numbers rounds to no less than each of them, and a
+        // NaN or ±inf carries through it); only otherwise the exact test.
         let limit = run.limit;
-        let bad = x
-            .iter()
-            .fold(false, |b, &v| b | (v.abs() > limit) | v.is_nan());
+        let mut sum = [0.0; W];
+        for xi in x.chunks_exact(W) {
+            for w in 0..W {
+                sum[w] += xi[w].abs();
+            }
+        }
+        let bad = !sum.iter().all(|s| *s <= limit)
+            && x
+                .iter()
+                .fold(false, |b, &v| b | (v.abs() > limit) | v.is_nan());
         if bad {
             for lane in 0..real {
                 if failed[lane].is_some() {
