@@ -92,6 +92,10 @@ struct KMulti {
     /// with its row offsets and its two weights for the block's lanes, so
     /// that the inner loop walks one array in order.
     blocks: Vec<BTerm2>,
+    /// The same weights term-major (`tw[t * blocks + block]`: both
+    /// unknowns' weights for the block's lanes), for the AVX pass that
+    /// updates every block per term ([`solve2_avx`]).
+    tw: Vec<[[f64; W]; 2]>,
 }
 
 /// One term of a solved loop of two unknowns for one block of lanes.
@@ -264,6 +268,23 @@ impl Kernel {
                 } else {
                     Vec::new()
                 },
+                tw: if mu.outs.len() == 2 && mu.w.len() == 2 * mu.slots.len() {
+                    let ms = &ms;
+                    (0..mu.slots.len())
+                        .flat_map(|t| {
+                            (0..l / W).map(move |b| {
+                                [0, 1].map(|r| {
+                                    std::array::from_fn(|w| {
+                                        let lane = b * W + w;
+                                        ms.get(lane).unwrap_or(first).multis[mi].w[2 * t + r]
+                                    })
+                                })
+                            })
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                },
             })
             .collect();
         Some(Kernel {
@@ -330,6 +351,82 @@ fn copy_row(dst: &mut [f64], d: u32, src: &[f64], s: u32, l: usize) {
     }
 }
 
+/// A solved loop of two unknowns over all `NB` blocks of lanes, term by
+/// term (one read of a term's row offsets serves every block), in AVX
+/// registers: for each term `t` (row offsets `offs[t]`, weights
+/// `tw[t * NB + block]`) and each block, `acc[r] += w[r] · g` with `g` the
+/// term's value — `x`, `x·x`, `x·x·x`, `x·|x|` or `x·y` by group (the
+/// groups end at `ends`) — and the sums go to rows `outs` (offsets
+/// `slot * l`). Per lane the same IEEE operations in the same order as
+/// the single run's loop, so the results are the same to the bit.
+///
+/// Unchecked loads and stores, as [`at`]: every offset is a verified row
+/// times `l` plus a block inside the row (`b < NB = l / W`), and `tw` holds
+/// `NB` blocks for each term of `offs` (`Kernel::build`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn solve2_avx<const NB: usize>(
+    sig: &mut [f64],
+    offs: &[(usize, usize)],
+    tw: &[[[f64; W]; 2]],
+    ends: [usize; 4],
+    outs: [usize; 2],
+) {
+    use std::arch::x86_64::*;
+    debug_assert_eq!(tw.len(), offs.len() * NB);
+    debug_assert!(offs.iter().all(|&(x, y)| x.max(y) + NB * W <= sig.len()));
+    let zero = _mm256_setzero_pd();
+    let (mut a0, mut a1) = ([zero; NB], [zero; NB]);
+    let s = sig.as_ptr();
+    let wp = tw.as_ptr() as *const f64;
+    let sign = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+    // SAFETY (every load below): in bounds, see above.
+    let ld = |o: usize| unsafe { _mm256_loadu_pd(s.add(o)) };
+    let mut t = 0;
+    macro_rules! group {
+        ($end:expr, |$x:ident, $y:ident| $g:expr) => {
+            while t < $end {
+                let (xo, yo) = offs[t];
+                // SAFETY: `t * NB + b < tw.len()`, see above.
+                let wt = unsafe { wp.add(t * NB * 2 * W) };
+                for b in 0..NB {
+                    let ($x, $y) = (xo + b * W, yo + b * W);
+                    let g = $g;
+                    // SAFETY: as for `wt`.
+                    let (w0, w1) =
+                        unsafe { (_mm256_loadu_pd(wt.add(b * 2 * W)), _mm256_loadu_pd(wt.add(b * 2 * W + W))) };
+                    a0[b] = _mm256_add_pd(a0[b], _mm256_mul_pd(w0, g));
+                    a1[b] = _mm256_add_pd(a1[b], _mm256_mul_pd(w1, g));
+                }
+                t += 1;
+            }
+        };
+    }
+    let [e0, e1, e2, e3] = ends;
+    group!(e0, |x, _y| ld(x));
+    group!(e1, |x, _y| {
+        let v = ld(x);
+        _mm256_mul_pd(v, v)
+    });
+    group!(e2, |x, _y| {
+        let v = ld(x);
+        _mm256_mul_pd(_mm256_mul_pd(v, v), v)
+    });
+    group!(e3, |x, _y| {
+        let v = ld(x);
+        _mm256_mul_pd(v, _mm256_and_pd(v, sign))
+    });
+    group!(offs.len(), |x, y| _mm256_mul_pd(ld(x), ld(y)));
+    let d = sig.as_mut_ptr();
+    for b in 0..NB {
+        // SAFETY: output rows are verified rows, as the terms'.
+        unsafe {
+            _mm256_storeu_pd(d.add(outs[0] + b * W), a0[b]);
+            _mm256_storeu_pd(d.add(outs[1] + b * W), a1[b]);
+        }
+    }
+}
+
 #[inline(always)]
 fn map1(x: [f64; W], f: impl Fn(f64) -> f64) -> [f64; W] {
     let mut o = x;
@@ -349,7 +446,7 @@ impl Kernel {
     /// Evaluate every lane at time `t` and states `x` (`x[state * l + lane]`);
     /// the state derivatives go to `dx`, the signals stay in `self.sig`.
     #[inline(always)]
-    fn derivatives<const NB: usize>(
+    fn derivatives<const NB: usize, const AVX: bool>(
         &mut self,
         p: &Program,
         t: f64,
@@ -463,6 +560,24 @@ impl Kernel {
                     let m = &self.multis[index as usize];
                     let [n0, n1, n2, n3, _] = m.n.map(usize::from);
                     let (e1, e2, e3) = (n0 + n1, n0 + n1 + n2, n0 + n1 + n2 + n3);
+                    #[cfg(target_arch = "x86_64")]
+                    if let (&[o0, o1], false, true) = (&m.outs[..], m.blocks.is_empty(), AVX) {
+                        if NB > 0 {
+                            // SAFETY: `AVX` is true only in the instance
+                            // `run_kernel_avx` runs, which `run_kernel_best`
+                            // calls after detecting AVX.
+                            unsafe {
+                                solve2_avx::<NB>(
+                                    sig,
+                                    &m.offs,
+                                    &m.tw,
+                                    [n0, e1, e2, e3],
+                                    [o0 as usize * l, o1 as usize * l],
+                                )
+                            };
+                            continue;
+                        }
+                    }
                     if let (&[o0, o1], false) = (&m.outs[..], m.blocks.is_empty()) {
                         let nt = m.offs.len();
                         for (bl, ts) in m.blocks.chunks_exact(nt).enumerate() {
@@ -695,7 +810,7 @@ fn run_kernel_best(
             return unsafe { run_kernel_avx(p, machines, kn, x0, run, times, pre) };
         }
     }
-    run_kernel_blocks(p, machines, kn, x0, run, times, pre)
+    run_kernel_blocks::<false>(p, machines, kn, x0, run, times, pre)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -709,14 +824,14 @@ fn run_kernel_avx(
     times: &[f64],
     pre: &[Option<Result<Trace, EngineError>>],
 ) -> Vec<Result<Trace, EngineError>> {
-    run_kernel_blocks(p, machines, kn, x0, run, times, pre)
+    run_kernel_blocks::<true>(p, machines, kn, x0, run, times, pre)
 }
 
 /// [`run_kernel`] with the number of blocks known when compiling for
 /// batches of up to four blocks (16 lanes), so that every loop over the
 /// lanes has a constant length; other sizes take the general instance.
 #[inline(always)]
-fn run_kernel_blocks(
+fn run_kernel_blocks<const AVX: bool>(
     p: &Program,
     machines: &[&Result<Machine<'_>, EngineError>],
     kn: &mut Kernel,
@@ -726,11 +841,11 @@ fn run_kernel_blocks(
     pre: &[Option<Result<Trace, EngineError>>],
 ) -> Vec<Result<Trace, EngineError>> {
     match kn.l / W {
-        1 => run_kernel::<1>(p, machines, kn, x0, run, times, pre),
-        2 => run_kernel::<2>(p, machines, kn, x0, run, times, pre),
-        3 => run_kernel::<3>(p, machines, kn, x0, run, times, pre),
-        4 => run_kernel::<4>(p, machines, kn, x0, run, times, pre),
-        _ => run_kernel::<0>(p, machines, kn, x0, run, times, pre),
+        1 => run_kernel::<1, AVX>(p, machines, kn, x0, run, times, pre),
+        2 => run_kernel::<2, AVX>(p, machines, kn, x0, run, times, pre),
+        3 => run_kernel::<3, AVX>(p, machines, kn, x0, run, times, pre),
+        4 => run_kernel::<4, AVX>(p, machines, kn, x0, run, times, pre),
+        _ => run_kernel::<0, AVX>(p, machines, kn, x0, run, times, pre),
     }
 }
 
@@ -750,7 +865,7 @@ fn lanes<const NB: usize>(l: usize) -> usize {
 /// The lock-step run of the kernel's lanes: [`super::simulate_at`] over
 /// rows of lanes.
 #[inline(always)]
-fn run_kernel<const NB: usize>(
+fn run_kernel<const NB: usize, const AVX: bool>(
     p: &Program,
     machines: &[&Result<Machine<'_>, EngineError>],
     kn: &mut Kernel,
@@ -811,7 +926,7 @@ fn run_kernel<const NB: usize>(
             }
         };
 
-    kn.derivatives::<NB>(p, 0.0, &mut last_t, &x, &mut k1);
+    kn.derivatives::<NB, AVX>(p, 0.0, &mut last_t, &x, &mut k1);
     while next_sample < n_samples && sample_time(next_sample) <= 1e-9 * run.dt {
         record(kn, sample_time(next_sample), &mut traces, &mut failed);
         next_sample += 1;
@@ -836,15 +951,15 @@ fn run_kernel<const NB: usize>(
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k1) {
             *tm = xi + half * k;
         }
-        kn.derivatives::<NB>(p, t + half, &mut last_t, &tmp, &mut k2);
+        kn.derivatives::<NB, AVX>(p, t + half, &mut last_t, &tmp, &mut k2);
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k2) {
             *tm = xi + half * k;
         }
-        kn.derivatives::<NB>(p, t + half, &mut last_t, &tmp, &mut k3);
+        kn.derivatives::<NB, AVX>(p, t + half, &mut last_t, &tmp, &mut k3);
         for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k3) {
             *tm = xi + h * k;
         }
-        kn.derivatives::<NB>(p, t_next, &mut last_t, &tmp, &mut k4);
+        kn.derivatives::<NB, AVX>(p, t_next, &mut last_t, &tmp, &mut k4);
         let sixth = h / 6.0;
         for ((((xi, a), b), c), d) in x.iter_mut().zip(&k1).zip(&k2).zip(&k3).zip(&k4) {
             *xi += sixth * (a + 2.0 * (b + c) + d);
@@ -897,7 +1012,7 @@ fn run_kernel<const NB: usize>(
                 }
             }
         }
-        kn.derivatives::<NB>(p, t_next, &mut last_t, &x, &mut k1);
+        kn.derivatives::<NB, AVX>(p, t_next, &mut last_t, &x, &mut k1);
         let mut clobbered = false;
         while next_sample < n_samples {
             let ts = sample_time(next_sample);
@@ -906,7 +1021,7 @@ fn run_kernel<const NB: usize>(
             }
             if (ts - t_next).abs() <= 1e-9 * run.dt {
                 if clobbered {
-                    kn.derivatives::<NB>(p, t_next, &mut last_t, &x, &mut scratch);
+                    kn.derivatives::<NB, AVX>(p, t_next, &mut last_t, &x, &mut scratch);
                 }
                 record(kn, ts, &mut traces, &mut failed);
             } else {
@@ -920,7 +1035,7 @@ fn run_kernel<const NB: usize>(
                     x_interp[i] =
                         h00 * x_prev[i] + h10 * h * f_prev[i] + h01 * x[i] + h11 * h * k1[i];
                 }
-                kn.derivatives::<NB>(p, ts, &mut last_t, &x_interp, &mut scratch);
+                kn.derivatives::<NB, AVX>(p, ts, &mut last_t, &x_interp, &mut scratch);
                 record(kn, ts, &mut traces, &mut failed);
                 clobbered = true;
             }
