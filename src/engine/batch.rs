@@ -452,13 +452,36 @@ impl Kernel {
         t: f64,
         last_t: &mut f64,
         x: &[f64],
+        stage: Option<(&[f64], f64)>,
         dx: &mut [f64],
     ) {
         let l = lanes::<NB>(self.l);
         let nb = l / W;
         let sig = &mut self.sig;
-        for (i, st) in p.states.iter().enumerate() {
-            copy_row(sig, st.slot, x, i as u32, l);
+        let n = p.states.len();
+        // The unchecked block reads below need whole rows of every state.
+        assert!(x.len() >= n * l && dx.len() >= n * l);
+        match stage {
+            None => {
+                for (i, st) in p.states.iter().enumerate() {
+                    copy_row(sig, st.slot, x, i as u32, l);
+                }
+            }
+            // An RK4 stage, x + c·k, written straight into the states'
+            // signal rows (the same operation as a stage vector's).
+            Some((k, c)) => {
+                assert!(k.len() >= n * l);
+                for (i, st) in p.states.iter().enumerate() {
+                    for b in 0..nb {
+                        let (xv, kv) = (get(x, i as u32, l, b), get(k, i as u32, l, b));
+                        let mut v = xv;
+                        for w in 0..W {
+                            v[w] = xv[w] + c * kv[w];
+                        }
+                        put(sig, st.slot, l, b, v);
+                    }
+                }
+            }
         }
         let start = if t == *last_t { self.n_time_ops } else { 0 };
         *last_t = t;
@@ -899,8 +922,7 @@ fn run_kernel<const NB: usize, const AVX: bool>(
     let n_samples = times.len();
     let steps = run.steps();
     let mut traces: Vec<Trace> = (0..real).map(|_| Trace::new(p, n_samples)).collect();
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
-        vec![0.0; n * l],
+    let (mut k1, mut k2, mut k3, mut k4) = (
         vec![0.0; n * l],
         vec![0.0; n * l],
         vec![0.0; n * l],
@@ -926,7 +948,7 @@ fn run_kernel<const NB: usize, const AVX: bool>(
             }
         };
 
-    kn.derivatives::<NB, AVX>(p, 0.0, &mut last_t, &x, &mut k1);
+    kn.derivatives::<NB, AVX>(p, 0.0, &mut last_t, &x, None, &mut k1);
     while next_sample < n_samples && sample_time(next_sample) <= 1e-9 * run.dt {
         record(kn, sample_time(next_sample), &mut traces, &mut failed);
         next_sample += 1;
@@ -948,18 +970,9 @@ fn run_kernel<const NB: usize, const AVX: bool>(
         }
         // RK4, as `Rk4::step_from_k1`, on every lane at once.
         let half = 0.5 * h;
-        for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k1) {
-            *tm = xi + half * k;
-        }
-        kn.derivatives::<NB, AVX>(p, t + half, &mut last_t, &tmp, &mut k2);
-        for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k2) {
-            *tm = xi + half * k;
-        }
-        kn.derivatives::<NB, AVX>(p, t + half, &mut last_t, &tmp, &mut k3);
-        for ((tm, xi), k) in tmp.iter_mut().zip(&x).zip(&k3) {
-            *tm = xi + h * k;
-        }
-        kn.derivatives::<NB, AVX>(p, t_next, &mut last_t, &tmp, &mut k4);
+        kn.derivatives::<NB, AVX>(p, t + half, &mut last_t, &x, Some((&k1, half)), &mut k2);
+        kn.derivatives::<NB, AVX>(p, t + half, &mut last_t, &x, Some((&k2, half)), &mut k3);
+        kn.derivatives::<NB, AVX>(p, t_next, &mut last_t, &x, Some((&k3, h)), &mut k4);
         let sixth = h / 6.0;
         for ((((xi, a), b), c), d) in x.iter_mut().zip(&k1).zip(&k2).zip(&k3).zip(&k4) {
             *xi += sixth * (a + 2.0 * (b + c) + d);
@@ -1012,7 +1025,7 @@ fn run_kernel<const NB: usize, const AVX: bool>(
                 }
             }
         }
-        kn.derivatives::<NB, AVX>(p, t_next, &mut last_t, &x, &mut k1);
+        kn.derivatives::<NB, AVX>(p, t_next, &mut last_t, &x, None, &mut k1);
         let mut clobbered = false;
         while next_sample < n_samples {
             let ts = sample_time(next_sample);
@@ -1021,7 +1034,7 @@ fn run_kernel<const NB: usize, const AVX: bool>(
             }
             if (ts - t_next).abs() <= 1e-9 * run.dt {
                 if clobbered {
-                    kn.derivatives::<NB, AVX>(p, t_next, &mut last_t, &x, &mut scratch);
+                    kn.derivatives::<NB, AVX>(p, t_next, &mut last_t, &x, None, &mut scratch);
                 }
                 record(kn, ts, &mut traces, &mut failed);
             } else {
@@ -1035,7 +1048,7 @@ fn run_kernel<const NB: usize, const AVX: bool>(
                     x_interp[i] =
                         h00 * x_prev[i] + h10 * h * f_prev[i] + h01 * x[i] + h11 * h * k1[i];
                 }
-                kn.derivatives::<NB, AVX>(p, ts, &mut last_t, &x_interp, &mut scratch);
+                kn.derivatives::<NB, AVX>(p, ts, &mut last_t, &x_interp, None, &mut scratch);
                 record(kn, ts, &mut traces, &mut failed);
                 clobbered = true;
             }
