@@ -393,8 +393,12 @@ fn solve2_avx<const NB: usize>(
                     let ($x, $y) = (xo + b * W, yo + b * W);
                     let g = $g;
                     // SAFETY: as for `wt`.
-                    let (w0, w1) =
-                        unsafe { (_mm256_loadu_pd(wt.add(b * 2 * W)), _mm256_loadu_pd(wt.add(b * 2 * W + W))) };
+                    let (w0, w1) = unsafe {
+                        (
+                            _mm256_loadu_pd(wt.add(b * 2 * W)),
+                            _mm256_loadu_pd(wt.add(b * 2 * W + W)),
+                        )
+                    };
                     a0[b] = _mm256_add_pd(a0[b], _mm256_mul_pd(w0, g));
                     a1[b] = _mm256_add_pd(a1[b], _mm256_mul_pd(w1, g));
                 }
@@ -584,22 +588,22 @@ impl Kernel {
                     let [n0, n1, n2, n3, _] = m.n.map(usize::from);
                     let (e1, e2, e3) = (n0 + n1, n0 + n1 + n2, n0 + n1 + n2 + n3);
                     #[cfg(target_arch = "x86_64")]
-                    if let (&[o0, o1], false, true) = (&m.outs[..], m.blocks.is_empty(), AVX) {
-                        if NB > 0 {
-                            // SAFETY: `AVX` is true only in the instance
-                            // `run_kernel_avx` runs, which `run_kernel_best`
-                            // calls after detecting AVX.
-                            unsafe {
-                                solve2_avx::<NB>(
-                                    sig,
-                                    &m.offs,
-                                    &m.tw,
-                                    [n0, e1, e2, e3],
-                                    [o0 as usize * l, o1 as usize * l],
-                                )
-                            };
-                            continue;
-                        }
+                    if let (&[o0, o1], false, true) = (&m.outs[..], m.blocks.is_empty(), AVX)
+                        && NB > 0
+                    {
+                        // SAFETY: `AVX` is true only in the instance
+                        // `run_kernel_avx` runs, which `run_kernel_best`
+                        // calls after detecting AVX.
+                        unsafe {
+                            solve2_avx::<NB>(
+                                sig,
+                                &m.offs,
+                                &m.tw,
+                                [n0, e1, e2, e3],
+                                [o0 as usize * l, o1 as usize * l],
+                            )
+                        };
+                        continue;
                     }
                     if let (&[o0, o1], false) = (&m.outs[..], m.blocks.is_empty()) {
                         let nt = m.offs.len();
@@ -989,8 +993,7 @@ fn run_kernel<const NB: usize, const AVX: bool>(
             }
         }
         let bad = !sum.iter().all(|s| *s <= limit)
-            && x
-                .iter()
+            && x.iter()
                 .fold(false, |b, &v| b | (v.abs() > limit) | v.is_nan());
         if bad {
             for lane in 0..real {
