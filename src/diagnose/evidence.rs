@@ -56,27 +56,10 @@ pub struct EffectiveSize {
     pub rho_sum: f64,
 }
 
-/// Autocorrelation of `r` (mean removed) at lags 1..=`max_lag`; ρ_k =
-/// Σ (r_i − r̄)(r_{i+k} − r̄) / Σ (r_i − r̄)² (the biased estimator, which
-/// keeps the sequence positive definite). Empty for fewer than 3 samples;
-/// zeros for a constant series.
-pub fn autocorrelation(r: &[f64], max_lag: usize) -> Vec<f64> {
-    let n = r.len();
-    if n < 3 {
-        return Vec::new();
-    }
-    let mean = r.iter().sum::<f64>() / n as f64;
-    let d: Vec<f64> = r.iter().map(|x| x - mean).collect();
-    let c0: f64 = d.iter().map(|x| x * x).sum();
-    (1..=max_lag.min(n - 1))
-        .map(|k| {
-            if c0 <= 0.0 {
-                return 0.0;
-            }
-            d.iter().zip(&d[k..]).map(|(a, b)| a * b).sum::<f64>() / c0
-        })
-        .collect()
-}
+/// Autocorrelation of `r` (mean removed) at lags 1..=`max_lag`, the
+/// biased estimator (one implementation for the fit's robust errors and
+/// the diagnosis' evidence: [`crate::fit::robust::autocorrelation`]).
+pub use crate::fit::robust::autocorrelation;
 
 /// The effective sample size of `r` (Bayley & Hammersley 1946): n / (1 +
 /// 2 Σ ρ_k) with the sum truncated at the first lag inside its Bartlett
