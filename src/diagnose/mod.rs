@@ -630,16 +630,20 @@ fn par_map<T: Sync, R: Send>(
         }
         return out;
     }
+    // a shared queue: a worker takes the next item when it is done
+    let next = std::sync::atomic::AtomicUsize::new(0);
     std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
-            .map(|k| {
+            .map(|_| {
+                let next = &next;
                 s.spawn(move || {
-                    items
-                        .iter()
-                        .enumerate()
-                        .filter(|(i, _)| i % threads == k)
-                        .map(|(i, it)| (i, f(it)))
-                        .collect::<Vec<_>>()
+                    let mut got = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(it) = items.get(i) else { break };
+                        got.push((i, f(it)));
+                    }
+                    got
                 })
             })
             .collect();
@@ -901,18 +905,6 @@ pub fn diagnose_with(
             f.consistency = t.consistency;
             f.transfer = t.transfer;
             f.validation = t.validation;
-            if t.kind == PHYSICAL && physical_model.is_some() {
-                // on top of stand-ins a term can pass for physics by
-                // compensating them; on the physical findings' model it
-                // did not pass
-                f.kind = Some(EFFECTIVE.into());
-                f.kind_reason = format!(
-                    "it passes only on top of the effective terms accepted before it (its own tests: {}); on the model of the physical findings it was not physical",
-                    f.kind_reason
-                );
-                chosen = Some(k);
-                break;
-            }
             if t.kind == PHYSICAL {
                 chosen = Some(k);
                 break;
@@ -1815,34 +1807,13 @@ fn try_all(
         // record can stall LM far from its optimum
         fit_model(&file, &t, records, options.dt, CANDIDATE_STAGES.to_vec())
     };
-    let threads = options.threads.max(1).min(tried.len().max(1));
-    let mut out: Vec<Option<Tried>> = (0..tried.len()).map(|_| None).collect();
-    // a shared queue: a worker takes the next candidate when it is done
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    std::thread::scope(|s| {
-        let handles: Vec<_> = (0..threads)
-            .map(|_| {
-                let (one, next) = (&one, &next);
-                s.spawn(move || {
-                    let mut got = Vec::new();
-                    loop {
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(&ci) = tried.get(i) else { break };
-                        let r = one(&ci);
-                        done(ci);
-                        got.push((i, r));
-                    }
-                    got
-                })
-            })
-            .collect();
-        for h in handles {
-            for (i, r) in h.join().unwrap_or_default() {
-                out[i] = Some(r);
-            }
-        }
-    });
-    out.into_iter()
+    let each = |ci: &usize| {
+        let r = one(ci);
+        done(*ci);
+        r
+    };
+    par_map(tried, options.threads, &each)
+        .into_iter()
         .map(|r| r.unwrap_or(Err(ModelError::WorkerFailed)))
         .collect()
 }

@@ -305,25 +305,7 @@ pub fn sandwich(
 mod tests {
     use super::*;
 
-    /// A deterministic standard-normal sequence (xorshift + Box–Muller).
-    fn gauss(n: usize, seed: u64) -> Vec<f64> {
-        let mut s = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407)
-            | 1;
-        let mut u = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            ((s >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-        };
-        (0..n)
-            .map(|_| {
-                let (a, b) = (u(), u());
-                (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-            })
-            .collect()
-    }
+    use crate::diagnose::evidence::tests::gauss;
 
     /// The mean of a series as a one-parameter least-squares fit: J = −1.
     fn mean_fit(r: &[f64]) -> (f64, f64) {
