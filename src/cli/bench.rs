@@ -39,6 +39,7 @@ pub struct BenchArgs {
     /// With --diagnose: fit every sample at the diagram's RK4 step (no decimation).
     #[arg(long, requires = "diagnose")]
     full_rate: bool,
+    /// Print the timings as JSON on stdout instead of text.
     #[arg(long)]
     json: bool,
 }

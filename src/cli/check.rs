@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct CheckArgs {
+    /// The wiring diagram (YAML), e.g. diagrams/hallberg_complete.yaml.
     diagram: PathBuf,
     #[command(flatten)]
     pots: PotArgs,

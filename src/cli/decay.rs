@@ -13,6 +13,7 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct DecayArgs {
+    /// The free-decay record (CSV: a time column t or time in s, one column per channel).
     record: PathBuf,
     /// The column to analyse (after --map).
     #[arg(long)]
@@ -28,8 +29,10 @@ pub struct DecayArgs {
     /// The channel is an angle in rad (Bertin's N); automatic for phi, theta, psi and --unit deg/rad.
     #[arg(long)]
     angle: bool,
+    /// Write the decay curve (SVG): Δ/x_m against the mean amplitude x_m with the fitted line, and the half period against x_m.
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
+    /// Print the analysis as JSON on stdout instead of text (extremes, Δ/x_m points, a, b, c with standard errors, damping coefficients).
     #[arg(long)]
     json: bool,
 }

@@ -14,6 +14,7 @@ const MAX_THREADS: usize = 256;
 
 #[derive(Args)]
 pub struct DiagnoseArgs {
+    /// The wiring diagram (YAML), e.g. diagrams/hallberg_complete.yaml.
     diagram: PathBuf,
     /// A free-decay record (CSV; repeatable).
     #[arg(long = "record", required = true)]
@@ -54,6 +55,7 @@ pub struct DiagnoseArgs {
     /// of the force the final model misses, for the degree of freedom it misses most).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
+    /// Print the diagnosis as JSON on stdout instead of text (findings with ΔBIC, fits before and after, final pots, unexplained residuals).
     #[arg(long)]
     json: bool,
 }

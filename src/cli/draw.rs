@@ -8,8 +8,10 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct DrawArgs {
+    /// The wiring diagram (YAML), e.g. diagrams/hallberg_complete.yaml.
     diagram: PathBuf,
-    #[arg(long, value_name = "FILE.svg")]
+    /// Write the wiring drawing (SVG) here; `--out` is the old name of this flag.
+    #[arg(long = "plot", alias = "out", value_name = "FILE.svg")]
     out: PathBuf,
 }
 

@@ -13,6 +13,7 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct FitArgs {
+    /// The wiring diagram (YAML), e.g. diagrams/hallberg_complete.yaml.
     diagram: PathBuf,
     /// A free-decay record (CSV; repeatable: each is its own run of the diagram).
     #[arg(long = "record", required = true)]
@@ -42,6 +43,7 @@ pub struct FitArgs {
     /// Write every record against the fitted solution, with residual lanes (SVG).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
+    /// Print the fit as JSON on stdout instead of text (pots with standard errors and correlations, χ²_red, residual whiteness, initial conditions).
     #[arg(long)]
     json: bool,
 }

@@ -30,7 +30,9 @@ mod decay;
 mod demo;
 mod diagnose;
 mod draw;
+mod examples;
 mod fit;
+mod manual;
 mod run;
 mod scale;
 mod section;
@@ -54,28 +56,44 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Validate a diagram and describe what it compiles to.
+    #[command(after_help = examples::CHECK)]
     Check(check::CheckArgs),
     /// Run a diagram: CSV trace, pen-recorder SVG, JSON summary.
+    #[command(after_help = examples::RUN)]
     Run(run::RunArgs),
     /// Fit pots to free-decay records (Levenberg–Marquardt), with uncertainties.
+    #[command(after_help = examples::FIT)]
     Fit(fit::FitArgs),
     /// Decay-curve analysis of a record: extremes, Δ against x_m, damping.
+    #[command(after_help = examples::DECAY)]
     Decay(decay::DecayArgs),
     /// Find the physics a diagram leaves out: fit, locate the mismatch, try candidates, select by evidence.
+    #[command(after_help = examples::DIAGNOSE)]
     Diagnose(diagnose::DiagnoseArgs),
     /// Scale a diagram for the analog machine: ±100 V, time scale, pot-setting sheet.
+    #[command(after_help = examples::SCALE)]
     Scale(scale::ScaleArgs),
     /// Draw the wiring diagram with the analog symbols (SVG).
+    #[command(after_help = examples::DRAW)]
     Draw(draw::DrawArgs),
     /// Strip theory: hull → added mass, damping, restoring, wave forces, RAOs; pots for a diagram.
-    #[command(long_about = strip::STRIP_HELP)]
+    #[command(long_about = strip::STRIP_HELP, after_help = examples::STRIP)]
     Strip(strip::StripArgs),
     /// 2-D heave added mass and damping of one section (Ursell–Tasai multipoles).
+    #[command(after_help = examples::SECTION)]
     Section(section::SectionArgs),
     /// Time the compiled engine against hand-written Rust of the same equations.
+    #[command(after_help = examples::BENCH)]
     Bench(bench::BenchArgs),
     /// End-to-end demonstration on the shipped diagrams; writes plots/ .
+    #[command(after_help = examples::DEMO)]
     Demo(demo::DemoArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell) on stdout.
+    #[command(after_help = examples::COMPLETIONS)]
+    Completions(manual::CompletionsArgs),
+    /// Write the man pages: seda.1 and one seda-COMMAND.1 per subcommand.
+    #[command(after_help = examples::MAN)]
+    Man(manual::ManArgs),
 }
 
 /// `--pots` and `--set`, shared by the commands that bind pots.
@@ -277,6 +295,8 @@ pub fn main() -> ExitCode {
         Command::Section(a) => section::section(&a),
         Command::Bench(a) => bench::bench(&a),
         Command::Demo(a) => demo::demo(&a),
+        Command::Completions(a) => manual::completions(&a),
+        Command::Man(a) => manual::man(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -13,6 +13,7 @@ use std::time::Instant;
 
 #[derive(Args)]
 pub struct RunArgs {
+    /// The wiring diagram (YAML), e.g. diagrams/hallberg_complete.yaml.
     diagram: PathBuf,
     #[command(flatten)]
     pots: PotArgs,

@@ -12,21 +12,23 @@ use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct ScaleArgs {
+    /// The wiring diagram (YAML), e.g. diagrams/hallberg_complete.yaml.
     diagram: PathBuf,
     #[command(flatten)]
     pots: PotArgs,
     /// Computer time per real time (Hallberg's SEDA ran 5 × slower).
     #[arg(long, default_value_t = 5.0)]
     time_scale: f64,
-    /// The machine-unit run as a recorder picture (±100 V lanes, computer time).
+    /// Write the machine-unit run as a recorder picture (SVG; ±100 V lanes, computer time).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
-    /// The pot-setting sheet (Markdown).
+    /// Write the pot-setting sheet (Markdown).
     #[arg(long, value_name = "FILE.md")]
     sheet: Option<PathBuf>,
-    /// The machine-unit diagram (runs with `seda run`).
+    /// Write the machine-unit diagram (YAML; runs with `seda run`).
     #[arg(long, value_name = "FILE.yaml")]
     out: Option<PathBuf>,
+    /// Print the scaling as JSON on stdout instead of text (signal maxima and scale factors, pot settings, sign reversers).
     #[arg(long)]
     json: bool,
 }

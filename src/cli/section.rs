@@ -40,9 +40,10 @@ pub struct SectionArgs {
     /// Gravity (m/s²).
     #[arg(long, default_value_t = 9.80665)]
     g: f64,
+    /// Print the coefficients as JSON on stdout instead of a table (per frequency; the mapping and conventions).
     #[arg(long)]
     json: bool,
-    /// Added mass and damping against frequency, SVG.
+    /// Write the added mass and damping against frequency (SVG), non-dimensional.
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
     /// Also sway and roll (about the waterline at the centre plane): m22 m24 m42 m44, N22 … N44.

@@ -46,10 +46,10 @@ pub struct StripArgs {
     /// Print JSON (per frequency, plus hydrostatics).
     #[arg(long)]
     json: bool,
-    /// Units of the printed table and the emitted pots: si or kp (default: si; kp for --emit-pots into a kp diagram).
-    #[arg(long)]
+    /// Unit system of the printed table and the emitted pots: si or kp (default: si; kp for --emit-pots into a kp diagram). `--units` is its old name.
+    #[arg(long = "unit-system", alias = "units", value_name = "SYSTEM")]
     units: Option<String>,
-    /// Coefficients against frequency, non-dimensional (Beukelman eq. 13), SVG.
+    /// Write the coefficients against frequency (SVG), non-dimensional as Beukelman eq. 13, with the --mark fits as points (a legend entry per fit).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
     /// Mark the coefficients of a fit (`seda fit --json` output of a Hallberg diagram) on the plot.
@@ -108,7 +108,7 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
     if let Some(u) = a.units.as_deref()
         && !matches!(u, "si" | "kp")
     {
-        return Err(usage(format!("--units `{u}`: si or kp")));
+        return Err(usage(format!("--unit-system `{u}`: give si or kp")));
     }
     let heading = match a.heading.as_str() {
         "head" => Heading::Head,
