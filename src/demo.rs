@@ -340,7 +340,10 @@ impl Demo<'_> {
         let r = crate::diagnose::diagnose(&file, &trimmed, &options, self.progress)?;
         let names: Vec<String> = records.iter().map(|p| p.display().to_string()).collect();
         let pictures = charts::diagnosis_svgs(&program, &r, &trimmed, dt, &names)?;
-        self.write(plot, pictures.chart.as_bytes())?;
+        let pages = charts::page_paths(plot, pictures.pages.len());
+        for (path, page) in pages.iter().zip(&pictures.pages) {
+            self.write(path, page.as_bytes())?;
+        }
         if let Some(d) = &pictures.decay {
             let stem = plot
                 .file_stem()
@@ -371,7 +374,10 @@ impl Demo<'_> {
                 crate::plot::surface_svg(&s.surface, &title).as_bytes(),
             )?;
         }
-        self.summary.lines.push(format!("  → {}", plot.display()));
+        let pages: Vec<String> = pages.iter().map(|p| p.display().to_string()).collect();
+        self.summary
+            .lines
+            .push(format!("  → {}", pages.join(", ")));
         Ok(())
     }
 }

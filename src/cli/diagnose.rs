@@ -50,7 +50,8 @@ pub struct DiagnoseArgs {
     /// initial conditions (`seda run FILE.yaml --pots FILE.<record>.pots.yaml` reproduces it).
     #[arg(long, value_name = "FILE.yaml")]
     out: Option<PathBuf>,
-    /// Write the records against the diagram as given and as patched, with residual lanes (SVG);
+    /// Write the records against the diagram as given and as patched, with residual lanes on one
+    /// scale (SVG): FILE.svg for one record, a page per record FILE-1.svg … FILE-N.svg for N;
     /// beside it FILE_decay.svg (decay curves) and FILE_surface.svg (the restoring-force surface
     /// of the force the final model misses, for the degree of freedom it misses most).
     #[arg(long, value_name = "FILE.svg")]
@@ -109,7 +110,13 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         .inputs(&diagram_files(&a.diagram))
         .inputs(&a.records)
         .inputs(&a.pots.pots);
-    outputs.declare_all(a.out.iter().chain(&a.plot))?;
+    outputs.declare_all(a.out.iter())?;
+    let pages = a
+        .plot
+        .as_ref()
+        .map(|p| seda::plot::charts::page_paths(p, a.records.len()))
+        .unwrap_or_default();
+    outputs.declare_all(pages.iter())?;
     let start_files = a
         .out
         .as_ref()
@@ -218,7 +225,9 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
             dt.unwrap_or(program.run.dt),
             &names,
         )?;
-        outputs.stage(plot, pictures.chart.as_bytes())?;
+        for (path, page) in pages.iter().zip(&pictures.pages) {
+            outputs.stage(path, page.as_bytes())?;
+        }
         if let Some(d) = &pictures.decay {
             outputs.stage(&beside(plot, "decay"), d.as_bytes())?;
         }
@@ -237,6 +246,10 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         }
     }
     outputs.commit()?;
+    if pages.len() > 1 {
+        let list: Vec<String> = pages.iter().map(|p| p.display().to_string()).collect();
+        eprintln!("pictures: a page per record: {}", list.join(", "));
+    }
     let mut summary = seda::diagnose::summary::DiagnoseSummary::new(&program.name, &r, &names);
     summary.reproduce = reproduce;
     if a.json {

@@ -76,6 +76,8 @@ pub fn run_svg(
                 .iter()
                 .find_map(|r| r.column(name).map(|c| (r.t.as_slice(), c))),
             residual: false,
+            range: None,
+            residual_range: None,
         })
         .collect();
     super::recorder_svg_string(&RecorderChart {
@@ -105,6 +107,8 @@ pub fn machine_svg(
             solution: Some((&trace.t, &trace.values[i])),
             record: None,
             residual: false,
+            range: None,
+            residual_range: None,
         })
         .collect();
     super::recorder_svg_string(&RecorderChart {
@@ -162,6 +166,8 @@ pub fn fit_svg(
             solution: Some((&ch.t, &sol[*ri][*tc])),
             record: Some((&ch.t, &ch.v)),
             residual: true,
+            range: None,
+            residual_range: None,
         })
         .collect();
     let chart = RecorderChart {
@@ -181,14 +187,49 @@ pub fn fit_svg(
 }
 
 /// The pictures of a diagnosis: the records against the diagram as given
-/// and as patched, with residual lanes; and the decay curves of records and
-/// models side by side ([`crate::diagnose::curves::decay_curves`]), when a
-/// channel has one.
+/// and as patched, with residual lanes, a page per record; and the decay
+/// curves of records and models side by side
+/// ([`crate::diagnose::curves::decay_curves`]), when a channel has one.
+///
+/// On a page, each channel has a lane "before" (the diagram as given) and
+/// "after" (as patched), each with its residual lane; the two lanes of a
+/// channel share one y-range, and so do its two residual lanes, so that a
+/// smaller residual after the patch looks smaller. The residual lanes give
+/// their RMS in the channel's unit.
 pub struct DiagnosisPictures {
-    /// The recorder picture.
-    pub chart: String,
+    /// The recorder pictures, one page per record, in the records' order
+    /// (written as `FILE.svg` for one record, `FILE-1.svg` … `FILE-N.svg`
+    /// for N > 1: see [`page_paths`]).
+    pub pages: Vec<String>,
     /// The decay-curve picture.
     pub decay: Option<String>,
+}
+
+/// Where the pages of a picture of `n` pages go, for `--plot FILE.svg`:
+/// `FILE.svg` itself for one page, `FILE-1.svg` … `FILE-n.svg` beside it
+/// for more.
+pub fn page_paths(plot: &Path, n: usize) -> Vec<std::path::PathBuf> {
+    if n <= 1 {
+        return vec![plot.to_path_buf()];
+    }
+    let stem = plot
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = plot
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "svg".into());
+    (1..=n)
+        .map(|k| plot.with_file_name(format!("{stem}-{k}.{ext}")))
+        .collect()
+}
+
+/// The largest |value| of the slices.
+fn peak<'a>(vs: impl IntoIterator<Item = &'a [f64]>) -> f64 {
+    vs.into_iter()
+        .flat_map(|v| v.iter())
+        .fold(0.0f64, |m, x| if x.is_finite() { m.max(x.abs()) } else { m })
 }
 
 /// See [`DiagnosisPictures`]. `program` is the diagram as given,
@@ -214,62 +255,71 @@ pub fn diagnosis_svgs(
             channel_index(&patched, name)?,
         ))
     };
-    let mut labels = Vec::new();
-    for (ri, rec) in records.iter().enumerate() {
-        for ch in &rec.channels {
-            let (tc, pc) = channel_pair(&ch.name)?;
-            for stage in ["before", "after"] {
-                let l = if records.len() == 1 {
-                    format!("{} {stage}", ch.name)
-                } else {
-                    format!("{}: {} {stage}", ri + 1, ch.name)
-                };
-                labels.push((ri, ch, stage, l, tc, pc));
-            }
-        }
-    }
-    let lanes: Vec<Lane> = labels
-        .iter()
-        .map(|(ri, ch, stage, l, tc, pc)| {
-            let sol = if *stage == "before" {
-                &before[*ri][*tc]
-            } else {
-                &after[*ri][*pc]
-            };
-            Lane {
-                name: l,
-                unit: &program.channels[*tc].unit,
-                solution: Some((&ch.t, sol)),
-                record: Some((&ch.t, &ch.v)),
-                residual: true,
-            }
-        })
-        .collect();
     let found: Vec<String> = report
         .findings
         .iter()
         .filter(|f| f.accepted)
         .map(|f| format!("{} ({})", f.physics, f.equation))
         .collect();
-    let chart = RecorderChart {
-        title: format!("{}: diagnosis", program.name),
-        subtitle: format!(
-            "found: {} · χ² {:.0} → {:.0} over {} samples · records {}",
-            if found.is_empty() {
-                "nothing missing".to_string()
-            } else {
-                found.join(", ")
-            },
-            report.baseline.chi2,
-            report.final_fit.chi2,
-            report.samples,
-            record_names.join(", ")
-        ),
-        lanes,
-        solution_label: "solution of the equation of motion",
-        record_label: "model test result",
+    let found = if found.is_empty() {
+        "nothing missing".to_string()
+    } else {
+        found.join(", ")
     };
-    let chart = super::recorder_svg_string(&chart)?;
+    let mut pages = Vec::new();
+    for (ri, rec) in records.iter().enumerate() {
+        let mut labels = Vec::new();
+        for ch in &rec.channels {
+            let (tc, pc) = channel_pair(&ch.name)?;
+            let (b, a) = (&before[ri][tc], &after[ri][pc]);
+            let residual = |s: &[f64]| -> Vec<f64> {
+                ch.v.iter().zip(s).map(|(v, x)| v - x).collect()
+            };
+            let range = peak([ch.v.as_slice(), b.as_slice(), a.as_slice()]);
+            let residual_range = peak([residual(b).as_slice(), residual(a).as_slice()]);
+            for (stage, sol) in [("before", b), ("after", a)] {
+                labels.push((ch, format!("{} {stage}", ch.name), tc, sol, range, residual_range));
+            }
+        }
+        let lanes: Vec<Lane> = labels
+            .iter()
+            .map(|(ch, l, tc, sol, range, residual_range)| Lane {
+                name: l,
+                unit: &program.channels[*tc].unit,
+                solution: Some((&ch.t, sol)),
+                record: Some((&ch.t, &ch.v)),
+                residual: true,
+                range: Some(*range),
+                residual_range: Some(*residual_range),
+            })
+            .collect();
+        let name = record_names
+            .get(ri)
+            .cloned()
+            .unwrap_or_else(|| rec.path.display().to_string());
+        let title = if records.len() == 1 {
+            format!("{}: diagnosis · {name} from {:.3} s", program.name, rec.t0)
+        } else {
+            format!(
+                "{}: diagnosis · record {} of {}: {name} from {:.3} s",
+                program.name,
+                ri + 1,
+                records.len(),
+                rec.t0
+            )
+        };
+        let chart = RecorderChart {
+            title,
+            subtitle: format!(
+                "found: {found} · χ² {:.0} → {:.0} over {} samples · before: as given, after: as patched, on one scale",
+                report.baseline.chi2, report.final_fit.chi2, report.samples,
+            ),
+            lanes,
+            solution_label: "solution of the equation of motion",
+            record_label: "model test result",
+        };
+        pages.push(super::recorder_svg_string(&chart)?);
+    }
     let curves = crate::diagnose::curves::decay_curves(records, &before, &after, &|name| {
         channel_pair(name).ok()
     });
@@ -290,7 +340,7 @@ pub fn diagnosis_svgs(
             &panels,
         )?)
     };
-    Ok(DiagnosisPictures { chart, decay })
+    Ok(DiagnosisPictures { pages, decay })
 }
 
 /// The wiring diagram of `file` (compiled as `program`) with the analog

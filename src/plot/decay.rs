@@ -98,7 +98,7 @@ pub fn decay_svg_string(
         chart
             .configure_mesh()
             .x_desc(format!("mean amplitude x_m{unit}"))
-            .y_desc("Δ / x_m")
+            .y_desc("Δ / x_m [-]")
             .axis_desc_style(("sans-serif", 15).into_font().color(&TEXT))
             .label_style(("sans-serif", 12).into_font().color(&TEXT))
             .bold_line_style(MAJOR.stroke_width(1))
@@ -226,8 +226,12 @@ pub fn decay_compare_svg_string(title: &str, panels: &[DecayPanel]) -> Result<St
                 .map_err(e)?;
             chart
                 .configure_mesh()
-                .x_desc("x_m")
-                .y_desc("Δ / x_m")
+                .x_desc(if p.record.unit.is_empty() {
+                    "x_m".to_string()
+                } else {
+                    format!("x_m [{}]", p.record.unit)
+                })
+                .y_desc("Δ / x_m [-]")
                 .label_style(("sans-serif", 11).into_font().color(&TEXT))
                 .bold_line_style(MAJOR.stroke_width(1))
                 .light_line_style(MINOR.stroke_width(1))

@@ -70,8 +70,16 @@ pub struct Lane<'a> {
     pub solution: Option<(&'a [f64], &'a [f64])>,
     /// A recording drawn in the same lane: (t, value).
     pub record: Option<(&'a [f64], &'a [f64])>,
-    /// A residual lane (record − solution) drawn under this one.
+    /// A residual lane (record − solution) drawn under this one, with the
+    /// residual's RMS written in it.
     pub residual: bool,
+    /// The lane's half-range (same unit; the lane spans ±range about zero)
+    /// when it must match other lanes, e.g. the same channel before and
+    /// after a diagnosis; `None`: the largest |value| of its own traces. A
+    /// range smaller than the traces is widened to them.
+    pub range: Option<f64>,
+    /// The residual lane's half-range, as [`Lane::range`].
+    pub residual_range: Option<f64>,
 }
 
 /// What goes on the chart.
@@ -239,6 +247,9 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
             for (_, v) in l.solution.iter().chain(l.record.iter()) {
                 vmax = v.iter().fold(vmax, |m, x| m.max(x.abs()));
             }
+            if let Some(r) = l.range.filter(|r| r.is_finite()) {
+                vmax = vmax.max(r);
+            }
             draw_lane(
                 area,
                 l.name,
@@ -262,8 +273,12 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
                         .zip(vr)
                         .map(|(&t, &v)| v - interp(ts, vs, t))
                         .collect();
-                    let rmax = res.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    let mut rmax = res.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    if let Some(r) = l.residual_range.filter(|r| r.is_finite()) {
+                        rmax = rmax.max(r);
+                    }
                     let label = "residual".to_string();
+                    let note = format!("rms {} {}", sig3(rms(&res)), l.unit);
                     draw_lane(
                         area,
                         &label,
@@ -274,12 +289,52 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
                         &[(Some((tr, &res)), INK_RECORD, false)],
                         last,
                     )?;
+                    draw_note(area, note.trim_end())?;
                 }
             }
         }
         root.present().map_err(e)?;
     }
     Ok(svg)
+}
+
+/// The root mean square of `v` (NaN when empty).
+pub fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+}
+
+/// `v` with three significant digits (plain between 1e-3 and 1e5).
+pub fn sig3(v: f64) -> String {
+    let a = v.abs();
+    if !v.is_finite() || v == 0.0 {
+        format!("{v}")
+    } else if (1e-3..1e5).contains(&a) {
+        let decimals = (2.0 - a.log10().floor()).max(0.0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+/// A note in the top right corner of a lane, inside its plot area (the
+/// lane's margins and label areas as in [`draw_lane`]).
+fn draw_note<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    note: &str,
+) -> Result<(), PlotError> {
+    let (w, _) = area.dim_in_pixel();
+    area.draw(&Text::new(
+        note.to_string(),
+        (w as i32 - 34, 14),
+        ("sans-serif", 13)
+            .into_font()
+            .color(&TEXT)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Right,
+                plotters::style::text_anchor::VPos::Top,
+            )),
+    ))
+    .map_err(|x| PlotError::Draw(format!("{x:?}")))
 }
 
 type Series<'a> = (Option<(&'a [f64], &'a [f64])>, RGBColor, bool);

@@ -720,7 +720,7 @@ pub fn coefficient_plot_svg(
         .iter()
         .map(|e| CoefficientPanel {
             title: e.title.to_string(),
-            y_label: e.label.to_string(),
+            y_label: format!("{} [-]", e.label),
             points: results
                 .iter()
                 .map(|r| (x(r), (e.get)(&r.coefficients) * e.factor))
@@ -744,7 +744,7 @@ pub fn coefficient_plot_svg(
         .map_or(1.0, |r| r.coefficients.c55 / (rho * g));
     panels.push(CoefficientPanel {
         title: "wave force".into(),
-        y_label: "|F3| / ρgA_wζ".into(),
+        y_label: "|F3| / ρgA_wζ [-]".into(),
         points: results
             .iter()
             .map(|r| (x(r), r.f3.norm() / (rho * g * aw)))
@@ -753,7 +753,7 @@ pub fn coefficient_plot_svg(
     });
     panels.push(CoefficientPanel {
         title: "wave moment".into(),
-        y_label: "|F5| / ρgI_w kζ".into(),
+        y_label: "|F5| / ρgI_w kζ [-]".into(),
         points: results
             .iter()
             .map(|r| (x(r), r.f5.norm() / (rho * g * iw * r.k)))
@@ -762,13 +762,13 @@ pub fn coefficient_plot_svg(
     });
     panels.push(CoefficientPanel {
         title: "heave RAO".into(),
-        y_label: "|z| / ζ".into(),
+        y_label: "|z| / ζ [-]".into(),
         points: results.iter().map(|r| (x(r), r.rao_heave().0)).collect(),
         marks: Vec::new(),
     });
     panels.push(CoefficientPanel {
         title: "pitch RAO".into(),
-        y_label: "|θ| / kζ".into(),
+        y_label: "|θ| / kζ [-]".into(),
         points: results.iter().map(|r| (x(r), r.rao_pitch().0)).collect(),
         marks: Vec::new(),
     });
@@ -793,7 +793,7 @@ pub fn coefficient_plot_svg(
     crate::plot::coefficients_svg_string(
         &format!("Strip-theory coefficients — {}", hull.name),
         &sub,
-        "ω_e √(L/g)",
+        "ω_e √(L/g) [-]",
         &panels,
         4,
     )

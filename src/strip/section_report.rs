@@ -226,7 +226,7 @@ impl SectionReport {
         let panel = |title: &str, y: &str, f: &dyn Fn(&SectionCoefficients) -> f64| {
             crate::plot::CoefficientPanel {
                 title: title.into(),
-                y_label: y.into(),
+                y_label: format!("{y} [-]"),
                 points: xs
                     .iter()
                     .zip(&self.heave)
@@ -247,7 +247,7 @@ impl SectionReport {
         let sr_panel = |title: &str, y: &str, f: &dyn Fn(&SwayRollCoefficients) -> f64| {
             crate::plot::CoefficientPanel {
                 title: title.into(),
-                y_label: y.into(),
+                y_label: format!("{y} [-]"),
                 points: xs.iter().zip(&self.sr).map(|(x, r)| (*x, f(r))).collect(),
                 marks: Vec::new(),
             }
@@ -292,7 +292,7 @@ impl SectionReport {
                 self.mapping.a,
                 self.added_mass_infinite_frequency / norm
             ),
-            "ξ = ω² (B/2) / g",
+            "ξ = ω² (B/2) / g [-]",
             &panels,
             3,
         )

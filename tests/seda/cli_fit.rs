@@ -141,7 +141,7 @@ fn decay_reports_the_decay_coefficients() {
     assert!(j["equivalent"][0]["bertin_n"].as_f64().is_some());
     // the decay curve Δ/x_m over the measured points, and the half periods
     let pic = Svg::read(&svg);
-    assert_eq!(pic.y_labels(), ["Δ / x_m", "half period [s]"]);
+    assert_eq!(pic.y_labels(), ["Δ / x_m [-]", "half period [s]"]);
     pic.assert_texts(&[
         "Decay of phi",
         "Δ = a x_m + b x_m²",
@@ -283,28 +283,34 @@ fn diagnose_reports_in_json_and_writes_a_runnable_patched_diagram() {
     for p in j["final_pots"].as_array().unwrap() {
         assert!(p["robust_stderr"].is_number(), "{p}");
     }
-    // before and after, with residuals, for each record and channel
-    let pic = Svg::read(&svg);
-    let lanes = pic.y_labels();
-    assert_eq!(lanes.len(), 16, "{lanes:?}");
-    for want in [
-        "1: z before [m]",
-        "1: z after [m]",
-        "2: theta before [rad]",
-        "2: theta after [rad]",
-    ] {
-        assert!(lanes.contains(&want), "{want} not in {lanes:?}");
+    // before and after, with residuals, for each channel: a page per record
+    assert!(!svg.exists(), "two records give pages, not {}", svg.display());
+    for (k, record) in [(1, "test1.csv"), (2, "test2.csv")] {
+        let pic = Svg::read(&svg.with_file_name(format!("diagnosed-{k}.svg")));
+        let lanes = pic.y_labels();
+        assert_eq!(lanes.len(), 8, "{lanes:?}");
+        for want in [
+            "z before [m]",
+            "z after [m]",
+            "theta before [rad]",
+            "theta after [rad]",
+            "residual [rad]",
+        ] {
+            assert!(lanes.contains(&want), "{want} not in {lanes:?}");
+        }
+        pic.assert_texts(&[
+            &format!("diagnosis · record {k} of 2"),
+            record,
+            "found: coulomb_friction (z)",
+            "model test result",
+            "rms ",
+        ]);
+        assert_eq!(pic.plot_areas().len(), 8);
+        assert_eq!(pic.assert_curves_inside(100, 0.95), 8);
     }
-    pic.assert_texts(&[
-        "diagnosis",
-        "found: coulomb_friction (z)",
-        "model test result",
-    ]);
-    assert_eq!(pic.plot_areas().len(), 16);
-    assert_eq!(pic.assert_curves_inside(100, 0.95), 16);
     // and the decay curves beside it: a panel per record and channel
     let decay = Svg::read(&svg.with_file_name("diagnosed_decay.svg"));
-    assert_eq!(decay.y_labels(), ["Δ / x_m"; 4]);
+    assert_eq!(decay.y_labels(), ["Δ / x_m [-]"; 4]);
     decay.assert_texts(&[
         "record 1: z",
         "record 2: theta",

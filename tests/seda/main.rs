@@ -34,9 +34,15 @@ mod e1;
 mod engine_physics;
 /// Pot fitting and decay analysis against known answers.
 mod fit;
+/// Every subcommand's `--help` (examples that run, every flag described),
+/// the completion scripts and man pages.
+mod help;
 /// Hostile input by machine: mutated files and numeric flags (proptest,
 /// fixed seed, bounded cases).
 mod hostile;
+/// What the pictures show: before and after on one scale, a page per
+/// record, legends and clear labels, a unit on every axis.
+mod pictures;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.

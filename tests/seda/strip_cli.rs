@@ -221,7 +221,7 @@ fn section_command_lewis_form() {
     let pic = Svg::read(&svg);
     assert_eq!(
         pic.y_labels(),
-        ["m′ / (ρπ(B/2)²/2)", "N′ / (ρπ(B/2)²/2 ω)", "Ā"]
+        ["m′ / (ρπ(B/2)²/2) [-]", "N′ / (ρπ(B/2)²/2 ω) [-]", "Ā [-]"]
     );
     pic.assert_texts(&[
         "Ursell–Tasai",
@@ -363,18 +363,18 @@ fn strip_plot_with_a_fit_marked() {
     assert_eq!(
         pic.y_labels(),
         [
-            "A33/ρ∇",
-            "B33/ρ∇ √(L/g)",
-            "A35/ρ∇L",
-            "B35/ρ∇L √(L/g)",
-            "A53/ρ∇L",
-            "B53/ρ∇L √(L/g)",
-            "A55/ρ∇L²",
-            "B55/ρ∇L² √(L/g)",
-            "|F3| / ρgA_wζ",
-            "|F5| / ρgI_w kζ",
-            "|z| / ζ",
-            "|θ| / kζ"
+            "A33/ρ∇ [-]",
+            "B33/ρ∇ √(L/g) [-]",
+            "A35/ρ∇L [-]",
+            "B35/ρ∇L √(L/g) [-]",
+            "A53/ρ∇L [-]",
+            "B53/ρ∇L √(L/g) [-]",
+            "A55/ρ∇L² [-]",
+            "B55/ρ∇L² √(L/g) [-]",
+            "|F3| / ρgA_wζ [-]",
+            "|F5| / ρgI_w kζ [-]",
+            "|z| / ζ [-]",
+            "|θ| / kζ [-]"
         ]
     );
     pic.assert_texts(&[
@@ -386,6 +386,7 @@ fn strip_plot_with_a_fit_marked() {
     ]);
     assert_eq!(pic.plot_areas().len(), 12);
     assert_eq!(pic.assert_curves_inside(21, 0.9), 12);
-    assert_eq!(pic.circles, 4);
-    assert_eq!(pic.texts.iter().filter(|t| t.content == "fit").count(), 4);
+    // four marks and the legend's entry, each named
+    assert_eq!(pic.circles, 5);
+    assert_eq!(pic.texts.iter().filter(|t| t.content == "fit").count(), 5);
 }

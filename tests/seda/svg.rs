@@ -17,6 +17,28 @@ use std::path::Path;
 pub struct Text {
     pub content: String,
     pub rotated: bool,
+    /// The anchor point (NaN where the element has none).
+    pub x: f64,
+    pub y: f64,
+    /// `start`, `middle` or `end` (empty where not given).
+    pub anchor: String,
+    /// Font size (px; NaN where not given).
+    pub size: f64,
+}
+
+impl Text {
+    /// An estimate of the text's box (left, top, right, bottom): about
+    /// 0.6 of the font size per character, the font size high, centred on
+    /// the anchor's line.
+    pub fn bounds(&self) -> [f64; 4] {
+        let w = 0.6 * self.size * self.content.chars().count() as f64;
+        let (l, r) = match self.anchor.as_str() {
+            "end" => (self.x - w, self.x),
+            "middle" => (self.x - w / 2.0, self.x + w / 2.0),
+            _ => (self.x, self.x + w),
+        };
+        [l, self.y - self.size / 2.0, r, self.y + self.size / 2.0]
+    }
 }
 
 /// A rectangle in picture coordinates (y downwards).
@@ -56,6 +78,8 @@ pub struct Svg {
     /// The `<path …>` tags, attributes and all.
     pub paths: Vec<String>,
     pub circles: usize,
+    /// The circles as (cx, cy, r), in document order.
+    pub circle_list: Vec<(f64, f64, f64)>,
 }
 
 fn attr(tag: &str, name: &str) -> Option<String> {
@@ -133,6 +157,7 @@ impl Svg {
             lines: Vec::new(),
             paths: Vec::new(),
             circles: 0,
+            circle_list: Vec::new(),
         };
         let mut rest = s;
         while let Some(i) = rest.find('<') {
@@ -155,6 +180,10 @@ impl Svg {
                     svg.texts.push(Text {
                         content: decode(content.trim()),
                         rotated: attr(tag, "transform").is_some_and(|t| t.contains("rotate")),
+                        x: num(tag, "x"),
+                        y: num(tag, "y"),
+                        anchor: attr(tag, "text-anchor").unwrap_or_default(),
+                        size: num(tag, "font-size"),
                     });
                 }
                 "polyline" => {
@@ -175,7 +204,11 @@ impl Svg {
                     num(tag, "y2"),
                 ]),
                 "path" => svg.paths.push(tag.to_string()),
-                "circle" => svg.circles += 1,
+                "circle" => {
+                    svg.circles += 1;
+                    svg.circle_list
+                        .push((num(tag, "cx"), num(tag, "cy"), num(tag, "r")));
+                }
                 _ => {}
             }
         }
@@ -204,6 +237,17 @@ impl Svg {
             .iter()
             .filter(|t| t.rotated)
             .map(|t| t.content.as_str())
+            .collect()
+    }
+
+    /// The numbers written left of a plot area, level with it: its y-axis
+    /// tick labels, top to bottom.
+    pub fn y_ticks(&self, area: &Area) -> Vec<f64> {
+        self.texts
+            .iter()
+            .filter(|t| !t.rotated && t.x <= area.left + 1.0 && t.x >= area.left - 60.0)
+            .filter(|t| t.y >= area.top - 6.0 && t.y <= area.bottom + 6.0)
+            .filter_map(|t| t.content.parse::<f64>().ok())
             .collect()
     }
 
