@@ -13,6 +13,8 @@ use crate::record::Trimmed;
 pub struct DecayCurves {
     /// `channel`, or `record N: channel` for several records.
     pub title: String,
+    /// The record channel's name.
+    pub channel: String,
     /// The record's decay analysis.
     pub record: DecayReport,
     /// The diagram as given, at the record's samples (if it decays).
@@ -56,6 +58,7 @@ pub fn decay_curves(
                 } else {
                     format!("record {}: {}", ri + 1, ch.name)
                 },
+                channel: ch.name.clone(),
                 record,
                 before: model(before, tc),
                 after: model(after, pc),

@@ -320,9 +320,21 @@ pub fn diagnosis_svgs(
         };
         pages.push(super::recorder_svg_string(&chart)?);
     }
-    let curves = crate::diagnose::curves::decay_curves(records, &before, &after, &|name| {
+    let mut curves = crate::diagnose::curves::decay_curves(records, &before, &after, &|name| {
         channel_pair(name).ok()
     });
+    // x_m in the channel's unit (the diagram's)
+    for c in &mut curves {
+        if let Ok(i) = channel_index(program, &c.channel) {
+            let unit = program.channels[i].unit.clone();
+            for r in [Some(&mut c.record), c.before.as_mut(), c.after.as_mut()]
+                .into_iter()
+                .flatten()
+            {
+                r.unit = unit.clone();
+            }
+        }
+    }
     let panels: Vec<DecayPanel> = curves
         .iter()
         .map(|c| DecayPanel {

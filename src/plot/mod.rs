@@ -354,6 +354,9 @@ fn draw_lane<DB: DrawingBackend>(
     // Symmetric about zero, as a recorder pen centred on its zero line.
     // About one labelled division per 35 px of lane height.
     let (_, h) = area.dim_in_pixel();
+    // the last lane's area also holds the footer (16 px): the same ticks
+    // as the lanes above it of the same height
+    let h = if last { h.saturating_sub(16) } else { h };
     let v_step = nice_step(2.0 * vmax.max(1e-300), (h as f64 / 35.0).clamp(2.0, 6.0));
     let top = (vmax / v_step).ceil().max(1.0) * v_step;
     let mut chart = ChartBuilder::on(area)

@@ -62,7 +62,10 @@ fn every_subcommand_has_examples_and_every_argument_a_description() {
         for (k, l) in lines.iter().enumerate() {
             let t = l.trim_start();
             let is_arg = l.starts_with("  ")
-                && (t.starts_with('-') || t.starts_with('<') || t.starts_with('['));
+                && (t.starts_with('-') || t.starts_with('<') || t.starts_with('['))
+                && !t.starts_with("[default")
+                && !t.starts_with("[possible")
+                && !t.starts_with("[aliases");
             if !is_arg {
                 continue;
             }
@@ -152,7 +155,7 @@ fn the_bash_completion_names_every_subcommand_and_its_flags() {
     assert_eq!(code, 0, "{err}");
     for cmd in subcommands() {
         assert!(
-            script.contains(&format!("seda__{}", cmd.replace('-', "__"))),
+            script.contains(&format!("seda__subcmd__{cmd})")),
             "bash completion lacks {cmd}"
         );
     }
@@ -168,13 +171,16 @@ fn the_bash_completion_names_every_subcommand_and_its_flags() {
     assert_eq!(code, 2, "{err}");
 }
 
-/// The first flag (`--name`) of a subcommand's `--help`, other than --help.
+/// The first flag (`--name`) of a subcommand's `--help` other than
+/// `--help` (which commands with only a positional argument name).
 fn a_flag(cmd: &str) -> String {
     let (_, help, _) = seda(&[cmd, "--help"]);
-    help.split_whitespace()
+    let options = help.split("Options:").nth(1).unwrap_or("");
+    options
+        .split_whitespace()
         .map(|w| w.trim_end_matches(','))
         .find(|w| w.starts_with("--") && *w != "--help" && w.len() > 2)
-        .unwrap_or_else(|| panic!("{cmd}: no flag"))
+        .unwrap_or("--help")
         .to_string()
 }
 
