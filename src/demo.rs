@@ -375,9 +375,7 @@ impl Demo<'_> {
             )?;
         }
         let pages: Vec<String> = pages.iter().map(|p| p.display().to_string()).collect();
-        self.summary
-            .lines
-            .push(format!("  → {}", pages.join(", ")));
+        self.summary.lines.push(format!("  → {}", pages.join(", ")));
         Ok(())
     }
 }

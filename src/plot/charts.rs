@@ -227,9 +227,9 @@ pub fn page_paths(plot: &Path, n: usize) -> Vec<std::path::PathBuf> {
 
 /// The largest |value| of the slices.
 fn peak<'a>(vs: impl IntoIterator<Item = &'a [f64]>) -> f64 {
-    vs.into_iter()
-        .flat_map(|v| v.iter())
-        .fold(0.0f64, |m, x| if x.is_finite() { m.max(x.abs()) } else { m })
+    vs.into_iter().flat_map(|v| v.iter()).fold(0.0f64, |m, x| {
+        if x.is_finite() { m.max(x.abs()) } else { m }
+    })
 }
 
 /// See [`DiagnosisPictures`]. `program` is the diagram as given,
@@ -272,13 +272,19 @@ pub fn diagnosis_svgs(
         for ch in &rec.channels {
             let (tc, pc) = channel_pair(&ch.name)?;
             let (b, a) = (&before[ri][tc], &after[ri][pc]);
-            let residual = |s: &[f64]| -> Vec<f64> {
-                ch.v.iter().zip(s).map(|(v, x)| v - x).collect()
-            };
+            let residual =
+                |s: &[f64]| -> Vec<f64> { ch.v.iter().zip(s).map(|(v, x)| v - x).collect() };
             let range = peak([ch.v.as_slice(), b.as_slice(), a.as_slice()]);
             let residual_range = peak([residual(b).as_slice(), residual(a).as_slice()]);
             for (stage, sol) in [("before", b), ("after", a)] {
-                labels.push((ch, format!("{} {stage}", ch.name), tc, sol, range, residual_range));
+                labels.push((
+                    ch,
+                    format!("{} {stage}", ch.name),
+                    tc,
+                    sol,
+                    range,
+                    residual_range,
+                ));
             }
         }
         let lanes: Vec<Lane> = labels
@@ -298,21 +304,20 @@ pub fn diagnosis_svgs(
             .cloned()
             .unwrap_or_else(|| rec.path.display().to_string());
         let title = if records.len() == 1 {
-            format!("{}: diagnosis · {name} from {:.3} s", program.name, rec.t0)
+            format!("{}: diagnosis", program.name)
         } else {
             format!(
-                "{}: diagnosis · record {} of {}: {name} from {:.3} s",
+                "{}: diagnosis · record {} of {}",
                 program.name,
                 ri + 1,
-                records.len(),
-                rec.t0
+                records.len()
             )
         };
         let chart = RecorderChart {
             title,
             subtitle: format!(
-                "found: {found} · χ² {:.0} → {:.0} over {} samples · before: as given, after: as patched, on one scale",
-                report.baseline.chi2, report.final_fit.chi2, report.samples,
+                "{name} from {:.3} s · found: {found} · χ² {:.0} → {:.0} over {} samples · before: as given, after: as patched, on one scale",
+                rec.t0, report.baseline.chi2, report.final_fit.chi2, report.samples,
             ),
             lanes,
             solution_label: "solution of the equation of motion",

@@ -70,7 +70,14 @@ pub(crate) fn place_labels(
 ) -> Vec<(i32, i32, bool)> {
     let marker_boxes: Vec<[i32; 4]> = markers
         .iter()
-        .map(|&(x, y)| [x - MARK_R - 1, y - MARK_R - 1, x + MARK_R + 1, y + MARK_R + 1])
+        .map(|&(x, y)| {
+            [
+                x - MARK_R - 1,
+                y - MARK_R - 1,
+                x + MARK_R + 1,
+                y + MARK_R + 1,
+            ]
+        })
         .collect();
     let mut placed: Vec<[i32; 4]> = Vec::new();
     let mut out = Vec::new();

@@ -284,7 +284,11 @@ fn diagnose_reports_in_json_and_writes_a_runnable_patched_diagram() {
         assert!(p["robust_stderr"].is_number(), "{p}");
     }
     // before and after, with residuals, for each channel: a page per record
-    assert!(!svg.exists(), "two records give pages, not {}", svg.display());
+    assert!(
+        !svg.exists(),
+        "two records give pages, not {}",
+        svg.display()
+    );
     for (k, record) in [(1, "test1.csv"), (2, "test2.csv")] {
         let pic = Svg::read(&svg.with_file_name(format!("diagnosed-{k}.svg")));
         let lanes = pic.y_labels();

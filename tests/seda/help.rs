@@ -159,7 +159,13 @@ fn the_bash_completion_names_every_subcommand_and_its_flags() {
             "bash completion lacks {cmd}"
         );
     }
-    for flag in ["--record", "--unit-system", "--plot", "--json", "--vocabulary"] {
+    for flag in [
+        "--record",
+        "--unit-system",
+        "--plot",
+        "--json",
+        "--vocabulary",
+    ] {
         assert!(script.contains(flag), "bash completion lacks {flag}");
     }
     for shell in ["zsh", "fish", "elvish", "powershell"] {
@@ -190,7 +196,10 @@ fn man_pages_name_every_subcommand_and_its_flags_and_never_overwrite_other_files
     let d = dir.to_str().unwrap();
     let (code, out, err) = seda(&["man", d]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("15 man pages") || out.contains("man pages"), "{out}");
+    assert!(
+        out.contains("15 man pages") || out.contains("man pages"),
+        "{out}"
+    );
     let main = std::fs::read_to_string(dir.join("seda.1")).unwrap();
     assert!(main.contains(".TH seda 1"), "{}", &main[..200]);
     for cmd in subcommands() {

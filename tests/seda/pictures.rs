@@ -95,7 +95,10 @@ fn diagnosis_of_six_records_has_a_page_each_with_before_and_after_on_one_scale()
         for (before, after) in [(0, 2), (1, 3), (4, 6), (5, 7)] {
             let (tb, ta) = (pic.y_ticks(&areas[before]), pic.y_ticks(&areas[after]));
             assert!(tb.len() >= 3, "lane {before}: ticks {tb:?}");
-            assert_eq!(tb, ta, "page {k}: lanes {before} and {after} differ in range");
+            assert_eq!(
+                tb, ta,
+                "page {k}: lanes {before} and {after} differ in range"
+            );
             // the range is symmetric about the zero line
             let top = tb.iter().cloned().fold(f64::MIN, f64::max);
             let bottom = tb.iter().cloned().fold(f64::MAX, f64::min);
@@ -124,7 +127,9 @@ fn diagnosis_of_six_records_has_a_page_each_with_before_and_after_on_one_scale()
 /// marker and no other name.
 #[test]
 fn coefficient_marks_have_a_legend_and_names_clear_of_the_markers() {
-    let curve: Vec<(f64, f64)> = (0..=40).map(|i| (i as f64 * 0.1, 1.0 + 0.1 * i as f64)).collect();
+    let curve: Vec<(f64, f64)> = (0..=40)
+        .map(|i| (i as f64 * 0.1, 1.0 + 0.1 * i as f64))
+        .collect();
     let panels = vec![
         CoefficientPanel {
             title: "added mass".into(),
@@ -140,7 +145,10 @@ fn coefficient_marks_have_a_legend_and_names_clear_of_the_markers() {
             title: "damping".into(),
             y_label: "B33/ρ∇ √(L/g) [-]".into(),
             points: curve,
-            marks: vec![(1.0, 2.0, " Motora".into()), (1.05, 2.02, " Hallberg".into())],
+            marks: vec![
+                (1.0, 2.0, " Motora".into()),
+                (1.05, 2.02, " Hallberg".into()),
+            ],
         },
     ];
     let pic = Svg::parse(
@@ -190,19 +198,31 @@ fn coefficient_marks_have_a_legend_and_names_clear_of_the_markers() {
             );
         }
         for m in &names[i + 1..] {
-            assert!(!overlap(b, m.bounds()), "`{}` and `{}` overlap", n.content, m.content);
+            assert!(
+                !overlap(b, m.bounds()),
+                "`{}` and `{}` overlap",
+                n.content,
+                m.content
+            );
         }
         // and beside a marker
         let near = markers
             .iter()
             .map(|&&(cx, cy, _)| ((n.x - cx).powi(2) + (n.y - cy).powi(2)).sqrt())
             .fold(f64::INFINITY, f64::min);
-        assert!(near < 40.0, "`{}` is {near} px from every marker", n.content);
+        assert!(
+            near < 40.0,
+            "`{}` is {near} px from every marker",
+            n.content
+        );
     }
     // every axis with its unit
     assert_eq!(pic.y_labels(), ["A33/ρ∇ [-]", "B33/ρ∇ √(L/g) [-]"]);
     assert_eq!(
-        pic.texts.iter().filter(|t| t.content == "ω_e √(L/g) [-]").count(),
+        pic.texts
+            .iter()
+            .filter(|t| t.content == "ω_e √(L/g) [-]")
+            .count(),
         2
     );
 }
