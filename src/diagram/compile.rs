@@ -180,7 +180,16 @@ fn finish(path: &Path, src: &str, parsed: &Parsed, fold: bool) -> Result<Compile
         src,
         diags: parsed.diagnostics.clone(),
     };
-    let program = build_with(&mut ctx, &parsed.diagram, &parsed.broken, fold);
+    let loaded;
+    let diagram = if super::data::needs_loading(&parsed.diagram) {
+        let mut d = parsed.diagram.clone();
+        super::data::load(&mut d, path, &mut ctx.diags);
+        loaded = d;
+        &loaded
+    } else {
+        &parsed.diagram
+    };
+    let program = build_with(&mut ctx, diagram, &parsed.broken, fold);
     match program {
         Some(program) if !ctx.diags.has_errors() => Ok(Compiled {
             program,
@@ -423,6 +432,8 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
     let mut nodes: Vec<Node> = vec![Node::Dead; n_blocks];
     let mut states: Vec<State> = Vec::new();
     let mut state_inputs: Vec<Vec<(u32, Expr)>> = Vec::new();
+    let mut tables: Vec<crate::model::Table> = Vec::new();
+    let mut limits: Vec<(usize, u32, u32)> = Vec::new();
     for (i, b) in blocks.iter().enumerate() {
         let id = b.id.as_str();
         let owner = format!("block `{id}`");
@@ -516,6 +527,124 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
                 });
             }
             Kind::Time => nodes[i] = Node::Op(Op::Time { out: slot }),
+            Kind::Table {
+                points,
+                point_locs,
+                file,
+                interpolation,
+                points_at,
+                ..
+            } => {
+                if points.is_empty() && file.is_some() {
+                    continue; // the file could not be read (reported)
+                }
+                match crate::model::Table::new(points, *interpolation) {
+                    Ok(t) => {
+                        tables.push(t);
+                        nodes[i] = Node::Op(Op::Table {
+                            out: slot,
+                            input: ins[0].slot,
+                            table: tables.len() as u32 - 1,
+                            negate: ins[0].sign < 0.0,
+                        });
+                    }
+                    Err(e) => {
+                        let index = match e {
+                            crate::model::TableError::NotFinite { index, .. }
+                            | crate::model::TableError::NotIncreasing { index, .. } => Some(index),
+                            crate::model::TableError::TooFew(_) => None,
+                        };
+                        let at = index.and_then(|k| point_locs.get(k).copied());
+                        let pos = match (file, at) {
+                            (Some(f), Some(l)) if l.is_known() => {
+                                Some(Pos::new(&f.path, l.line as usize, l.column as usize))
+                            }
+                            (_, Some(l)) if l.is_known() => ctx.pos(&l),
+                            _ => ctx.pos(points_at),
+                        };
+                        let help = match e {
+                            crate::model::TableError::NotIncreasing { .. } => {
+                                "sort the points by x; every x must be larger than the one before (a table is a function of its input)"
+                            }
+                            crate::model::TableError::TooFew(_) => {
+                                "give at least two points [x, y]"
+                            }
+                            crate::model::TableError::NotFinite { .. } => "give finite numbers",
+                        };
+                        ctx.diags
+                            .push(Diagnostic::error(pos, format!("{owner}: {e}")).with_help(help));
+                        continue;
+                    }
+                }
+            }
+            Kind::Record {
+                file,
+                column,
+                interpolation,
+                gain,
+                time_scale,
+                samples,
+                ..
+            } => {
+                if samples.is_empty() {
+                    continue; // the record could not be read (reported)
+                }
+                let scaled: Vec<[f64; 2]> = samples
+                    .iter()
+                    .map(|&[t, v]| [t * time_scale, gain * v])
+                    .collect();
+                match crate::model::Table::new(&scaled, *interpolation) {
+                    Ok(t) => {
+                        let (t0, t1) = t.span();
+                        let tol = 1e-9 * (1.0 + t1.abs());
+                        if t0 > tol || t1 < t_end - tol {
+                            ctx.error(
+                                &file.at,
+                                format!(
+                                    "{owner}: the record's column `{column}` covers t = {t0} … {t1} s{}, but the run goes from 0 to {t_end} s",
+                                    if *time_scale != 1.0 { " (time scale applied)" } else { "" }
+                                ),
+                                Some(format!(
+                                    "a record is played back, not extrapolated: set `run.t_end` ≤ {t1}, or use a record that starts at t ≤ 0 and lasts the run"
+                                )),
+                            );
+                            continue;
+                        }
+                        tables.push(t);
+                        nodes[i] = Node::Op(Op::Playback {
+                            out: slot,
+                            table: tables.len() as u32 - 1,
+                        });
+                    }
+                    Err(e) => {
+                        ctx.error(
+                            &file.at,
+                            format!("{owner}: the record cannot be played back: {e}"),
+                            Some("check the record's time column and the column's values".into()),
+                        );
+                        continue;
+                    }
+                }
+            }
+            Kind::Limiter { min, max, .. } => {
+                let lo = coef_expr(ctx, min, &format!("{owner}: min"), &mut pot_used);
+                let hi = coef_expr(ctx, max, &format!("{owner}: max"), &mut pot_used);
+                let (Some(lo), Some(hi)) = (lo, hi) else {
+                    continue;
+                };
+                coefs.push(lo);
+                let lo = coefs.len() as u32 - 1;
+                coefs.push(hi);
+                let hi = coefs.len() as u32 - 1;
+                limits.push((i, lo, hi));
+                nodes[i] = Node::Op(Op::Limit {
+                    out: slot,
+                    input: ins[0].slot,
+                    lo,
+                    hi,
+                    negate: ins[0].sign < 0.0,
+                });
+            }
         }
     }
 
@@ -789,6 +918,7 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
             sample,
             limit,
         },
+        tables,
     };
     // Non-finite pot values (e.g. 1/a_z with a_z = 0) are errors at the pot.
     let values = program.pot_values(&[]);
@@ -798,6 +928,23 @@ fn build_with(ctx: &mut Ctx, file: &Diagram, broken: &[String], fold: bool) -> O
                 &pot_locs[i],
                 format!("pot `{}` evaluates to {v}", pot_names[i]),
                 Some("check the expression and the pots it uses (a division by zero?)".into()),
+            );
+        }
+    }
+    // A limiter's limits in order (with the diagram's pot values; a fit
+    // that moves them is checked when the pots are bound).
+    let k: Vec<f64> = program.coefs.iter().map(|c| c.eval(&values)).collect();
+    for &(b, lo, hi) in &limits {
+        if k[lo as usize] > k[hi as usize]
+            && let Kind::Limiter { min, .. } = &blocks[b].kind
+        {
+            ctx.error(
+                &min.at,
+                format!(
+                    "block `{}`: the limiter's min {} is above its max {}",
+                    blocks[b].id, k[lo as usize], k[hi as usize]
+                ),
+                Some("swap `min` and `max`, or correct the pots they name".into()),
             );
         }
     }
@@ -932,6 +1079,13 @@ fn extend(
         if run.limit.is_none() {
             program.run.limit = limit;
         }
+        if let Err(e) = program.check_playback(program.run.t_end) {
+            ctx.error(
+                &run.at.t_end,
+                e.to_string(),
+                Some("a record is played back, not extrapolated: shorten the run".into()),
+            );
+        }
     }
     if let Some(n) = &file.name {
         program.name = n.clone();
@@ -981,7 +1135,9 @@ impl Node {
         match self {
             Node::Lin(l) => l.iter().map(|(s, _)| *s).collect(),
             Node::Op(Op::Mul { a, b, .. }) => vec![*a, *b],
-            Node::Op(Op::Func { input, .. }) => vec![*input],
+            Node::Op(Op::Func { input, .. })
+            | Node::Op(Op::Table { input, .. })
+            | Node::Op(Op::Limit { input, .. }) => vec![*input],
             _ => Vec::new(),
         }
     }
@@ -1271,6 +1427,9 @@ fn retarget(op: &Op, _from: u32, to: u32) -> Op {
         Op::Lin { out, .. }
         | Op::Mul { out, .. }
         | Op::Func { out, .. }
+        | Op::Table { out, .. }
+        | Op::Playback { out, .. }
+        | Op::Limit { out, .. }
         | Op::Const { out, .. }
         | Op::Time { out } => {
             *out = to;

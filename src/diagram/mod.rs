@@ -13,6 +13,7 @@
 //! not coded here.
 
 pub mod compile;
+mod data;
 
 /// Pot expressions live in the model; kept here under their old path.
 pub use crate::model::expr;
@@ -92,6 +93,11 @@ fn load_flat_nested(path: &Path, depth: usize) -> Result<Diagram, DiagramError> 
         text: text.to_string(),
     };
     let mut file = yaml::read(path, &text).map_err(|d| invalid(d, &text))?;
+    let mut diags = Diagnostics::default();
+    data::load(&mut file, path, &mut diags);
+    if diags.has_errors() {
+        return Err(invalid(diags, &text));
+    }
     if let Some(base) = file.extends.take() {
         if depth > 8 {
             let d = Diagnostic::error(

@@ -683,6 +683,42 @@ impl Kernel {
                     let o = out as usize * l;
                     sig[o..o + l].fill(t);
                 }
+                BOp::Playback { out, table } => {
+                    let v = p.tables[table as usize].eval(t);
+                    let o = out as usize * l;
+                    sig[o..o + l].fill(v);
+                }
+                BOp::Table {
+                    out,
+                    input,
+                    table,
+                    negate,
+                } => {
+                    let tb = &p.tables[table as usize];
+                    for bl in 0..nb {
+                        let x = get(sig, input, l, bl);
+                        let g = map1(x, |v| tb.eval(if negate { -v } else { v }));
+                        put(sig, out, l, bl, g);
+                    }
+                }
+                BOp::Limit {
+                    out,
+                    input,
+                    first,
+                    negate,
+                } => {
+                    for bl in 0..nb {
+                        let x = get(sig, input, l, bl);
+                        let lo = get(kk, first, l, bl);
+                        let hi = get(kk, first + 1, l, bl);
+                        let mut g = [0.0; W];
+                        for w in 0..W {
+                            let v = if negate { -x[w] } else { x[w] };
+                            g[w] = super::machine::limit(v, lo[w], hi[w]);
+                        }
+                        put(sig, out, l, bl, g);
+                    }
+                }
                 // `Kernel::build` refuses programs with a Newton loop, and
                 // an unbatchable program runs lane by lane (`batchable`)
                 BOp::Loop { .. } => unreachable!("programs with Newton loops are not batched"),
@@ -770,7 +806,10 @@ pub fn simulate_batch_lanes(
             &owned
         }
     };
-    if let Err(e) = run.check_times(times) {
+    if let Err(e) = run
+        .check_times(times)
+        .and_then(|_| batch.program.check_playback(run.t_end))
+    {
         return vec![Err(e); lanes.len()];
     }
     let p = batch.program;

@@ -28,7 +28,7 @@
 //! IEEE operations in the same order, so traces are bit-identical.
 
 use super::EngineError;
-use super::program::{Function, Op, Program};
+use super::program::{Function, Op, Program, Table};
 
 /// A bound term. In a plain sum it is k·x; in a polynomial sum, the group it
 /// is in says what it does with x: k·x, k·x², k·x³, k·x|x| or k·x·y, with y
@@ -93,6 +93,26 @@ pub(super) enum BOp {
     Time {
         out: u32,
     },
+    /// A lookup table, `Program::tables[table]`, of ±sig[input].
+    Table {
+        out: u32,
+        input: u32,
+        table: u32,
+        negate: bool,
+    },
+    /// A record played back: `Program::tables[table]` of t.
+    Playback {
+        out: u32,
+        table: u32,
+    },
+    /// A limiter of ±sig[input] to [terms[first].k, terms[first + 1].k]
+    /// (the limits are terms so that a batch has them per lane).
+    Limit {
+        out: u32,
+        input: u32,
+        first: u32,
+        negate: bool,
+    },
     /// A non-linear algebraic loop, `Machine::loops[index]`.
     Loop {
         index: u32,
@@ -115,6 +135,9 @@ impl BOp {
             | BOp::Sin { out, .. }
             | BOp::Cos { out, .. }
             | BOp::Func { out, .. }
+            | BOp::Table { out, .. }
+            | BOp::Playback { out, .. }
+            | BOp::Limit { out, .. }
             | BOp::Time { out } => Some(out),
             BOp::Loop { .. } | BOp::Multi { .. } => None,
         }
@@ -348,6 +371,22 @@ impl<'p> Machine<'p> {
                     format!(" (non-finite pots: {})", bad.join(", "))
                 },
             });
+        }
+        for op in program
+            .ops
+            .iter()
+            .chain(program.loops.iter().flat_map(|l| &l.body))
+        {
+            if let Op::Limit { out, lo, hi, .. } = *op
+                && k[lo as usize] > k[hi as usize]
+            {
+                return Err(EngineError::Settings(format!(
+                    "limiter `{}`: its min {} is above its max {} with these pots",
+                    program.slot_name(out),
+                    k[lo as usize],
+                    k[hi as usize]
+                )));
+            }
         }
         let mut m = Machine {
             program,
@@ -595,6 +634,40 @@ impl<'p> Machine<'p> {
                 return None;
             }
             Op::Time { out } => BOp::Time { out },
+            Op::Table {
+                out,
+                input,
+                table,
+                negate,
+            } => BOp::Table {
+                out,
+                input,
+                table,
+                negate,
+            },
+            Op::Playback { out, table } => BOp::Playback { out, table },
+            Op::Limit {
+                out,
+                input,
+                lo,
+                hi,
+                negate,
+            } => {
+                let first = self.terms.len() as u32;
+                for c in [lo, hi] {
+                    self.terms.push(BTerm {
+                        slot: input,
+                        slot2: 0,
+                        k: self.k[c as usize],
+                    });
+                }
+                BOp::Limit {
+                    out,
+                    input,
+                    first,
+                    negate,
+                }
+            }
             Op::Loop { .. } => return None,
         })
     }
@@ -705,8 +778,14 @@ impl<'p> Machine<'p> {
                     | BOp::XAbs { input, .. }
                     | BOp::Sin { input, .. }
                     | BOp::Cos { input, .. }
-                    | BOp::Func { input, .. } => reads[input as usize] += 1,
-                    BOp::Poly { .. } | BOp::Time { .. } | BOp::Loop { .. } | BOp::Multi { .. } => {}
+                    | BOp::Func { input, .. }
+                    | BOp::Table { input, .. }
+                    | BOp::Limit { input, .. } => reads[input as usize] += 1,
+                    BOp::Poly { .. }
+                    | BOp::Time { .. }
+                    | BOp::Playback { .. }
+                    | BOp::Loop { .. }
+                    | BOp::Multi { .. } => {}
                 }
             };
         for op in &ops {
@@ -963,7 +1042,7 @@ impl<'p> Machine<'p> {
         let mut rest = Vec::new();
         for op in ops {
             let ok = match op {
-                BOp::Time { .. } => true,
+                BOp::Time { .. } | BOp::Playback { .. } => true,
                 BOp::Lin { first, n, .. } => self.terms[first as usize..(first + n) as usize]
                     .iter()
                     .all(|t| time_only[t.slot as usize]),
@@ -982,7 +1061,9 @@ impl<'p> Machine<'p> {
                 | BOp::XAbs { input, .. }
                 | BOp::Sin { input, .. }
                 | BOp::Cos { input, .. }
-                | BOp::Func { input, .. } => time_only[input as usize],
+                | BOp::Func { input, .. }
+                | BOp::Table { input, .. }
+                | BOp::Limit { input, .. } => time_only[input as usize],
                 BOp::Loop { .. } | BOp::Multi { .. } => false,
             };
             if ok {
@@ -1016,6 +1097,13 @@ impl<'p> Machine<'p> {
             | BOp::Sin { out, input }
             | BOp::Cos { out, input }
             | BOp::Func { out, input, .. } => out < n && input < n,
+            BOp::Table {
+                out, input, table, ..
+            } => out < n && input < n && (table as usize) < self.program.tables.len(),
+            BOp::Playback { out, table } => out < n && (table as usize) < self.program.tables.len(),
+            BOp::Limit {
+                out, input, first, ..
+            } => out < n && input < n && first as usize + 2 <= nt,
             BOp::Time { out } => out < n,
             BOp::Loop { index } => (index as usize) < self.loops.len(),
             BOp::Multi { index } => self.multis.get(index as usize).is_some_and(|m| {
@@ -1281,7 +1369,7 @@ impl<'p> Machine<'p> {
                 Inst::Op(BOp::Loop { index }) => {
                     newton(p, &mut loops[index as usize], terms, slots.0, t)?
                 }
-                Inst::Op(ref op) => exec(op, terms, &mut slots, t),
+                Inst::Op(ref op) => exec(op, terms, &mut slots, t, &p.tables),
             }
         }
         Ok(())
@@ -1657,15 +1745,17 @@ fn mark_body(op: &BOp, terms: &[BTerm], read: &mut [bool]) {
         | BOp::XAbs { input, .. }
         | BOp::Sin { input, .. }
         | BOp::Cos { input, .. }
-        | BOp::Func { input, .. } => read[input as usize] = true,
+        | BOp::Func { input, .. }
+        | BOp::Table { input, .. }
+        | BOp::Limit { input, .. } => read[input as usize] = true,
         _ => {}
     }
 }
 
-fn run_body(body: &[BOp], terms: &[BTerm], sig: &mut [f64], t: f64) {
+fn run_body(body: &[BOp], terms: &[BTerm], sig: &mut [f64], t: f64, tables: &[Table]) {
     let mut slots = Slots(sig);
     for op in body {
-        exec(op, terms, &mut slots, t);
+        exec(op, terms, &mut slots, t, tables);
     }
 }
 
@@ -1697,7 +1787,7 @@ fn newton(
     let mut converged = false;
     for _ in 0..NEWTON_MAX_ITER {
         set_tears(&lp.tears, g, sig);
-        run_body(body, terms, sig, t);
+        run_body(body, terms, sig, t, &p.tables);
         let mut rmax = 0.0f64;
         let mut gmax = 0.0f64;
         let mut finite = true;
@@ -1721,7 +1811,7 @@ fn newton(
             let h = 1e-7 * (1.0 + g[j].abs());
             g[j] += h;
             set_tears(&lp.tears, g, sig);
-            run_body(body, terms, sig, t);
+            run_body(body, terms, sig, t, &p.tables);
             g[j] -= h;
             for i in 0..n {
                 let d = (sig[lp.scratch[i] as usize] - f0[i]) / h;
@@ -1834,7 +1924,7 @@ fn poly_value(first: u32, n: [u16; GROUPS], terms: &[BTerm], sig: &Slots) -> f64
 
 /// Execute one bound operation (not a loop).
 #[inline(always)]
-fn exec(op: &BOp, terms: &[BTerm], sig: &mut Slots, t: f64) {
+fn exec(op: &BOp, terms: &[BTerm], sig: &mut Slots, t: f64, tables: &[Table]) {
     match *op {
         BOp::Lin { out, first, n } => {
             let v = lin_value(first, n, terms, sig);
@@ -1878,7 +1968,43 @@ fn exec(op: &BOp, terms: &[BTerm], sig: &mut Slots, t: f64) {
             sig.set(out, f.apply(if negate { -x } else { x }));
         }
         BOp::Time { out } => sig.set(out, t),
+        BOp::Table {
+            out,
+            input,
+            table,
+            negate,
+        } => {
+            let x = sig.get(input);
+            sig.set(
+                out,
+                tables[table as usize].eval(if negate { -x } else { x }),
+            );
+        }
+        BOp::Playback { out, table } => sig.set(out, tables[table as usize].eval(t)),
+        BOp::Limit {
+            out,
+            input,
+            first,
+            negate,
+        } => {
+            let x = sig.get(input);
+            let (lo, hi) = (terms[first as usize].k, terms[first as usize + 1].k);
+            sig.set(out, limit(if negate { -x } else { x }, lo, hi));
+        }
         BOp::Loop { .. } | BOp::Multi { .. } => {}
+    }
+}
+
+/// x clamped to [lo, hi] (lo ≤ hi); a NaN stays NaN (`f64::clamp` would
+/// panic on bad limits, `max`/`min` would drop the NaN).
+#[inline(always)]
+pub(super) fn limit(x: f64, lo: f64, hi: f64) -> f64 {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
     }
 }
 

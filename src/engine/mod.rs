@@ -260,6 +260,7 @@ pub fn simulate_at(
     times: &[f64],
 ) -> Result<Trace, EngineError> {
     run.check_times(times)?;
+    machine.program.check_playback(run.t_end)?;
     let p = machine.program;
     let n = p.states.len();
     let steps = run.steps();

@@ -16,7 +16,7 @@
 use crate::model::expr::Expr;
 use crate::source::Pos;
 
-pub use crate::model::Function;
+pub use crate::model::{Function, Interpolation, Table};
 
 /// Index in [`Program::coefs`] of the coefficient +1 (an input taken
 /// with its sign): the compiler puts it first. The engine reads every
@@ -73,6 +73,40 @@ pub enum Op {
         /// Whether the input is taken with a sign reverser.
         negate: bool,
     },
+    /// `sig[out] = tables[table](±sig[input])`: a lookup-table function
+    /// generator (end values held outside its points).
+    Table {
+        /// The slot written.
+        out: u32,
+        /// The input's slot.
+        input: u32,
+        /// Index in [`Program::tables`].
+        table: u32,
+        /// Whether the input is taken with a sign reverser.
+        negate: bool,
+    },
+    /// `sig[out] = tables[table](t)`: playback of a recorded signal (the
+    /// table's x is run time in s, gain and time scale already applied).
+    Playback {
+        /// The slot written.
+        out: u32,
+        /// Index in [`Program::tables`].
+        table: u32,
+    },
+    /// `sig[out] = min(max(±sig[input], k[lo]), k[hi])`: a limiter (a NaN
+    /// input stays NaN).
+    Limit {
+        /// The slot written.
+        out: u32,
+        /// The input's slot.
+        input: u32,
+        /// Coefficient index of the lower limit.
+        lo: u32,
+        /// Coefficient index of the upper limit.
+        hi: u32,
+        /// Whether the input is taken with a sign reverser.
+        negate: bool,
+    },
     /// `sig[out] = k`.
     Const {
         /// The slot written.
@@ -100,6 +134,9 @@ impl Op {
             Op::Lin { out, .. }
             | Op::Mul { out, .. }
             | Op::Func { out, .. }
+            | Op::Table { out, .. }
+            | Op::Playback { out, .. }
+            | Op::Limit { out, .. }
             | Op::Const { out, .. }
             | Op::Time { out } => Some(out),
             Op::Loop { .. } => None,
@@ -221,6 +258,9 @@ pub struct Program {
     pub channels: Vec<RecordedChannel>,
     /// The diagram's run settings.
     pub run: RunSettings,
+    /// The lookup tables of [`Op::Table`] and [`Op::Playback`], built (and
+    /// their splines solved) at compilation.
+    pub tables: Vec<Table>,
 }
 
 impl Program {
@@ -239,6 +279,28 @@ impl Program {
             return format!("input of {}", self.blocks[st.slot as usize].id);
         }
         format!("slot {s}")
+    }
+
+    /// Check that every record played back ([`Op::Playback`]) covers a run
+    /// from 0 to `t_end` (s): a record is not extrapolated.
+    ///
+    /// # Errors
+    /// [`EngineError::Settings`](super::EngineError::Settings) naming the
+    /// block, its record's span and the run's end.
+    pub fn check_playback(&self, t_end: f64) -> Result<(), super::EngineError> {
+        for op in &self.ops {
+            if let Op::Playback { out, table } = *op {
+                let (t0, t1) = self.tables[table as usize].span();
+                let tol = 1e-9 * (1.0 + t1.abs());
+                if t0 > tol || t1 < t_end - tol {
+                    return Err(super::EngineError::Settings(format!(
+                        "record block `{}` plays back t = {t0} … {t1} s, but the run goes from 0 to {t_end} s; shorten the run (t_end ≤ {t1}) or use a longer record",
+                        self.slot_name(out)
+                    )));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Evaluate every pot; `overrides` replaces the value (or expression)

@@ -24,12 +24,14 @@ pub mod expr;
 mod function;
 pub mod patch;
 mod schema;
+pub mod table;
 pub mod yaml;
 
 pub use builder::DiagramBuilder;
 pub use patch::{Edit, Patch, PatchError};
 
 pub use function::Function;
+pub use table::{Interpolation, Table, TableError};
 
 use std::fmt;
 
@@ -273,6 +275,66 @@ pub enum Kind {
     },
     /// Output is the time t (s).
     Time,
+    /// A lookup-table function generator: output is the table's
+    /// interpolated value at its input (end values held outside the
+    /// points; see [`table`]).
+    Table {
+        /// The one input (x).
+        input: Signal,
+        /// The points (x, y), x strictly increasing; read from `file` when
+        /// it is given (filled in by the compiler's data loading).
+        points: Vec<[f64; 2]>,
+        /// Where each point was written (in the diagram, or in `file`).
+        point_locs: Vec<Loc>,
+        /// A two-column CSV (x, y) the points come from.
+        file: Option<DataFile>,
+        /// How to interpolate between the points.
+        interpolation: Interpolation,
+        /// Where `points:` (or the interpolation) was written.
+        points_at: Loc,
+    },
+    /// Playback of a recorded signal: output is `gain · r(t / time_scale)`,
+    /// r interpolated between the record's samples; the run must stay
+    /// inside the record's time span.
+    Record {
+        /// The record (CSV, read with [`crate::record::Record::load`]).
+        file: DataFile,
+        /// The column played back.
+        column: String,
+        /// Where the column's name was written.
+        column_at: Loc,
+        /// How to interpolate between the samples.
+        interpolation: Interpolation,
+        /// Output gain (1 when absent): output units per record unit.
+        gain: f64,
+        /// Time scale (1 when absent): record time t_r plays at run time
+        /// t = time_scale · t_r (e.g. √λ for a Froude-scaled record).
+        time_scale: f64,
+        /// The samples (t_r in s, value) as read from the file (filled in by
+        /// the compiler's data loading; empty until then).
+        samples: Vec<[f64; 2]>,
+    },
+    /// A limiter: output is the input clamped to [min, max].
+    Limiter {
+        /// The one input.
+        input: Signal,
+        /// Lower limit: number, pot or expression.
+        min: Coef,
+        /// Upper limit: number, pot or expression.
+        max: Coef,
+    },
+}
+
+/// A data file a block reads (a table's points, a record to play back).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataFile {
+    /// The path as written in the diagram (relative to the diagram's file).
+    pub written: String,
+    /// The path resolved against the diagram's directory (absolute when it
+    /// could be made so).
+    pub path: std::path::PathBuf,
+    /// Where it was written.
+    pub at: Loc,
 }
 
 impl Kind {
@@ -286,15 +348,21 @@ impl Kind {
             Kind::Function { .. } => "function",
             Kind::Constant { .. } => "constant",
             Kind::Time => "time",
+            Kind::Table { .. } => "table",
+            Kind::Record { .. } => "record",
+            Kind::Limiter { .. } => "limiter",
         }
     }
     /// The signed inputs, in order.
     pub fn inputs(&self) -> Vec<&Signal> {
         match self {
             Kind::Integrator { inputs, .. } | Kind::Summer { inputs } => inputs.iter().collect(),
-            Kind::Pot { input, .. } | Kind::Function { input, .. } => vec![input],
+            Kind::Pot { input, .. }
+            | Kind::Function { input, .. }
+            | Kind::Table { input, .. }
+            | Kind::Limiter { input, .. } => vec![input],
             Kind::Multiplier { inputs } => inputs.iter().collect(),
-            Kind::Constant { .. } | Kind::Time => Vec::new(),
+            Kind::Constant { .. } | Kind::Time | Kind::Record { .. } => Vec::new(),
         }
     }
     /// The signed inputs, mutably.
@@ -303,9 +371,12 @@ impl Kind {
             Kind::Integrator { inputs, .. } | Kind::Summer { inputs } => {
                 inputs.iter_mut().collect()
             }
-            Kind::Pot { input, .. } | Kind::Function { input, .. } => vec![input],
+            Kind::Pot { input, .. }
+            | Kind::Function { input, .. }
+            | Kind::Table { input, .. }
+            | Kind::Limiter { input, .. } => vec![input],
             Kind::Multiplier { inputs } => inputs.iter_mut().collect(),
-            Kind::Constant { .. } | Kind::Time => Vec::new(),
+            Kind::Constant { .. } | Kind::Time | Kind::Record { .. } => Vec::new(),
         }
     }
 }

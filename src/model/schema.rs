@@ -183,9 +183,32 @@ pub struct BlockSpec {
     /// Function generator: abs, sign, square, cube, xabs, sin, cos, tanh, …
     #[serde(default, rename = "fn")]
     pub function: Option<Spanned<String>>,
-    /// Expected largest magnitude of the output (for machine-unit scaling).
+    /// Expected largest magnitude of the output (for machine-unit scaling);
+    /// a limiter's upper limit (number, pot or expression).
     #[serde(default)]
-    pub max: Option<Spanned<f64>>,
+    pub max: Option<Spanned<Value>>,
+    /// A limiter's lower limit: number, pot name or expression.
+    #[serde(default)]
+    pub min: Option<Spanned<Value>>,
+    /// A table's points, `[[x, y], ...]`.
+    #[serde(default)]
+    pub points: Option<Spanned<Vec<Spanned<Vec<f64>>>>>,
+    /// A data file (table points, a record to play back), relative to the
+    /// diagram.
+    #[serde(default)]
+    pub file: Option<Spanned<String>>,
+    /// The record column a `record` block plays back.
+    #[serde(default)]
+    pub column: Option<Spanned<String>>,
+    /// `linear` or `cubic`.
+    #[serde(default)]
+    pub interpolation: Option<Spanned<String>>,
+    /// A record's output gain.
+    #[serde(default)]
+    pub gain: Option<Spanned<f64>>,
+    /// A record's time scale.
+    #[serde(default)]
+    pub time_scale: Option<Spanned<f64>>,
     /// Free text shown in drawings and reports.
     #[serde(default)]
     pub label: Option<String>,

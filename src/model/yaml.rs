@@ -11,8 +11,8 @@
 
 use super::schema::{BlockSpec, ChannelSpec, DiagramFile, PotFileSpec, PotSpec};
 use super::{
-    Block, Channel, Coef, Diagram, Extends, Function, Kind, Loc, Pot, Run, RunLocs, Sections,
-    Signal, Value,
+    Block, Channel, Coef, DataFile, Diagram, Extends, Function, Interpolation, Kind, Loc, Pot, Run,
+    RunLocs, Sections, Signal, Value,
 };
 use crate::source::{Diagnostic, Diagnostics, Pos, Severity, nearest};
 use serde_saphyr::Spanned;
@@ -20,7 +20,7 @@ use std::fmt::Write;
 use std::path::Path;
 
 /// Block kinds by the names a file may use.
-pub const KIND_NAMES: [&str; 8] = [
+pub const KIND_NAMES: [&str; 11] = [
     "integrator",
     "summer",
     "pot",
@@ -29,6 +29,9 @@ pub const KIND_NAMES: [&str; 8] = [
     "function",
     "constant",
     "time",
+    "table",
+    "record",
+    "limiter",
 ];
 
 /// The fields (beyond `id` and `kind`) each kind takes.
@@ -40,6 +43,17 @@ fn fields(kind: &str) -> &'static [&'static str] {
         "multiplier" => &["inputs", "max", "label"],
         "function" => &["input", "fn", "max", "label"],
         "constant" => &["value", "max", "label"],
+        "table" => &["input", "points", "file", "interpolation", "max", "label"],
+        "record" => &[
+            "file",
+            "column",
+            "interpolation",
+            "gain",
+            "time_scale",
+            "max",
+            "label",
+        ],
+        "limiter" => &["input", "min", "max", "label"],
         _ => &["max", "label"],
     }
 }
@@ -268,7 +282,7 @@ fn block(r: &mut Reader, b: &BlockSpec) -> Option<Block> {
             Some("use `input: x` for one input or `inputs: [x, -y]` for several".into()),
         );
     }
-    let needs_inputs = !matches!(canonical, "constant" | "time");
+    let needs_inputs = !matches!(canonical, "constant" | "time" | "record");
     if needs_inputs && inputs.is_empty() {
         let help = match canonical {
             "integrator" => {
@@ -287,6 +301,48 @@ fn block(r: &mut Reader, b: &BlockSpec) -> Option<Block> {
     let coef = |v: &Spanned<Value>| Coef {
         value: v.value.clone(),
         at: loc(v),
+    };
+    let one_input = |r: &mut Reader, inputs: &mut Vec<Signal>, what: &str| {
+        if inputs.len() != 1 {
+            r.error(
+                loc(&b.id),
+                format!("{owner}: a {what} has exactly one input"),
+                Some("use `input: x`".into()),
+            );
+            return None;
+        }
+        Some(inputs.remove(0))
+    };
+    let interpolation = |r: &mut Reader| -> Option<Interpolation> {
+        let Some(i) = &b.interpolation else {
+            return Some(Interpolation::Linear);
+        };
+        let names: Vec<&str> = Interpolation::ALL.iter().map(|(n, _)| *n).collect();
+        match Interpolation::from_name(i.value.trim()) {
+            Some(x) => Some(x),
+            None => {
+                let help = match nearest(i.value.trim(), names.iter().copied()) {
+                    Some(n) => format!("did you mean `{n}`? interpolations: {}", names.join(", ")),
+                    None => format!("interpolations: {}", names.join(", ")),
+                };
+                r.error(
+                    loc(i),
+                    format!("{owner}: unknown interpolation `{}`", i.value),
+                    Some(help),
+                );
+                None
+            }
+        }
+    };
+    let dir = r.path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let data_file = |f: &Spanned<String>| {
+        let written = f.value.trim().to_string();
+        let joined = dir.join(&written);
+        DataFile {
+            path: std::path::absolute(&joined).unwrap_or(joined),
+            written,
+            at: loc(f),
+        }
     };
     let kind = match canonical {
         "integrator" => Kind::Integrator {
@@ -373,6 +429,130 @@ fn block(r: &mut Reader, b: &BlockSpec) -> Option<Block> {
                 function_at: loc(fname),
             }
         }
+        "table" => {
+            let input = one_input(r, &mut inputs, "table")?;
+            let interpolation = interpolation(r)?;
+            let file = b.file.as_ref().map(data_file);
+            let mut points = Vec::new();
+            let mut point_locs = Vec::new();
+            match (&b.points, &file) {
+                (Some(_), Some(f)) => {
+                    r.error(
+                        f.at,
+                        format!("{owner}: a table takes `points` or `file`, not both"),
+                        Some("remove one of them".into()),
+                    );
+                    return None;
+                }
+                (None, None) => {
+                    r.error(
+                        loc(&b.kind),
+                        format!("{owner}: a table needs its points"),
+                        Some(
+                            "add `points: [[x0, y0], [x1, y1], ...]` or `file: table.csv` (two columns x, y)"
+                                .into(),
+                        ),
+                    );
+                    return None;
+                }
+                (Some(ps), None) => {
+                    for p in &ps.value {
+                        let &[x, y] = p.value.as_slice() else {
+                            r.error(
+                                loc(p),
+                                format!(
+                                    "{owner}: a point is [x, y], got {} numbers",
+                                    p.value.len()
+                                ),
+                                Some("write each point as `[x, y]`".into()),
+                            );
+                            return None;
+                        };
+                        points.push([x, y]);
+                        point_locs.push(loc(p));
+                    }
+                }
+                (None, Some(_)) => {}
+            }
+            let points_at = b
+                .points
+                .as_ref()
+                .map(loc)
+                .or(b.file.as_ref().map(loc))
+                .unwrap_or(loc(&b.kind));
+            Kind::Table {
+                input,
+                points,
+                point_locs,
+                file,
+                interpolation,
+                points_at,
+            }
+        }
+        "record" => {
+            let interpolation = interpolation(r)?;
+            let Some(f) = &b.file else {
+                r.error(
+                    loc(&b.kind),
+                    format!("{owner}: a record block needs the record's `file`"),
+                    Some("add `file: wave.csv` (a CSV record, relative to this diagram) and `column: <name>`".into()),
+                );
+                return None;
+            };
+            let Some(c) = &b.column else {
+                r.error(
+                    loc(&b.kind),
+                    format!("{owner}: a record block needs the `column` it plays back"),
+                    Some("add `column: <the column's name in the record's header>`".into()),
+                );
+                return None;
+            };
+            let mut positive = |v: &Option<Spanned<f64>>, what: &str, must_be_positive: bool| {
+                let Some(v) = v else { return Some(1.0) };
+                if !v.value.is_finite() || (must_be_positive && v.value <= 0.0) {
+                    r.error(
+                        loc(v),
+                        format!(
+                            "{owner}: {what} must be a finite number{}, got {}",
+                            if must_be_positive { " > 0" } else { "" },
+                            v.value
+                        ),
+                        Some(format!(
+                            "give `{what}` a finite number, or remove it (default 1)"
+                        )),
+                    );
+                    return None;
+                }
+                Some(v.value)
+            };
+            let gain = positive(&b.gain, "gain", false)?;
+            let time_scale = positive(&b.time_scale, "time_scale", true)?;
+            Kind::Record {
+                file: data_file(f),
+                column: c.value.trim().to_string(),
+                column_at: loc(c),
+                interpolation,
+                gain,
+                time_scale,
+                samples: Vec::new(),
+            }
+        }
+        "limiter" => {
+            let input = one_input(r, &mut inputs, "limiter")?;
+            let (Some(lo), Some(hi)) = (&b.min, &b.max) else {
+                r.error(
+                    loc(&b.kind),
+                    format!("{owner}: a limiter needs `min` and `max`"),
+                    Some("add `min: <number or pot>` and `max: <number or pot>` (the output is the input clamped to [min, max])".into()),
+                );
+                return None;
+            };
+            Kind::Limiter {
+                input,
+                min: coef(lo),
+                max: coef(hi),
+            }
+        }
         "constant" => {
             let Some(v) = &b.value else {
                 r.error(
@@ -386,19 +566,29 @@ fn block(r: &mut Reader, b: &BlockSpec) -> Option<Block> {
         }
         _ => Kind::Time,
     };
+    let is_limiter = matches!(kind, Kind::Limiter { .. });
     Some(Block {
         id: id.to_string(),
         kind,
-        max: b.max.as_ref().map(|m| m.value),
+        max: b
+            .max
+            .as_ref()
+            .filter(|_| !is_limiter)
+            .and_then(|m| m.value.as_number()),
         label: b.label.clone(),
         at: loc(&b.id),
         kind_at: loc(&b.kind),
-        max_at: b.max.as_ref().map(loc).unwrap_or_default(),
+        max_at: b
+            .max
+            .as_ref()
+            .filter(|_| !is_limiter)
+            .map(loc)
+            .unwrap_or_default(),
     })
 }
 
 fn check_fields(r: &mut Reader, b: &BlockSpec, kind: &str) {
-    let present: [(&str, Option<Loc>); 7] = [
+    let present: [(&str, Option<Loc>); 14] = [
         ("input", b.input.as_ref().map(loc)),
         ("inputs", b.inputs.as_ref().and_then(|x| x.first()).map(loc)),
         ("pot", b.pot.as_ref().map(loc)),
@@ -406,6 +596,13 @@ fn check_fields(r: &mut Reader, b: &BlockSpec, kind: &str) {
         ("value", b.value.as_ref().map(loc)),
         ("fn", b.function.as_ref().map(loc)),
         ("max", b.max.as_ref().map(loc)),
+        ("min", b.min.as_ref().map(loc)),
+        ("points", b.points.as_ref().map(loc)),
+        ("file", b.file.as_ref().map(loc)),
+        ("column", b.column.as_ref().map(loc)),
+        ("interpolation", b.interpolation.as_ref().map(loc)),
+        ("gain", b.gain.as_ref().map(loc)),
+        ("time_scale", b.time_scale.as_ref().map(loc)),
     ];
     for (field, at) in present {
         if let Some(at) = at
@@ -425,12 +622,19 @@ fn check_fields(r: &mut Reader, b: &BlockSpec, kind: &str) {
         }
     }
     if let Some(m) = &b.max
-        && !(m.value.is_finite() && m.value > 0.0)
+        && kind != "limiter"
+        && !m
+            .value
+            .as_number()
+            .is_some_and(|v| v.is_finite() && v > 0.0)
     {
         r.error(
             loc(m),
-            format!("block `{}`: max must be a finite number > 0", b.id.value),
-            None,
+            format!(
+                "block `{}`: max must be a finite number > 0, got {}",
+                b.id.value, m.value
+            ),
+            Some("`max` is the output's expected largest magnitude (for scaling)".into()),
         );
     }
 }
@@ -566,13 +770,16 @@ fn block_entry(b: &Block) -> String {
                 let _ = write!(s, ", inputs: [{}]", list.join(", "));
             }
         }
-        Kind::Pot { input, .. } | Kind::Function { input, .. } => {
+        Kind::Pot { input, .. }
+        | Kind::Function { input, .. }
+        | Kind::Table { input, .. }
+        | Kind::Limiter { input, .. } => {
             let _ = write!(s, ", input: {}", sig(input));
         }
         Kind::Multiplier { inputs } => {
             let _ = write!(s, ", inputs: [{}, {}]", sig(&inputs[0]), sig(&inputs[1]));
         }
-        Kind::Constant { .. } | Kind::Time => {}
+        Kind::Constant { .. } | Kind::Time | Kind::Record { .. } => {}
     }
     match &b.kind {
         Kind::Function { function, .. } => {
@@ -592,6 +799,54 @@ fn block_entry(b: &Block) -> String {
         }
         Kind::Constant { value: v } => {
             let _ = write!(s, ", value: {}", value(&v.value));
+        }
+        // A table is written with its points inline (whether they came
+        // from a file or not), so the written diagram stands alone.
+        Kind::Table {
+            points,
+            interpolation,
+            ..
+        } => {
+            let list: Vec<String> = points
+                .iter()
+                .map(|p| format!("[{:e}, {:e}]", p[0], p[1]))
+                .collect();
+            let _ = write!(
+                s,
+                ", points: [{}], interpolation: {}",
+                list.join(", "),
+                interpolation.name()
+            );
+        }
+        Kind::Record {
+            file,
+            column,
+            interpolation,
+            gain,
+            time_scale,
+            ..
+        } => {
+            let _ = write!(
+                s,
+                ", file: {}, column: {}, interpolation: {}",
+                q(&file.path.to_string_lossy()),
+                q(column),
+                interpolation.name()
+            );
+            if *gain != 1.0 {
+                let _ = write!(s, ", gain: {gain:e}");
+            }
+            if *time_scale != 1.0 {
+                let _ = write!(s, ", time_scale: {time_scale:e}");
+            }
+        }
+        Kind::Limiter { min, max, .. } => {
+            let _ = write!(
+                s,
+                ", min: {}, max: {}",
+                value(&min.value),
+                value(&max.value)
+            );
         }
         _ => {}
     }

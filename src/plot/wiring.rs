@@ -369,6 +369,112 @@ pub fn wiring_svg(file: &Diagram, pot_value: &dyn Fn(&str) -> Option<f64>) -> St
                     esc(shown)
                 );
             }
+            Kind::Table {
+                points,
+                interpolation,
+                ..
+            } => {
+                // the characteristic sketched in its box
+                let _ = writeln!(
+                    s,
+                    r##"<rect x="{:.1}" y="{:.1}" width="52" height="26" fill="#eef7e8" stroke="#3c281e" stroke-width="1.2"/>"##,
+                    x - 6.0,
+                    y - 13.0
+                );
+                let (x0, x1) = points
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), p| {
+                        (a.min(p[0]), c.max(p[0]))
+                    });
+                let (y0, y1) = points
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), p| {
+                        (a.min(p[1]), c.max(p[1]))
+                    });
+                if points.len() >= 2 && x1 > x0 {
+                    let step = points.len().div_ceil(48).max(1);
+                    let dy = if y1 > y0 { y1 - y0 } else { 1.0 };
+                    let path: Vec<String> = points
+                        .iter()
+                        .step_by(step)
+                        .chain(points.last())
+                        .map(|p| {
+                            format!(
+                                "{:.1},{:.1}",
+                                x - 2.0 + 44.0 * (p[0] - x0) / (x1 - x0),
+                                y + 9.0 - 18.0 * (p[1] - y0) / dy
+                            )
+                        })
+                        .collect();
+                    let _ = writeln!(
+                        s,
+                        r##"<polyline points="{}" fill="none" stroke="#2a6e1f" stroke-width="1.2"/>"##,
+                        path.join(" ")
+                    );
+                }
+                let _ = writeln!(
+                    s,
+                    r##"<text x="{:.1}" y="{:.1}" font-size="9" fill="#3c281e">table ({})</text>"##,
+                    x - 6.0,
+                    y - 16.0,
+                    interpolation.name()
+                );
+            }
+            Kind::Record { column, file, .. } => {
+                let _ = writeln!(
+                    s,
+                    r##"<rect x="{:.1}" y="{:.1}" width="52" height="26" fill="#fff6dc" stroke="#3c281e" stroke-width="1.2"/>"##,
+                    x - 6.0,
+                    y - 13.0
+                );
+                let _ = writeln!(
+                    s,
+                    r##"<path d="M{:.1},{:.1} L{:.1},{y:.1} L{:.1},{:.1} Z" fill="#3c281e"/><text x="{:.1}" y="{:.1}" font-size="11" fill="#3c281e">{}</text>"##,
+                    x - 2.0,
+                    y - 6.0,
+                    x + 8.0,
+                    x - 2.0,
+                    y + 6.0,
+                    x + 11.0,
+                    y + 4.0,
+                    esc(column)
+                );
+                let _ = writeln!(
+                    s,
+                    r##"<text x="{:.1}" y="{:.1}" font-size="9" fill="#3c281e">record {}</text>"##,
+                    x - 6.0,
+                    y - 16.0,
+                    esc(&file.written)
+                );
+            }
+            Kind::Limiter { min, max, .. } => {
+                let _ = writeln!(
+                    s,
+                    r##"<rect x="{:.1}" y="{:.1}" width="52" height="26" fill="#f7ecec" stroke="#3c281e" stroke-width="1.2"/>"##,
+                    x - 6.0,
+                    y - 13.0
+                );
+                let _ = writeln!(
+                    s,
+                    r##"<polyline points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="none" stroke="#8b1e1e" stroke-width="1.4"/>"##,
+                    x - 2.0,
+                    y + 8.0,
+                    x + 12.0,
+                    y + 8.0,
+                    x + 28.0,
+                    y - 8.0,
+                    x + 42.0,
+                    y - 8.0
+                );
+                let _ = writeln!(
+                    s,
+                    r##"<text x="{:.1}" y="{:.1}" font-size="9" fill="#3c281e">limit [{}, {}]</text>"##,
+                    x - 6.0,
+                    y - 16.0,
+                    esc(&shown(&min.value)),
+                    esc(&shown(&max.value))
+                );
+            }
             Kind::Constant { .. } | Kind::Time => {
                 let label = match &b.kind {
                     Kind::Constant { value } => shown(&value.value),

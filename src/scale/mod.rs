@@ -99,6 +99,11 @@ pub struct ScaleReport {
     pub inverters: usize,
     /// One line per pot whose coefficient cannot be set (|c| > 100).
     pub warnings: Vec<String>,
+    /// One line per amplifier whose scale factor was lowered below the
+    /// round value its range gives, so that a coefficient it realises
+    /// (|c| > 100 at first, e.g. the 100 k_y/(k_u k_v) of a multiplier)
+    /// can be set: the gain moves into the amplifiers it feeds.
+    pub rescaled: Vec<String>,
 }
 
 /// Why a diagram cannot be scaled.
@@ -231,7 +236,6 @@ pub fn scale(file: &Diagram, time_scale: f64) -> Result<(ScaleReport, Diagram), 
         .enumerate()
         .map(|(i, b)| (b.id.as_str(), i))
         .collect();
-    let k_of = |id: &str| block_index.get(id).map(|&i| k[i]).unwrap_or(1.0);
     // pot values by name, to evaluate coefficient expressions
     let eval = |expr: &str| -> f64 {
         let Ok(e) = crate::model::expr::Expr::parse(expr) else {
@@ -247,248 +251,369 @@ pub fn scale(file: &Diagram, time_scale: f64) -> Result<(ScaleReport, Diagram), 
         Value::Expr(s) => eval(s),
     };
     let beta = time_scale;
-    let mut pots: Vec<PotSetting> = Vec::new();
-    let mut functions = Vec::new();
-    let mut inverted: Vec<String> = Vec::new();
-    let mut new_blocks: Vec<Block> = Vec::new();
-    let mut new_pots: Vec<(String, f64)> = Vec::new();
-    let add_pot = |pots: &mut Vec<PotSetting>,
-                   block: &str,
-                   realises: String,
-                   c: f64,
-                   equation: &str,
-                   input: Option<&str>,
-                   inverted: &mut Vec<String>|
-     -> String {
-        let number = format!("P{:02}", pots.len() + 1);
-        let a = c.abs();
-        let (gain, extra, ok) = if a <= 1.0 {
-            (1.0, false, true)
-        } else if a <= 10.0 {
-            (10.0, false, true)
-        } else if a <= 100.0 {
-            (10.0, true, true)
-        } else {
-            (10.0, true, false)
+    let mut rescaled: Vec<String> = Vec::new();
+    let mut attempt = 0;
+    // Scale, and while a coefficient cannot be set (|c| > 100), lower the
+    // scale factor of the amplifier it feeds — every coefficient of an
+    // amplifier is proportional to its own k — to the round value that
+    // brings |c| to 100 or below, and scale again: the consumers of that
+    // amplifier then take the gain (Hallberg App. 5's rule of thumb).
+    let (pots, functions, inverted, new_blocks, new_pots) = loop {
+        let k_of = |id: &str| block_index.get(id).map(|&i| k[i]).unwrap_or(1.0);
+        let mut pots: Vec<PotSetting> = Vec::new();
+        let mut functions = Vec::new();
+        let mut inverted: Vec<String> = Vec::new();
+        let mut new_blocks: Vec<Block> = Vec::new();
+        let mut new_pots: Vec<(String, f64)> = Vec::new();
+        let add_pot = |pots: &mut Vec<PotSetting>,
+                       block: &str,
+                       realises: String,
+                       c: f64,
+                       equation: &str,
+                       input: Option<&str>,
+                       inverted: &mut Vec<String>|
+         -> String {
+            let number = format!("P{:02}", pots.len() + 1);
+            let a = c.abs();
+            let (gain, extra, ok) = if a <= 1.0 {
+                (1.0, false, true)
+            } else if a <= 10.0 {
+                (10.0, false, true)
+            } else if a <= 100.0 {
+                (10.0, true, true)
+            } else {
+                (10.0, true, false)
+            };
+            let setting = if extra { a / 100.0 } else { a / gain };
+            let inverter = c > 0.0 && input.is_some();
+            if inverter
+                && let Some(i) = input
+                && !inverted.iter().any(|x| x == i)
+            {
+                inverted.push(i.to_string());
+            }
+            pots.push(PotSetting {
+                number: number.clone(),
+                block: block.to_string(),
+                realises,
+                coefficient: c,
+                setting,
+                gain,
+                inverter,
+                extra_amplifier: extra,
+                realisable: ok,
+                equation: equation.to_string(),
+            });
+            number
         };
-        let setting = if extra { a / 100.0 } else { a / gain };
-        let inverter = c > 0.0 && input.is_some();
-        if inverter
-            && let Some(i) = input
-            && !inverted.iter().any(|x| x == i)
-        {
-            inverted.push(i.to_string());
-        }
-        pots.push(PotSetting {
-            number: number.clone(),
-            block: block.to_string(),
-            realises,
-            coefficient: c,
-            setting,
-            gain,
-            inverter,
-            extra_amplifier: extra,
-            realisable: ok,
-            equation: equation.to_string(),
-        });
-        number
-    };
-    let pot_block = |id: String, input: &str, coef: &str| {
-        Block::new(
-            &id,
-            Kind::Pot {
-                input: Signal::of(input),
-                coefficient: Coef::expr(coef),
-            },
-        )
-    };
-    let inputs_of = |b: &Block| -> Vec<(f64, String)> {
-        b.kind
-            .inputs()
-            .into_iter()
-            .map(|x| (x.sign(), x.block.clone()))
-            .collect()
-    };
-    for b in blocks {
-        let id = b.id.as_str();
-        let ky = k_of(id);
-        let mut spec = b.clone();
-        spec.max = None;
-        let is_integrator = b.is_integrator();
-        match &b.kind {
-            Kind::Integrator { .. } | Kind::Summer { .. } => {
-                let ins = inputs_of(b);
-                let mut names = Vec::new();
-                let mut terms = Vec::new();
-                for (sgn, u) in &ins {
-                    let c = if is_integrator {
-                        sgn * ky / (beta * k_of(u))
+        let pot_block = |id: String, input: &str, coef: &str| {
+            Block::new(
+                &id,
+                Kind::Pot {
+                    input: Signal::of(input),
+                    coefficient: Coef::expr(coef),
+                },
+            )
+        };
+        let inputs_of = |b: &Block| -> Vec<(f64, String)> {
+            b.kind
+                .inputs()
+                .into_iter()
+                .map(|x| (x.sign(), x.block.clone()))
+                .collect()
+        };
+        for b in blocks {
+            let id = b.id.as_str();
+            let ky = k_of(id);
+            let mut spec = b.clone();
+            spec.max = None;
+            let is_integrator = b.is_integrator();
+            match &b.kind {
+                Kind::Integrator { .. } | Kind::Summer { .. } => {
+                    let ins = inputs_of(b);
+                    let mut names = Vec::new();
+                    let mut terms = Vec::new();
+                    for (sgn, u) in &ins {
+                        let c = if is_integrator {
+                            sgn * ky / (beta * k_of(u))
+                        } else {
+                            sgn * ky / k_of(u)
+                        };
+                        let realises = if is_integrator {
+                            format!("{}k_{id} / (β k_{u})", if *sgn < 0.0 { "−" } else { "" })
+                        } else {
+                            format!("{}k_{id} / k_{u}", if *sgn < 0.0 { "−" } else { "" })
+                        };
+                        terms.push(format!("{c:+.4} {}", u.to_uppercase()));
+                        let eq_placeholder = String::new();
+                        let n = add_pot(
+                            &mut pots,
+                            id,
+                            realises,
+                            c,
+                            &eq_placeholder,
+                            Some(u),
+                            &mut inverted,
+                        );
+                        let pid = format!("{id}__{n}");
+                        new_pots.push((n.clone(), c));
+                        new_blocks.push(pot_block(pid.clone(), u, &n));
+                        names.push(pid);
+                    }
+                    let eq = if is_integrator {
+                        format!("dX_{id}/dτ = {}", terms.join(" "))
                     } else {
-                        sgn * ky / k_of(u)
+                        format!("Y_{id} = {}", terms.join(" "))
                     };
-                    let realises = if is_integrator {
-                        format!("{}k_{id} / (β k_{u})", if *sgn < 0.0 { "−" } else { "" })
-                    } else {
-                        format!("{}k_{id} / k_{u}", if *sgn < 0.0 { "−" } else { "" })
+                    let count = ins.len();
+                    let len = pots.len();
+                    for p in &mut pots[len - count..] {
+                        p.equation = eq.clone();
+                    }
+                    let new_inputs: Vec<Signal> = names.iter().map(|n| Signal::of(n)).collect();
+                    spec.kind = match &b.kind {
+                        Kind::Integrator { initial, .. } => {
+                            let x0 = initial.as_ref().map(|v| value_of(&v.value)).unwrap_or(0.0);
+                            Kind::Integrator {
+                                inputs: new_inputs,
+                                initial: Some(Coef::number(ky * x0)),
+                            }
+                        }
+                        _ => Kind::Summer { inputs: new_inputs },
                     };
-                    terms.push(format!("{c:+.4} {}", u.to_uppercase()));
-                    let eq_placeholder = String::new();
+                }
+                Kind::Pot { input, coefficient } => {
+                    let (sgn, u) = (input.sign(), input.block.clone());
+                    let a = value_of(&coefficient.value);
+                    let c = sgn * a * ky / k_of(&u);
+                    let expr = coefficient.value.to_string();
+                    let eq = format!("Y_{id} = {c:+.4} {}", u.to_uppercase());
                     let n = add_pot(
                         &mut pots,
                         id,
-                        realises,
+                        format!("({expr}) · k_{id} / k_{u}"),
                         c,
-                        &eq_placeholder,
-                        Some(u),
+                        &eq,
+                        Some(&u),
                         &mut inverted,
                     );
-                    let pid = format!("{id}__{n}");
                     new_pots.push((n.clone(), c));
-                    new_blocks.push(pot_block(pid.clone(), u, &n));
-                    names.push(pid);
+                    spec.kind = Kind::Pot {
+                        input: Signal::of(&u),
+                        coefficient: Coef::expr(&n),
+                    };
                 }
-                let eq = if is_integrator {
-                    format!("dX_{id}/dτ = {}", terms.join(" "))
-                } else {
-                    format!("Y_{id} = {}", terms.join(" "))
-                };
-                let count = ins.len();
-                let len = pots.len();
-                for p in &mut pots[len - count..] {
-                    p.equation = eq.clone();
+                Kind::Multiplier { inputs } => {
+                    let (s0, u) = (inputs[0].sign(), inputs[0].block.clone());
+                    let (s1, v) = (inputs[1].sign(), inputs[1].block.clone());
+                    let c = s0 * s1 * 100.0 * ky / (k_of(&u) * k_of(&v));
+                    let eq = format!(
+                        "Y_{id} = {c:+.4} · {}·{}/100",
+                        u.to_uppercase(),
+                        v.to_uppercase()
+                    );
+                    let n = add_pot(
+                        &mut pots,
+                        id,
+                        format!("100 k_{id} / (k_{u} k_{v})"),
+                        c,
+                        &eq,
+                        None,
+                        &mut inverted,
+                    );
+                    new_pots.push((n.clone(), c / 100.0));
+                    let mid = format!("{id}__uv");
+                    new_blocks.push(Block::new(
+                        &mid,
+                        Kind::Multiplier {
+                            inputs: [Signal::of(&u), Signal::of(&v)],
+                        },
+                    ));
+                    spec = pot_block(id.to_string(), &mid, &n);
                 }
-                let new_inputs: Vec<Signal> = names.iter().map(|n| Signal::of(n)).collect();
-                spec.kind = match &b.kind {
-                    Kind::Integrator { initial, .. } => {
-                        let x0 = initial.as_ref().map(|v| value_of(&v.value)).unwrap_or(0.0);
-                        Kind::Integrator {
-                            inputs: new_inputs,
-                            initial: Some(Coef::number(ky * x0)),
-                        }
+                Kind::Function {
+                    input,
+                    function,
+                    function_at,
+                } => {
+                    let (sgn, u) = (input.sign(), input.block.clone());
+                    let f = function.name();
+                    let ku = k_of(&u);
+                    functions.push((
+                        id.to_string(),
+                        format!(
+                            "Y_{id} = {ky} · {f}({}{} / {ku})",
+                            if sgn < 0.0 { "−" } else { "" },
+                            u.to_uppercase()
+                        ),
+                    ));
+                    let inid = format!("{id}__in");
+                    let fid = format!("{id}__f");
+                    let pin = format!("{id}__kin");
+                    let pout = format!("{id}__kout");
+                    new_pots.push((pin.clone(), sgn / ku));
+                    new_pots.push((pout.clone(), ky));
+                    new_blocks.push(pot_block(inid.clone(), &u, &pin));
+                    let mut fb = b.clone();
+                    fb.id = fid.clone();
+                    fb.kind = Kind::Function {
+                        input: Signal::of(&inid),
+                        function: *function,
+                        function_at: *function_at,
+                    };
+                    fb.max = None;
+                    new_blocks.push(fb);
+                    spec = pot_block(id.to_string(), &fid, &pout);
+                }
+                Kind::Table { input, .. } => {
+                    let (sgn, u) = (input.sign(), input.block.clone());
+                    let ku = k_of(&u);
+                    functions.push((
+                        id.to_string(),
+                        format!(
+                            "Y_{id} = {ky} · table({}{} / {ku})",
+                            if sgn < 0.0 { "−" } else { "" },
+                            u.to_uppercase()
+                        ),
+                    ));
+                    let inid = format!("{id}__in");
+                    let fid = format!("{id}__f");
+                    let pin = format!("{id}__kin");
+                    let pout = format!("{id}__kout");
+                    new_pots.push((pin.clone(), sgn / ku));
+                    new_pots.push((pout.clone(), ky));
+                    new_blocks.push(pot_block(inid.clone(), &u, &pin));
+                    let mut fb = b.clone();
+                    fb.id = fid.clone();
+                    if let Kind::Table { input, .. } = &mut fb.kind {
+                        *input = Signal::of(&inid);
                     }
-                    _ => Kind::Summer { inputs: new_inputs },
-                };
-            }
-            Kind::Pot { input, coefficient } => {
-                let (sgn, u) = (input.sign(), input.block.clone());
-                let a = value_of(&coefficient.value);
-                let c = sgn * a * ky / k_of(&u);
-                let expr = coefficient.value.to_string();
-                let eq = format!("Y_{id} = {c:+.4} {}", u.to_uppercase());
-                let n = add_pot(
-                    &mut pots,
-                    id,
-                    format!("({expr}) · k_{id} / k_{u}"),
-                    c,
-                    &eq,
-                    Some(&u),
-                    &mut inverted,
-                );
-                new_pots.push((n.clone(), c));
-                spec.kind = Kind::Pot {
-                    input: Signal::of(&u),
-                    coefficient: Coef::expr(&n),
-                };
-            }
-            Kind::Multiplier { inputs } => {
-                let (s0, u) = (inputs[0].sign(), inputs[0].block.clone());
-                let (s1, v) = (inputs[1].sign(), inputs[1].block.clone());
-                let c = s0 * s1 * 100.0 * ky / (k_of(&u) * k_of(&v));
-                let eq = format!(
-                    "Y_{id} = {c:+.4} · {}·{}/100",
-                    u.to_uppercase(),
-                    v.to_uppercase()
-                );
-                let n = add_pot(
-                    &mut pots,
-                    id,
-                    format!("100 k_{id} / (k_{u} k_{v})"),
-                    c,
-                    &eq,
-                    None,
-                    &mut inverted,
-                );
-                new_pots.push((n.clone(), c / 100.0));
-                let mid = format!("{id}__uv");
-                new_blocks.push(Block::new(
-                    &mid,
-                    Kind::Multiplier {
-                        inputs: [Signal::of(&u), Signal::of(&v)],
-                    },
-                ));
-                spec = pot_block(id.to_string(), &mid, &n);
-            }
-            Kind::Function {
-                input,
-                function,
-                function_at,
-            } => {
-                let (sgn, u) = (input.sign(), input.block.clone());
-                let f = function.name();
-                let ku = k_of(&u);
-                functions.push((
+                    fb.max = None;
+                    new_blocks.push(fb);
+                    spec = pot_block(id.to_string(), &fid, &pout);
+                }
+                Kind::Record {
+                    column,
+                    gain,
+                    time_scale: ts,
+                    ..
+                } => {
+                    functions.push((
                     id.to_string(),
                     format!(
-                        "Y_{id} = {ky} · {f}({}{} / {ku})",
-                        if sgn < 0.0 { "−" } else { "" },
-                        u.to_uppercase()
+                        "Y_{id} = {} · {column}(τ / {})  (playback gain and speed set on the unit)",
+                        ky * gain,
+                        beta * ts
                     ),
                 ));
-                let inid = format!("{id}__in");
-                let fid = format!("{id}__f");
-                let pin = format!("{id}__kin");
-                let pout = format!("{id}__kout");
-                new_pots.push((pin.clone(), sgn / ku));
-                new_pots.push((pout.clone(), ky));
-                new_blocks.push(pot_block(inid.clone(), &u, &pin));
-                let mut fb = b.clone();
-                fb.id = fid.clone();
-                fb.kind = Kind::Function {
-                    input: Signal::of(&inid),
-                    function: *function,
-                    function_at: *function_at,
-                };
-                fb.max = None;
-                new_blocks.push(fb);
-                spec = pot_block(id.to_string(), &fid, &pout);
+                    if let Kind::Record {
+                        gain: g,
+                        time_scale: t,
+                        ..
+                    } = &mut spec.kind
+                    {
+                        *g = ky * gain;
+                        *t = beta * ts;
+                    }
+                }
+                Kind::Limiter { input, min, max } => {
+                    let (sgn, u) = (input.sign(), input.block.clone());
+                    let c = sgn * ky / k_of(&u);
+                    let (lo, hi) = (ky * value_of(&min.value), ky * value_of(&max.value));
+                    let eq = format!(
+                        "Y_{id} = limit({c:+.4} {}, {lo:.4} V, {hi:.4} V)",
+                        u.to_uppercase()
+                    );
+                    let n = add_pot(
+                        &mut pots,
+                        id,
+                        format!("k_{id} / k_{u}"),
+                        c,
+                        &eq,
+                        Some(&u),
+                        &mut inverted,
+                    );
+                    new_pots.push((n.clone(), c));
+                    let inid = format!("{id}__in");
+                    new_blocks.push(pot_block(inid.clone(), &u, &n));
+                    functions.push((id.to_string(), eq));
+                    spec.kind = Kind::Limiter {
+                        input: Signal::of(&inid),
+                        min: Coef::number(lo),
+                        max: Coef::number(hi),
+                    };
+                }
+                Kind::Constant { value } => {
+                    let v = value_of(&value.value);
+                    let c = ky * v / 100.0;
+                    let eq = format!("Y_{id} = {c:+.4} · 100 V");
+                    add_pot(
+                        &mut pots,
+                        id,
+                        format!("k_{id} · value / 100"),
+                        c,
+                        &eq,
+                        None,
+                        &mut inverted,
+                    );
+                    spec.kind = Kind::Constant {
+                        value: Coef::number(ky * v),
+                    };
+                }
+                Kind::Time => {
+                    let c = ky / (100.0 * beta);
+                    let eq = format!("dY_{id}/dτ = {c:+.4} · 100 V");
+                    let n = add_pot(
+                        &mut pots,
+                        id,
+                        format!("k_{id} / (100 β)"),
+                        c,
+                        &eq,
+                        None,
+                        &mut inverted,
+                    );
+                    new_pots.push((n.clone(), ky / beta));
+                    let tid = format!("{id}__tau");
+                    new_blocks.push(Block::new(&tid, Kind::Time));
+                    spec = pot_block(id.to_string(), &tid, &n);
+                }
             }
-            Kind::Constant { value } => {
-                let v = value_of(&value.value);
-                let c = ky * v / 100.0;
-                let eq = format!("Y_{id} = {c:+.4} · 100 V");
-                add_pot(
-                    &mut pots,
-                    id,
-                    format!("k_{id} · value / 100"),
-                    c,
-                    &eq,
-                    None,
-                    &mut inverted,
-                );
-                spec.kind = Kind::Constant {
-                    value: Coef::number(ky * v),
+            new_blocks.push(spec);
+        }
+        let mut changed = false;
+        if attempt < 16 {
+            for p in &pots {
+                if p.realisable {
+                    continue;
+                }
+                let Some(&i) = block_index.get(p.block.as_str()) else {
+                    continue;
                 };
-            }
-            Kind::Time => {
-                let c = ky / (100.0 * beta);
-                let eq = format!("dY_{id}/dτ = {c:+.4} · 100 V");
-                let n = add_pot(
-                    &mut pots,
-                    id,
-                    format!("k_{id} / (100 β)"),
-                    c,
-                    &eq,
-                    None,
-                    &mut inverted,
-                );
-                new_pots.push((n.clone(), ky / beta));
-                let tid = format!("{id}__tau");
-                new_blocks.push(Block::new(&tid, Kind::Time));
-                spec = pot_block(id.to_string(), &tid, &n);
+                let lowered = round_down(k[i] * 100.0 / p.coefficient.abs());
+                if lowered < k[i] && lowered > 0.0 {
+                    rescaled.push(format!(
+                    "{} ({}): k_{} lowered from {} to {} so that {} = {:.4} can be set (now {:.4})",
+                    p.number,
+                    p.block,
+                    p.block,
+                    k[i],
+                    lowered,
+                    p.realises,
+                    p.coefficient,
+                    p.coefficient * lowered / k[i]
+                ));
+                    k[i] = lowered;
+                    signals[i].k = lowered;
+                    signals[i].peak_volts = lowered * signals[i].max;
+                    changed = true;
+                }
             }
         }
-        new_blocks.push(spec);
-    }
+        attempt += 1;
+        if !changed {
+            break (pots, functions, inverted, new_blocks, new_pots);
+        }
+    };
     for p in &pots {
         if !p.realisable {
             warnings.push(format!(
@@ -521,6 +646,7 @@ pub fn scale(file: &Diagram, time_scale: f64) -> Result<(ScaleReport, Diagram), 
             functions,
             inverters: inverted.len(),
             warnings,
+            rescaled,
         },
         m,
     ))
@@ -626,6 +752,9 @@ pub fn sheet_markdown(title: &str, r: &ScaleReport) -> String {
         }
     }
     s.push_str(&format!("\n{} sign reversers.\n", r.inverters));
+    for w in &r.rescaled {
+        s.push_str(&format!("\n**Rescaled**: {w}\n"));
+    }
     for w in &r.warnings {
         s.push_str(&format!("\n**Warning**: {w}\n"));
     }

@@ -59,6 +59,9 @@ impl std::fmt::Display for ScaleSummary<'_> {
                 p.coefficient
             )?;
         }
+        for w in &r.rescaled {
+            write!(f, "\n  rescaled: {w}")?;
+        }
         Ok(())
     }
 }
