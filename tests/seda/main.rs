@@ -16,6 +16,9 @@
 mod common;
 mod svg;
 
+/// The table, record-playback and limiter blocks against known solutions;
+/// scaling with every coefficient settable.
+mod blocks;
 /// One smoke test per command through the binary, and what the pictures
 /// of single commands show.
 mod cli;
