@@ -342,7 +342,7 @@ fn a_saturating_spring_follows_its_piecewise_solution_and_keeps_its_energy() {
         tr.channel("L").unwrap(),
     );
     assert!(l.iter().all(|f| f.abs() <= 0.6));
-    assert!(l.iter().any(|f| *f == 0.6) && l.iter().any(|f| *f == -0.6));
+    assert!(l.contains(&0.6) && l.contains(&-0.6));
     let e0 = potential(9.0, 0.6, 0.5);
     let (mut worst_e, mut worst_x) = (0.0f64, 0.0f64);
     for i in 0..x.len() {
