@@ -748,10 +748,12 @@ pub fn diagnose_with(
         &dofs,
         options.dt,
     );
-    let time_dependent = file
-        .blocks
-        .iter()
-        .any(|b| matches!(b.kind, crate::model::Kind::Time));
+    let time_dependent = file.blocks.iter().any(|b| {
+        matches!(
+            b.kind,
+            crate::model::Kind::Time | crate::model::Kind::Record { .. }
+        )
+    });
     let (units, split) = physics::units(records, time_dependent);
     let mut all = library::candidates(file, &dofs);
     all.retain(|c| options.vocabulary.includes(c.physics));

@@ -64,11 +64,11 @@ fn unknown_field_and_misplaced_field() {
     rejects(
         "field.yaml",
         &format!(
-            "{OK_HEAD}blocks:\n  - {{id: x, kind: integrator, input: x, gain: 3}}\nrecorder: [{{signal: x}}]\n"
+            "{OK_HEAD}blocks:\n  - {{id: x, kind: integrator, input: x, bias: 3}}\nrecorder: [{{signal: x}}]\n"
         ),
         3,
         41,
-        "unknown field `gain`",
+        "unknown field `bias`",
     );
     let err = rejects(
         "misplaced.yaml",
