@@ -637,3 +637,22 @@ fn the_shipped_examples_check_run_and_draw() {
     }
     assert_eq!(n, 2);
 }
+
+#[test]
+fn seda_check_exits_2_at_the_position_of_a_bad_block() {
+    let p = write_dir(
+        "cli.yaml",
+        "run: {t_end: 1, dt: 0.01}\nblocks:\n  - {id: x, kind: time}\n  - {id: y, kind: record, file: gone.csv, column: eta}\nrecorder: [{signal: y}]\n",
+        &[],
+    );
+    let (code, out, err) = crate::common::seda(&["check", p.to_str().unwrap()]);
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(
+        err.contains(&format!(
+            "{}:4:33: error: block `y`: cannot read the record",
+            p.display()
+        )),
+        "{err}"
+    );
+    assert!(err.contains("relative to the diagram's file") && !err.contains("panicked"));
+}
