@@ -3,7 +3,7 @@
 //! 7.5-02-07-04.5 §3.3 eq. 3.12–3.17 (decay coefficients a, b, c, B1–B3,
 //! equivalent damping, Bertin's N). Text, JSON (`--json`) or SVG (`--plot`).
 
-use super::{Failure, RecordArgs, selection, usage};
+use super::{Failure, RecordArgs, usage};
 use clap::Args;
 use seda::error::Classify;
 use seda::fit::decay::{DecayOptions, analyse};
@@ -13,6 +13,8 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct DecayArgs {
+    /// The record (CSV or .mat); FILE:from=0.4,to=12,unit=phi=deg,… sets its options here too.
+    #[arg(value_name = "RECORD[:OPTIONS]")]
     record: PathBuf,
     /// The column to analyse (after --map).
     #[arg(long)]
@@ -35,31 +37,31 @@ pub struct DecayArgs {
 }
 
 pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
+    let (path, sel) = super::record_specs(std::slice::from_ref(&a.record), &a.rec)?
+        .pop()
+        .ok_or_else(|| usage("give a record".into()))?;
     let mut outputs = OutputSet::new();
-    outputs.input(&a.record);
+    outputs.input(&path);
     outputs.declare_all(&a.plot)?;
-    let rec = Record::load(&a.record)?;
-    let sel = selection(&a.rec)?;
-    let trimmed = rec.select(
-        std::slice::from_ref(&a.channel),
-        std::slice::from_ref(&a.channel),
-        &sel,
-    )?;
+    let rec = Record::load_with(&path, &sel)?;
+    let wanted = std::slice::from_ref(&a.channel);
+    let trimmed = rec.select(wanted, wanted, &sel)?;
+    if let Some(d) = rec.describe(wanted, &sel) {
+        eprintln!("note: {d}");
+    }
     let ch = &trimmed.channels[0];
-    let unit_given = sel
-        .units
-        .iter()
-        .find(|(c, _)| *c == a.channel)
-        .map(|(_, u)| u.as_str());
+    let conv = rec
+        .index_of(&ch.column)
+        .map(|i| rec.conversion(&a.channel, i, &sel))
+        .transpose()?;
+    let dimension = conv.as_ref().and_then(|c| c.dimension);
     let angle = a.angle
-        || matches!(unit_given, Some("deg" | "degree" | "degrees" | "rad"))
+        || dimension == Some(seda::record::units::Dimension::Angle)
         || ["phi", "theta", "psi", "roll", "pitch"].contains(&a.channel.as_str());
     let unit = if angle {
         "rad"
     } else {
-        unit_given
-            .map(|u| if u == "mm" || u == "cm" { "m" } else { u })
-            .unwrap_or("")
+        conv.as_ref().map(|c| c.to).unwrap_or("")
     };
     if let Some(c) = a.restoring
         && !(c.is_finite() && c > 0.0)
@@ -74,12 +76,12 @@ pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
         angle,
     };
     let r = analyse(&a.channel, unit, &ch.t, &ch.v, ch.noise, &o)
-        .map_err(|e| Failure::new(e.kind(), format!("{}: {e}", a.record.display())))?;
+        .map_err(|e| Failure::new(e.kind(), format!("{}: {e}", path.display())))?;
     if let Some(plot) = &a.plot {
         let title = format!(
             "Decay of {} in {} (from t = {:.3} s)",
             a.channel,
-            a.record.display(),
+            path.display(),
             trimmed.t0
         );
         let svg = seda::plot::decay_svg_string(&r, &title).map_err(Failure::classified)?;
@@ -90,7 +92,7 @@ pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
         super::print_json(&r);
     } else {
         let summary = seda::fit::summary::DecaySummary {
-            record: a.record.display().to_string(),
+            record: path.display().to_string(),
             channel: a.channel.clone(),
             t0: trimmed.t0,
             unit: unit.to_string(),

@@ -1,12 +1,11 @@
 //! `seda diagnose`: find the physics a diagram leaves out — fit, locate
 //! the mismatch, try candidates, select by evidence ([`seda::diagnose`]).
 
-use super::{Failure, PotArgs, RecordArgs, diagram_files, load, selection, usage};
+use super::{Failure, PotArgs, RecordArgs, diagram_files, load, usage};
 use clap::Args;
 use seda::diagnose::DiagnoseOptions;
 use seda::diagnose::library::Vocabulary;
 use seda::output::OutputSet;
-use seda::record::Record;
 use std::path::{Path, PathBuf};
 
 /// The most worker threads `--threads` may ask for.
@@ -15,8 +14,9 @@ const MAX_THREADS: usize = 256;
 #[derive(Args)]
 pub struct DiagnoseArgs {
     diagram: PathBuf,
-    /// A free-decay record (CSV; repeatable).
-    #[arg(long = "record", required = true)]
+    /// A free-decay record (CSV or .mat; repeatable); FILE:from=0.4,to=12,unit=theta=deg,…
+    /// sets options for this record only.
+    #[arg(long = "record", required = true, value_name = "FILE[:OPTIONS]")]
     records: Vec<PathBuf>,
     /// Pots of the diagram as given to tune (default: its inertia, damping and coupling pots).
     #[arg(long, value_delimiter = ',')]
@@ -102,16 +102,18 @@ fn start_pot_files(out: &Path, records: &[PathBuf]) -> Vec<PathBuf> {
 }
 
 pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
+    let inputs = super::record_specs(&a.records, &a.rec)?;
+    let paths: Vec<PathBuf> = inputs.iter().map(|(p, _)| p.clone()).collect();
     let mut outputs = OutputSet::new();
     outputs
         .inputs(&diagram_files(&a.diagram))
-        .inputs(&a.records)
+        .inputs(&paths)
         .inputs(&a.pots.pots);
     outputs.declare_all(a.out.iter().chain(&a.plot))?;
     let start_files = a
         .out
         .as_ref()
-        .map(|o| start_pot_files(o, &a.records))
+        .map(|o| start_pot_files(o, &paths))
         .unwrap_or_default();
     outputs.declare_all(start_files.iter())?;
     if let Some(plot) = &a.plot {
@@ -132,13 +134,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     // --pots / --set change the diagram's start values
     let values = seda::pots::values(&program, &a.pots.sources(), &[])?;
     seda::pots::apply_to_file(&mut file, &program, &values);
-    let sel = selection(&a.rec)?;
-    let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
-    let required: Vec<String> = sel.map.iter().map(|(c, _)| c.clone()).collect();
-    let mut records = Vec::new();
-    for path in &a.records {
-        records.push(Record::load(path)?.select(&wanted, &required, &sel)?);
-    }
+    let records = super::read_records(&program, &a.diagram, &inputs)?;
     let mut options = DiagnoseOptions {
         tune,
         dt,
@@ -156,7 +152,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     let r = seda::diagnose::diagnose_with(&file, &records, &options, &progress);
     progress.clear();
     let r = r.map_err(Failure::classified)?;
-    let names: Vec<String> = a.records.iter().map(|p| p.display().to_string()).collect();
+    let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
     let mut reproduce = Vec::new();
     if let Some(out) = &a.out {
         let mut header = vec![

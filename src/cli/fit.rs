@@ -3,19 +3,19 @@
 //! Hallberg's procedure done digitally: the pots of eq. 8–11 tuned until
 //! the solution matches free-decay tests 1 and 2.
 
-use super::{Failure, PotArgs, RecordArgs, diagram_files, load, pair, selection, usage};
+use super::{Failure, PotArgs, RecordArgs, diagram_files, load, pair, usage};
 use clap::Args;
 use seda::fit::summary::FitSummary;
 use seda::fit::{FitError, FitOptions, default_tune};
 use seda::output::OutputSet;
-use seda::record::Record;
 use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct FitArgs {
     diagram: PathBuf,
-    /// A free-decay record (CSV; repeatable: each is its own run of the diagram).
-    #[arg(long = "record", required = true)]
+    /// A free-decay record (CSV or .mat; repeatable: each is its own run of the diagram);
+    /// FILE:from=0.4,to=12,unit=theta=deg,map=…,scale=… sets options for this record only.
+    #[arg(long = "record", required = true, value_name = "FILE[:OPTIONS]")]
     records: Vec<PathBuf>,
     /// Pots to tune, comma-separated (default: the a_*, n_*, q_* pots).
     #[arg(long, value_delimiter = ',')]
@@ -70,16 +70,17 @@ fn bound(b: &str) -> Result<(String, f64, f64), Failure> {
 }
 
 pub fn fit(a: &FitArgs) -> Result<(), Failure> {
+    let inputs = super::record_specs(&a.records, &a.rec)?;
+    let paths: Vec<PathBuf> = inputs.iter().map(|(p, _)| p.clone()).collect();
     let mut outputs = OutputSet::new();
     outputs
         .inputs(&diagram_files(&a.diagram))
-        .inputs(&a.records)
+        .inputs(&paths)
         .inputs(&a.pots.pots);
     outputs.declare_all(a.out.iter().chain(&a.plot))?;
     let dt = super::step(a.dt)?;
     let program = load(&a.diagram)?;
     let start = seda::pots::values(&program, &a.pots.sources(), &[])?;
-    let sel = selection(&a.rec)?;
     let bounds = a
         .bounds
         .iter()
@@ -90,13 +91,7 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
     } else {
         super::tune_list(&a.tune)?
     };
-    let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
-    let required: Vec<String> = sel.map.iter().map(|(c, _)| c.clone()).collect();
-    let mut records = Vec::new();
-    for path in &a.records {
-        let rec = Record::load(path)?;
-        records.push(rec.select(&wanted, &required, &sel)?);
-    }
+    let records = super::read_records(&program, &a.diagram, &inputs)?;
     let options = FitOptions {
         tune,
         tune_initial: a.tune_initial,
@@ -131,7 +126,7 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let summary = FitSummary::new(&program, &report, &a.records);
+    let summary = FitSummary::new(&program, &report, &paths);
     if let Some(out) = &a.out {
         let y = summary
             .pot_file(&program, &a.diagram.display().to_string())

@@ -98,15 +98,20 @@ impl PotArgs {
     }
 }
 
-/// How a record is read: `--map`, `--unit`, `--from`, `--to`.
+/// How a record is read: `--map`, `--unit`, `--scale`, `--from`, `--to`
+/// (defaults for every record; `--record FILE:key=value,…` overrides them
+/// for one, see `docs/records.md`).
 #[derive(Args, Clone, Default)]
 pub struct RecordArgs {
-    /// Read a channel from a column named otherwise: --map phi=roll_angle (repeatable).
+    /// Read a channel from a column named otherwise: --map phi=roll_angle; --map t=COLUMN picks the time column (repeatable).
     #[arg(long = "map", value_name = "CHANNEL=COLUMN")]
     map: Vec<String>,
-    /// Unit of a column when not the diagram's: --unit phi=deg (deg, rad, mm, cm, m).
+    /// Unit of a column, overriding the file's: --unit phi=deg, --unit t=ms (mm, cm, m, deg, rad, ms, s).
     #[arg(long = "unit", value_name = "CHANNEL=UNIT")]
     unit: Vec<String>,
+    /// Multiply a column by a factor (sign and gain), on top of its unit: --scale z=-1 (repeatable).
+    #[arg(long = "scale", value_name = "CHANNEL=FACTOR")]
+    scale: Vec<String>,
     /// Start of the part used: a time (s) or `release` (the extremum at the largest excursion).
     #[arg(long)]
     from: Option<String>,
@@ -355,12 +360,24 @@ fn selection(r: &RecordArgs) -> Result<seda::record::Selection, Failure> {
         .iter()
         .map(|m| pair(m, "CHANNEL=UNIT (e.g. --unit phi=deg)"))
         .collect::<Result<_, _>>()?;
+    let scale = r
+        .scale
+        .iter()
+        .map(|m| {
+            let (c, g) = pair(m, "CHANNEL=FACTOR (e.g. --scale z=-1)")?;
+            let g = seda::record::spec::factor(&g).ok_or_else(|| {
+                usage(format!(
+                    "--scale {m}: the factor must be a finite number, not 0"
+                ))
+            })?;
+            Ok((c, g))
+        })
+        .collect::<Result<_, Failure>>()?;
     let from = match r.from.as_deref() {
         None => None,
-        Some("release") => Some(Start::Release),
-        Some(x) => match x.trim().parse::<f64>() {
-            Ok(t) if t.is_finite() => Some(Start::Time(t)),
-            _ => {
+        Some(x) => match Start::parse(x) {
+            Some(s) => Some(s),
+            None => {
                 return Err(usage(format!(
                     "--from {x}: give a finite time in s or `release`"
                 )));
@@ -377,7 +394,78 @@ fn selection(r: &RecordArgs) -> Result<seda::record::Selection, Failure> {
         units,
         from,
         to: r.to,
+        scale,
+        ..Default::default()
     })
+}
+
+/// The records of `--record` values (or `--overlay`, or decay's record):
+/// each file with the command's selection and its own options on top
+/// (`FILE:from=0.4,unit=theta=deg`).
+fn record_specs(
+    specs: &[PathBuf],
+    r: &RecordArgs,
+) -> Result<Vec<(PathBuf, seda::record::Selection)>, Failure> {
+    let base = selection(r)?;
+    specs
+        .iter()
+        .map(|p| {
+            let s = seda::record::spec::parse(&p.to_string_lossy()).map_err(Failure::classified)?;
+            Ok((s.path, base.with(&s.options)))
+        })
+        .collect()
+}
+
+/// Read and select the records for `program` (its channels, their units
+/// and the diagram's `max:` of each), printing on stderr what was detected
+/// and converted (one line per record read otherwise than as plain CSV) and
+/// a warning per channel that exceeds its declared range 10×.
+fn read_records(
+    program: &seda::Program,
+    diagram: &Path,
+    inputs: &[(PathBuf, seda::record::Selection)],
+) -> Result<Vec<seda::record::Trimmed>, Failure> {
+    let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
+    let units: Vec<(String, String)> = program
+        .channels
+        .iter()
+        .map(|c| (c.name.clone(), c.unit.clone()))
+        .collect();
+    let model = seda::diagram::load_flat(diagram).ok();
+    let max: Vec<(String, f64)> = program
+        .channels
+        .iter()
+        .filter_map(|c| {
+            let id = &program.blocks.get(c.slot as usize)?.id;
+            let m = model.as_ref()?.blocks.iter().find(|b| &b.id == id)?.max?;
+            Some((c.name.clone(), m))
+        })
+        .collect();
+    let mut out = Vec::new();
+    let mut notes = Vec::new();
+    for (path, sel) in inputs {
+        let mut sel = sel.clone();
+        sel.channel_units = units.clone();
+        let required: Vec<String> = sel
+            .map
+            .iter()
+            .filter(|(c, _)| c != "t")
+            .map(|(c, _)| c.clone())
+            .collect();
+        let rec = seda::record::Record::load_with(path, &sel)?;
+        let trimmed = rec.select(&wanted, &required, &sel)?;
+        notes.extend(rec.describe(&wanted, &sel).map(|d| format!("note: {d}")));
+        notes.extend(
+            seda::record::range_warnings(&rec, &trimmed, &max, &sel)
+                .into_iter()
+                .map(|w| format!("warning: {w}")),
+        );
+        out.push(trimmed);
+    }
+    for n in notes {
+        eprintln!("{n}");
+    }
+    Ok(out)
 }
 
 /// A numeric flag that must be a finite number > 0 (`flag` names it in

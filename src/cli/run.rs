@@ -2,7 +2,7 @@
 //! or its machine-unit program (`--machine-units`, `--overload-check`;
 //! Hallberg App. 5).
 
-use super::{Failure, PotArgs, diagram_files, load, usage};
+use super::{Failure, PotArgs, RecordArgs, diagram_files, load, usage};
 use clap::Args;
 use seda::engine::{self, Machine, Program, RunSettings};
 use seda::output::OutputSet;
@@ -31,9 +31,12 @@ pub struct RunArgs {
     /// Write the pen-recorder picture (SVG).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
-    /// Draw a recording (CSV with columns named like the channels) in the same lanes.
-    #[arg(long, value_name = "RECORD.csv")]
+    /// Draw a recording (CSV or .mat, columns named like the channels or --map'ped) in the same
+    /// lanes; RECORD:from=0.4,unit=theta=deg,… sets its options (repeatable).
+    #[arg(long, value_name = "RECORD[:OPTIONS]")]
     overlay: Vec<PathBuf>,
+    #[command(flatten)]
+    rec: RecordArgs,
     /// Run the machine-unit program instead (±100 V, computer time; see `seda scale`).
     #[arg(long)]
     machine_units: bool,
@@ -101,10 +104,14 @@ fn settings(program: &Program, a: &RunArgs) -> Result<RunSettings, Failure> {
 }
 
 fn outputs(a: &RunArgs) -> Result<OutputSet, Failure> {
+    let overlays: Vec<PathBuf> = super::record_specs(&a.overlay, &a.rec)?
+        .into_iter()
+        .map(|(p, _)| p)
+        .collect();
     let mut set = OutputSet::new();
     set.inputs(&diagram_files(&a.diagram))
         .inputs(&a.pots.pots)
-        .inputs(&a.overlay);
+        .inputs(&overlays);
     set.declare_all(a.out.iter().chain(&a.plot))?;
     Ok(set)
 }
@@ -154,36 +161,44 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             "--noise {sigma}: give a standard deviation >= 0"
         )));
     }
-    let records: Vec<Record> = a
-        .overlay
-        .iter()
-        .map(|p| Record::load(p))
-        .collect::<Result<_, _>>()?;
-    for r in &records {
-        let matched: Vec<&String> = r
+    let inputs = super::record_specs(&a.overlay, &a.rec)?;
+    let trimmed = super::read_records(&program, &a.diagram, &inputs)?;
+    let mut records: Vec<Record> = Vec::new();
+    for ((path, sel), tr) in inputs.iter().zip(trimmed) {
+        // the columns drawn; a record without --from keeps its own times
+        let rec = Record::load_with(path, sel)?;
+        for n in rec
             .names
             .iter()
-            .filter(|n| program.channels.iter().any(|c| &c.name == *n))
-            .collect();
-        if matched.is_empty() {
-            return Err(usage(format!(
-                "{}: no column is named like a recorder channel ({}); columns are {}",
-                r.path.display(),
-                program
-                    .channels
-                    .iter()
-                    .map(|c| c.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                r.names.join(", ")
-            )));
-        }
-        for n in r.names.iter().filter(|n| !matched.contains(n)) {
+            .filter(|n| !tr.channels.iter().any(|c| &c.column == *n))
+        {
             eprintln!(
                 "warning: {}: column `{n}` is not a recorder channel of the diagram; not drawn",
-                r.path.display()
+                path.display()
             );
         }
+        let shift = if sel.from.is_none() { tr.t0 } else { 0.0 };
+        let t: Vec<f64> = tr
+            .channels
+            .first()
+            .map(|c| c.t.iter().map(|x| x + shift).collect())
+            .unwrap_or_default();
+        records.push(Record {
+            path: path.clone(),
+            t,
+            names: tr.channels.iter().map(|c| c.name.clone()).collect(),
+            columns: tr.channels.iter().map(|c| c.v.clone()).collect(),
+            info: tr
+                .channels
+                .iter()
+                .map(|c| seda::record::ColumnInfo {
+                    header: c.name.clone(),
+                    unit: None,
+                    unit_at: None,
+                })
+                .collect(),
+            format: rec.format.clone(),
+        });
     }
     let mut machine = Machine::new(&program, values)?;
     let x0 = machine.initial_state();
