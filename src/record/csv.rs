@@ -431,7 +431,7 @@ mod tests {
         let c = split("\"Time [s]\"; \"a;b\" ;3;", Delimiter::Semicolon);
         assert_eq!(
             c,
-            vec![(1, "Time [s]".into()), (13, "a;b".into()), (21, "3".into())]
+            vec![(1, "Time [s]".into()), (13, "a;b".into()), (20, "3".into())]
         );
         let c = split("  1.5\t 2  3", Delimiter::Whitespace);
         assert_eq!(c, vec![(3, "1.5".into()), (8, "2".into()), (11, "3".into())]);

@@ -382,7 +382,8 @@ impl Record {
                 if dt <= MAX_JITTER * h {
                     continue;
                 }
-                let inside = t[i + 1] > window.0 && t[i] < window.1;
+                // a sample is missing inside the part used
+                let inside = t[i] + h <= window.1 && t[i + 1] - h >= window.0;
                 if dt > MAX_GAP * h && inside {
                     let (pos, prefix) = sample(i + 1);
                     return Err(invalid(
@@ -412,7 +413,8 @@ impl Record {
                     *c = linear(&t, c, &grid);
                 }
                 notes.push(format!(
-                    "resampled linearly onto a uniform {h} s grid: {} gap{} filled, the longest {dw:.6} s after t = {} s ({} {})",
+                    "resampled linearly onto a uniform {} s grid: {} gap{} filled, the longest {dw:.6} s after t = {} s ({} {})",
+                    sig(h, 6),
                     filled.len(),
                     if filled.len() == 1 { "" } else { "s" },
                     t[iw],
@@ -932,10 +934,15 @@ fn is_angle_name(name: &str, dim: Option<units::Dimension>) -> bool {
 
 /// `x` with 3 significant digits, without trailing zeros.
 fn sig3(x: f64) -> String {
+    sig(x, 3)
+}
+
+/// `x` with `n` significant digits, without trailing zeros.
+fn sig(x: f64, n: i32) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
-    let digits = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+    let digits = (n - 1 - x.abs().log10().floor() as i32).max(0) as usize;
     let s = format!("{x:.digits$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()

@@ -37,6 +37,9 @@ mod fit;
 /// Hostile input by machine: mutated files and numeric flags (proptest,
 /// fixed seed, bounded cases).
 mod hostile;
+/// Records as laboratories write them: CSV dialects, units, time columns,
+/// `.mat` files, positioned errors, per-record options.
+mod records;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.
