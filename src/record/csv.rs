@@ -206,7 +206,8 @@ pub(crate) fn parse(path: &Path, text: &str) -> Result<Table, RecordError> {
         return Err(err(
             ln,
             1,
-            "cannot find the columns: no delimiter gives two or more numbers on the last lines".into(),
+            "cannot find the columns: no delimiter gives two or more numbers on the last lines"
+                .into(),
             "seda reads columns separated by commas, semicolons, tabs or blanks, one row of numbers per sample",
         ));
     };
@@ -379,7 +380,10 @@ pub(crate) fn parse(path: &Path, text: &str) -> Result<Table, RecordError> {
                 err(
                     ln,
                     *col,
-                    format!("`{cell}` in column `{}` is not a number ({dialect})", names[j]),
+                    format!(
+                        "`{cell}` in column `{}` is not a number ({dialect})",
+                        names[j]
+                    ),
                     if comma {
                         "use plain numbers with `,` as the decimal mark, as in the rest of the file"
                     } else {
@@ -434,6 +438,9 @@ mod tests {
             vec![(1, "Time [s]".into()), (13, "a;b".into()), (20, "3".into())]
         );
         let c = split("  1.5\t 2  3", Delimiter::Whitespace);
-        assert_eq!(c, vec![(3, "1.5".into()), (8, "2".into()), (11, "3".into())]);
+        assert_eq!(
+            c,
+            vec![(3, "1.5".into()), (8, "2".into()), (11, "3".into())]
+        );
     }
 }

@@ -15,7 +15,8 @@ fn invalid(path: &Path, msg: String, help: &str) -> RecordError {
     ))
 }
 
-const RESAVE: &str = "save it in MATLAB with `save(file, '-v7')` (or '-v6'); seda reads MATLAB v5 .mat files";
+const RESAVE: &str =
+    "save it in MATLAB with `save(file, '-v7')` (or '-v6'); seda reads MATLAB v5 .mat files";
 
 /// A numeric vector's values as f64; `None` for complex data.
 fn values(d: &matfile::NumericData) -> Option<Vec<f64>> {
@@ -61,13 +62,8 @@ pub(crate) fn parse(path: &Path, bytes: &[u8], time: Option<&str>) -> Result<Tab
             RESAVE,
         ));
     }
-    let file = matfile::MatFile::parse(bytes).map_err(|e| {
-        invalid(
-            path,
-            format!("cannot read the .mat file: {e}"),
-            RESAVE,
-        )
-    })?;
+    let file = matfile::MatFile::parse(bytes)
+        .map_err(|e| invalid(path, format!("cannot read the .mat file: {e}"), RESAVE))?;
     let mut vars: Vec<(String, String, Vec<f64>)> = Vec::new();
     for a in file.arrays() {
         let size = a.size();
@@ -91,16 +87,19 @@ pub(crate) fn parse(path: &Path, bytes: &[u8], time: Option<&str>) -> Result<Tab
     }
     let names: Vec<&str> = vars.iter().map(|(_, h, _)| h.as_str()).collect();
     let it = match time {
-        Some(t) => vars.iter().position(|(n, h, _)| n == t || h == t).ok_or_else(|| {
-            invalid(
-                path,
-                format!(
-                    "--map t={t}: the file has no numeric vector `{t}` (its vectors: {})",
-                    names.join(", ")
-                ),
-                "map the time to one of the file's variables",
-            )
-        })?,
+        Some(t) => vars
+            .iter()
+            .position(|(n, h, _)| n == t || h == t)
+            .ok_or_else(|| {
+                invalid(
+                    path,
+                    format!(
+                        "--map t={t}: the file has no numeric vector `{t}` (its vectors: {})",
+                        names.join(", ")
+                    ),
+                    "map the time to one of the file's variables",
+                )
+            })?,
         None => vars
             .iter()
             .position(|(n, _, _)| n == "t" || n.eq_ignore_ascii_case("time"))
@@ -118,7 +117,10 @@ pub(crate) fn parse(path: &Path, bytes: &[u8], time: Option<&str>) -> Result<Tab
     let n = vars[it].2.len();
     let kept: Vec<(String, String, Vec<f64>)> =
         vars.into_iter().filter(|(_, _, v)| v.len() == n).collect();
-    if let Some((_, name, v)) = kept.iter().find(|(_, _, v)| v.iter().any(|x| !x.is_finite())) {
+    if let Some((_, name, v)) = kept
+        .iter()
+        .find(|(_, _, v)| v.iter().any(|x| !x.is_finite()))
+    {
         let i = v.iter().position(|x| !x.is_finite()).unwrap_or(0);
         return Err(invalid(
             path,

@@ -59,7 +59,11 @@ impl Reader<'_> {
                 d.chunks_exact($n)
                     .map(|c| {
                         let a: [u8; $n] = c.try_into().unwrap_or([0; $n]);
-                        (if l { <$t>::from_le_bytes(a) } else { <$t>::from_be_bytes(a) }) as f64
+                        (if l {
+                            <$t>::from_le_bytes(a)
+                        } else {
+                            <$t>::from_be_bytes(a)
+                        }) as f64
                     })
                     .collect()
             };
@@ -82,14 +86,19 @@ impl Reader<'_> {
 
 /// A parsed matrix: its name, class, whether complex, dimensions, and the
 /// offset after its name sub-element.
-fn matrix_head(r: &Reader<'_>, body: std::ops::Range<usize>) -> Option<(String, u32, bool, Vec<usize>, usize)> {
+fn matrix_head(
+    r: &Reader<'_>,
+    body: std::ops::Range<usize>,
+) -> Option<(String, u32, bool, Vec<usize>, usize)> {
     let (_, flags, next) = r.element(body.start)?;
     let w = r.u32(flags.start)?;
     let (class, complex) = (w & 0xff, w & 0x0800 != 0);
     let (_, dims, next) = r.element(next)?;
     let dims: Vec<usize> = r.numbers(5, dims)?.iter().map(|&x| x as usize).collect();
     let (_, name, next) = r.element(next)?;
-    let name = String::from_utf8_lossy(r.b.get(name)?).trim_end_matches('\0').to_string();
+    let name = String::from_utf8_lossy(r.b.get(name)?)
+        .trim_end_matches('\0')
+        .to_string();
     (next <= body.end).then_some((name, class, complex, dims, next))
 }
 
@@ -136,26 +145,38 @@ pub(crate) fn fields(bytes: &[u8]) -> Vec<(String, String, Vec<f64>)> {
     out
 }
 
-fn struct_fields(r: &Reader<'_>, body: std::ops::Range<usize>, out: &mut Vec<(String, String, Vec<f64>)>) {
+fn struct_fields(
+    r: &Reader<'_>,
+    body: std::ops::Range<usize>,
+    out: &mut Vec<(String, String, Vec<f64>)>,
+) {
     let Some((sname, class, _, dims, next)) = matrix_head(r, body.clone()) else {
         return;
     };
     if class != CLASS_STRUCT || dims.iter().product::<usize>() != 1 {
         return;
     }
-    let Some((_, len, next)) = r.element(next) else { return };
+    let Some((_, len, next)) = r.element(next) else {
+        return;
+    };
     let Some(len) = r.numbers(5, len).and_then(|v| v.first().copied()) else {
         return;
     };
     let len = len as usize;
-    let Some((_, names, mut at)) = r.element(next) else { return };
+    let Some((_, names, mut at)) = r.element(next) else {
+        return;
+    };
     if len == 0 {
         return;
     }
     let Some(raw) = r.b.get(names) else { return };
     for chunk in raw.chunks(len) {
-        let field = String::from_utf8_lossy(chunk).trim_end_matches('\0').to_string();
-        let Some((ty, data, next)) = r.element(at) else { return };
+        let field = String::from_utf8_lossy(chunk)
+            .trim_end_matches('\0')
+            .to_string();
+        let Some((ty, data, next)) = r.element(at) else {
+            return;
+        };
         if ty == MI_MATRIX
             && let Some(v) = vector(r, data)
         {

@@ -206,7 +206,9 @@ impl Record {
                     .unwrap_or_else(|| Pos::new(path, 1, 1));
                 return Err(RecordError::Invalid(Box::new(
                     Diagnostic::error(Some(pos), "the record is not text (nor a .mat file)")
-                        .with_help("save the record as CSV text, or as a MATLAB .mat file with -v7 or -v6"),
+                        .with_help(
+                            "save the record as CSV text, or as a MATLAB .mat file with -v7 or -v6",
+                        ),
                 )));
             }
         };
@@ -318,7 +320,10 @@ impl Record {
             None => {
                 return Err(invalid(
                     unit_pos.and_then(at),
-                    where_(&format!("unknown unit `{written}` for the time column `{}`", table.names[it])),
+                    where_(&format!(
+                        "unknown unit `{written}` for the time column `{}`",
+                        table.names[it]
+                    )),
                     format!("known units: {}", units::KNOWN),
                 ));
             }
@@ -355,7 +360,10 @@ impl Record {
         // where sample i of the time is: line:column, or `t(i)` in a .mat
         let sample = |i: usize| -> (Option<Pos>, String) {
             if is_mat {
-                (None, format!("{}: {}({}): ", path.display(), table.headers[it], i + 1))
+                (
+                    None,
+                    format!("{}: {}({}): ", path.display(), table.headers[it], i + 1),
+                )
             } else {
                 (at(table.at(i, it)), String::new())
             }
@@ -680,7 +688,12 @@ impl Record {
     /// # Errors
     /// An unknown unit (at the header cell, or naming the `--unit` flag),
     /// a unit of another dimension than the channel's.
-    pub fn conversion(&self, ch: &str, i: usize, sel: &Selection) -> Result<Conversion, RecordError> {
+    pub fn conversion(
+        &self,
+        ch: &str,
+        i: usize,
+        sel: &Selection,
+    ) -> Result<Conversion, RecordError> {
         let invalid = |pos: Option<Pos>, msg: String, help: String| {
             RecordError::Invalid(Box::new(Diagnostic::error(pos, msg).with_help(help)))
         };
@@ -874,7 +887,12 @@ impl Record {
 /// fix: `flap.csv: theta reaches 16.2 but the diagram declares max 0.2: is
 /// it in degrees? --unit theta=deg`. `sel` is what the record was read
 /// with (an angle already converted from degrees gets no degree hint).
-pub fn range_warnings(rec: &Record, trimmed: &Trimmed, max: &[(String, f64)], sel: &Selection) -> Vec<String> {
+pub fn range_warnings(
+    rec: &Record,
+    trimmed: &Trimmed,
+    max: &[(String, f64)],
+    sel: &Selection,
+) -> Vec<String> {
     let mut out = Vec::new();
     for ch in &trimmed.channels {
         let Some(&(_, m)) = max.iter().find(|(c, _)| *c == ch.name) else {
@@ -927,9 +945,11 @@ pub fn range_warnings(rec: &Record, trimmed: &Trimmed, max: &[(String, f64)], se
 fn is_angle_name(name: &str, dim: Option<units::Dimension>) -> bool {
     dim == Some(units::Dimension::Angle)
         || (dim.is_none()
-            && ["phi", "theta", "psi", "roll", "pitch", "yaw", "heel", "trim"]
-                .iter()
-                .any(|a| name.to_ascii_lowercase().contains(a)))
+            && [
+                "phi", "theta", "psi", "roll", "pitch", "yaw", "heel", "trim",
+            ]
+            .iter()
+            .any(|a| name.to_ascii_lowercase().contains(a)))
 }
 
 /// `x` with 3 significant digits, without trailing zeros.

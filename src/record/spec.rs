@@ -95,7 +95,8 @@ pub fn parse(s: &str) -> Result<RecordSpec, SpecError> {
                 let k = k.trim();
                 !k.is_empty()
                     && !v.trim().is_empty()
-                    && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+                    && k.chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
             })
         });
     if !looks {
@@ -108,7 +109,10 @@ pub fn parse(s: &str) -> Result<RecordSpec, SpecError> {
     };
     let mut o = Overrides::default();
     for it in items {
-        let (k, v) = it.split_once('=').map(|(k, v)| (k.trim(), v.trim())).unwrap_or((it, ""));
+        let (k, v) = it
+            .split_once('=')
+            .map(|(k, v)| (k.trim(), v.trim()))
+            .unwrap_or((it, ""));
         match k {
             "from" => {
                 o.from = Some(Start::parse(v).ok_or_else(|| {
@@ -123,17 +127,19 @@ pub fn parse(s: &str) -> Result<RecordSpec, SpecError> {
                         .ok_or_else(|| bad(format!("to={v}: give a finite time in s")))?,
                 )
             }
-            "map" => o.map.push(
-                pair(v).ok_or_else(|| bad(format!("map={v}: give CHANNEL=COLUMN")))?,
-            ),
-            "unit" => o.units.push(
-                pair(v).ok_or_else(|| bad(format!("unit={v}: give CHANNEL=UNIT")))?,
-            ),
+            "map" => o
+                .map
+                .push(pair(v).ok_or_else(|| bad(format!("map={v}: give CHANNEL=COLUMN")))?),
+            "unit" => o
+                .units
+                .push(pair(v).ok_or_else(|| bad(format!("unit={v}: give CHANNEL=UNIT")))?),
             "scale" => {
                 let (c, g) =
                     pair(v).ok_or_else(|| bad(format!("scale={v}: give CHANNEL=FACTOR")))?;
                 let g = factor(&g).ok_or_else(|| {
-                    bad(format!("scale={v}: the factor must be a finite number, not 0"))
+                    bad(format!(
+                        "scale={v}: the factor must be a finite number, not 0"
+                    ))
                 })?;
                 o.scale.push((c, g));
             }
@@ -165,7 +171,10 @@ mod tests {
         assert_eq!(r.options.map, vec![("theta".into(), "pitch_angle".into())]);
         assert_eq!(r.options.scale, vec![("z".into(), -1.0)]);
         assert_eq!(parse("a:b.csv").unwrap().path, PathBuf::from("a:b.csv"));
-        assert_eq!(parse("C:\\x\\r.csv").unwrap().path, PathBuf::from("C:\\x\\r.csv"));
+        assert_eq!(
+            parse("C:\\x\\r.csv").unwrap().path,
+            PathBuf::from("C:\\x\\r.csv")
+        );
         assert_eq!(parse("plain.csv").unwrap().options, Overrides::default());
         let e = parse("r.csv:frm=1").unwrap_err();
         assert!(e.reason.contains("`frm`"), "{e}");

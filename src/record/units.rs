@@ -131,7 +131,10 @@ mod tests {
             ("Heave".into(), Some("mm".into()))
         );
         assert_eq!(split_name("Time [s]"), ("Time".into(), Some("s".into())));
-        assert_eq!(split_name("pitch/deg"), ("pitch".into(), Some("deg".into())));
+        assert_eq!(
+            split_name("pitch/deg"),
+            ("pitch".into(), Some("deg".into()))
+        );
         assert_eq!(split_name("z [m]"), ("z".into(), Some("m".into())));
         assert_eq!(split_name("force/moment"), ("force/moment".into(), None));
         assert_eq!(split_name("theta"), ("theta".into(), None));

@@ -10,8 +10,14 @@ use std::path::Path;
 
 fn sel(map: &[(&str, &str)], units: &[(&str, &str)]) -> Selection {
     Selection {
-        map: map.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect(),
-        units: units.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect(),
+        map: map
+            .iter()
+            .map(|(a, b)| (a.to_string(), b.to_string()))
+            .collect(),
+        units: units
+            .iter()
+            .map(|(a, b)| (a.to_string(), b.to_string()))
+            .collect(),
         ..Selection::default()
     }
 }
@@ -27,7 +33,10 @@ Time;Heave;Pitch\nms;mm;deg\n0;12,5;1,5\n10;12,25;-1,25\n20;12;1e-1\n";
     let r = Record::parse(Path::new("lab.csv"), text).unwrap();
     assert_eq!(r.t, vec![0.0, 0.01, 0.02]);
     assert_eq!(r.names, names(&["Heave", "Pitch"]));
-    assert_eq!(r.columns, vec![vec![12.5, 12.25, 12.0], vec![1.5, -1.25, 0.1]]);
+    assert_eq!(
+        r.columns,
+        vec![vec![12.5, 12.25, 12.0], vec![1.5, -1.25, 0.1]]
+    );
     assert_eq!(r.info[0].unit.as_deref(), Some("mm"));
     assert_eq!(r.info[1].unit.as_deref(), Some("deg"));
     let f = &r.format;
@@ -35,7 +44,9 @@ Time;Heave;Pitch\nms;mm;deg\n0;12,5;1,5\n10;12,25;-1,25\n20;12;1e-1\n";
     assert!(f.decimal_comma);
     assert_eq!((f.header_line, f.preamble, f.units_row), (4, 2, Some(5)));
     let s = sel(&[("z", "Heave"), ("theta", "Pitch")], &[]);
-    let tr = r.select(&names(&["z", "theta"]), &names(&["z", "theta"]), &s).unwrap();
+    let tr = r
+        .select(&names(&["z", "theta"]), &names(&["z", "theta"]), &s)
+        .unwrap();
     assert_eq!(tr.channels[0].v, vec![12.5e-3, 12.25e-3, 12.0e-3]);
     let d = std::f64::consts::PI / 180.0;
     assert_eq!(tr.channels[1].v, vec![1.5 * d, -1.25 * d, 0.1 * d]);
@@ -51,7 +62,10 @@ fn tab_whitespace_and_units_in_names() {
     let r = Record::parse(Path::new("a.tsv"), "t\tz (cm)\n0\t0,5\n0,1\t-0,25\n").unwrap();
     assert_eq!(r.format.delimiter, Some(Delimiter::Tab));
     assert!(r.format.decimal_comma);
-    assert_eq!((r.t.clone(), r.columns[0].clone()), (vec![0.0, 0.1], vec![0.5, -0.25]));
+    assert_eq!(
+        (r.t.clone(), r.columns[0].clone()),
+        (vec![0.0, 0.1], vec![0.5, -0.25])
+    );
     assert_eq!(r.info[0].unit.as_deref(), Some("cm"));
     let r = Record::parse(
         Path::new("b.txt"),
@@ -85,14 +99,16 @@ fn tab_whitespace_and_units_in_names() {
     }
     // quoted header cells, a trailing delimiter
     let r = Record::parse(Path::new("q.csv"), "\"t\",\"z [mm]\",\n0,1,\n1,2,\n").unwrap();
-    assert_eq!((r.names.clone(), r.columns[0].clone()), (names(&["z"]), vec![1.0, 2.0]));
+    assert_eq!(
+        (r.names.clone(), r.columns[0].clone()),
+        (names(&["z"]), vec![1.0, 2.0])
+    );
 }
 
 #[test]
 fn any_column_is_time_in_ms() {
     let text = "stamp;z;Time [ms]\n1;0,1;0\n2;0,2;20\n3;0,3;40\n";
-    let r = Record::parse_with(Path::new("m.csv"), text, &sel(&[("t", "Time [ms]")], &[]))
-        .unwrap();
+    let r = Record::parse_with(Path::new("m.csv"), text, &sel(&[("t", "Time [ms]")], &[])).unwrap();
     assert_eq!(r.t, vec![0.0, 0.02, 0.04]);
     assert_eq!(r.names, names(&["stamp", "z"]));
     let r = Record::parse_with(
@@ -102,7 +118,11 @@ fn any_column_is_time_in_ms() {
     )
     .unwrap();
     assert_eq!(r.t, vec![0.001, 0.002, 0.003]);
-    assert!(r.format.notes.contains(&"t in ms → s".to_string()), "{:?}", r.format.notes);
+    assert!(
+        r.format.notes.contains(&"t in ms → s".to_string()),
+        "{:?}",
+        r.format.notes
+    );
     // no time column: positioned, with the fix
     let e = Record::parse(Path::new("m.csv"), "stamp;z\n1;0,1\n2;0,2\n")
         .unwrap_err()
@@ -114,11 +134,19 @@ fn any_column_is_time_in_ms() {
 #[test]
 fn gaps_are_filled_or_refused_and_jitter_kept() {
     // one missing sample at 0.03 s: resampled onto the 0.01 s grid
-    let r = Record::parse(Path::new("g.csv"), "t,z\n0,0\n0.01,1\n0.02,2\n0.04,4\n0.05,5\n")
-        .unwrap();
+    let r = Record::parse(
+        Path::new("g.csv"),
+        "t,z\n0,0\n0.01,1\n0.02,2\n0.04,4\n0.05,5\n",
+    )
+    .unwrap();
     assert_eq!(r.t.len(), 6);
     assert!((r.columns[0][3] - 3.0).abs() < 1e-12);
-    assert!(r.format.notes[0].starts_with("resampled linearly onto a uniform 0.01 s grid: 1 gap filled"), "{:?}", r.format.notes);
+    assert!(
+        r.format.notes[0]
+            .starts_with("resampled linearly onto a uniform 0.01 s grid: 1 gap filled"),
+        "{:?}",
+        r.format.notes
+    );
     // jitter is kept as it is
     let r = Record::parse(Path::new("j.csv"), "t,z\n0,0\n0.0101,1\n0.0199,2\n0.03,3\n").unwrap();
     assert_eq!(r.t, vec![0.0, 0.0101, 0.0199, 0.03]);
@@ -128,8 +156,13 @@ fn gaps_are_filled_or_refused_and_jitter_kept() {
     for i in (0..10).chain(20..30) {
         text.push_str(&format!("{},{}\n", i as f64 * 0.1, i));
     }
-    let e = Record::parse(Path::new("gap.csv"), &text).unwrap_err().to_string();
-    assert!(e.starts_with("gap.csv:12:1: error: a gap in the sampling"), "{e}");
+    let e = Record::parse(Path::new("gap.csv"), &text)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("gap.csv:12:1: error: a gap in the sampling"),
+        "{e}"
+    );
     // ... unless it lies outside the part used
     let s = Selection {
         to: Some(0.95),
@@ -152,50 +185,81 @@ fn errors_are_positioned() {
     let e = Record::parse(Path::new("r.csv"), "t\tz\n0\t1\n0.2\t1\n0.1\t1\n")
         .unwrap_err()
         .to_string();
-    assert!(e.starts_with("r.csv:4:1: error: time 0.1 s does not increase"), "{e}");
+    assert!(
+        e.starts_with("r.csv:4:1: error: time 0.1 s does not increase"),
+        "{e}"
+    );
     // an unknown unit in a header cell, found when the column is used
     let r = Record::parse(Path::new("r.csv"), "t,z [furlong]\n0,1\n0.1,2\n").unwrap();
     let e = r
         .select(&names(&["z"]), &[], &Selection::default())
         .unwrap_err()
         .to_string();
-    assert!(e.starts_with("r.csv:1:6: error: unknown unit `furlong` for column `z`"), "{e}");
+    assert!(
+        e.starts_with("r.csv:1:6: error: unknown unit `furlong` for column `z`"),
+        "{e}"
+    );
     // ... and in a --unit value
     let r = Record::parse(Path::new("r.csv"), "t,z\n0,1\n0.1,2\n").unwrap();
     let e = r
         .select(&names(&["z"]), &[], &sel(&[], &[("z", "furlong")]))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("r.csv: --unit z=furlong: unknown unit `furlong`"), "{e}");
+    assert!(
+        e.contains("r.csv: --unit z=furlong: unknown unit `furlong`"),
+        "{e}"
+    );
     assert!(e.contains("known units: m, cm, mm, rad, deg, s, ms"), "{e}");
     // a unit of the wrong kind for the diagram's channel
     let mut s = sel(&[], &[("z", "deg")]);
     s.channel_units = vec![("z".into(), "m".into())];
     let e = r.select(&names(&["z"]), &[], &s).unwrap_err().to_string();
-    assert!(e.contains("column `z` is in deg (an angle) but the diagram's channel `z` is in m (a length)"), "{e}");
+    assert!(
+        e.contains(
+            "column `z` is in deg (an angle) but the diagram's channel `z` is in m (a length)"
+        ),
+        "{e}"
+    );
     // a time unit that is not one
-    let e = Record::parse_with(Path::new("r.csv"), "t [mm],z\n0,1\n1,2\n", &Selection::default())
-        .unwrap_err()
-        .to_string();
-    assert!(e.starts_with("r.csv:1:4: error: the time column `t` is in mm"), "{e}");
+    let e = Record::parse_with(
+        Path::new("r.csv"),
+        "t [mm],z\n0,1\n1,2\n",
+        &Selection::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("r.csv:1:4: error: the time column `t` is in mm"),
+        "{e}"
+    );
 }
+
+/// The fields of a struct: (name, values).
+type Fields<'a> = &'a [(&'a str, &'a [f64])];
 
 /// A MATLAB v5 file: `vars` as double column vectors, `structs` as 1×1
 /// structs of such fields; `compress` wraps every variable in a zlib stream
 /// of stored (uncompressed) deflate blocks, as `-v7` does (with deflate).
-fn mat_v5(vars: &[(&str, &[f64])], structs: &[(&str, &[(&str, &[f64])])], compress: bool) -> Vec<u8> {
+fn mat_v5(
+    vars: &[(&str, &[f64])],
+    structs: &[(&str, Fields<'_>)],
+    compress: bool,
+) -> Vec<u8> {
     fn element(ty: u32, data: &[u8]) -> Vec<u8> {
         let mut out = ty.to_le_bytes().to_vec();
         out.extend((data.len() as u32).to_le_bytes());
         out.extend(data);
-        while out.len() % 8 != 0 {
+        while !out.len().is_multiple_of(8) {
             out.push(0);
         }
         out
     }
     fn head(class: u32, dims: [i32; 2], name: &str) -> Vec<u8> {
         let mut b = element(6, &[class.to_le_bytes(), 0u32.to_le_bytes()].concat());
-        b.extend(element(5, &[dims[0].to_le_bytes(), dims[1].to_le_bytes()].concat()));
+        b.extend(element(
+            5,
+            &[dims[0].to_le_bytes(), dims[1].to_le_bytes()].concat(),
+        ));
         b.extend(element(1, name.as_bytes()));
         b
     }
@@ -262,7 +326,11 @@ fn mat_files_are_read_variables_and_struct_fields() {
     let th = [0.0, 1e-3, 2e-3, 2.5e-3];
     for compress in [false, true] {
         let p = tmp("rec.mat");
-        std::fs::write(&p, mat_v5(&[("t", &t), ("z", &z), ("theta", &th)], &[], compress)).unwrap();
+        std::fs::write(
+            &p,
+            mat_v5(&[("t", &t), ("z", &z), ("theta", &th)], &[], compress),
+        )
+        .unwrap();
         let r = Record::load(&p).unwrap();
         assert_eq!(r.t, t.to_vec());
         assert_eq!(r.column("z").unwrap(), &z);
@@ -279,19 +347,30 @@ fn mat_files_are_read_variables_and_struct_fields() {
         let r = Record::load_with(&p, &sel(&[("t", "data.stamp")], &[("t", "ms")])).unwrap();
         assert_eq!(r.t, t.to_vec());
         let tr = r
-            .select(&names(&["z"]), &names(&["z"]), &sel(&[("z", "data.heave")], &[]))
+            .select(
+                &names(&["z"]),
+                &names(&["z"]),
+                &sel(&[("z", "data.heave")], &[]),
+            )
             .unwrap();
         assert_eq!(tr.channels[0].v, z.to_vec());
     }
     // v7.3 (HDF5): exit 2, with the fix
     let p = tmp("v73.mat");
-    let mut b = format!("{:<116}", "MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Sat Dec 19").into_bytes();
+    let mut b = format!(
+        "{:<116}",
+        "MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Sat Dec 19"
+    )
+    .into_bytes();
     b.resize(512, 0);
     b.extend(b"\x89HDF\r\n\x1a\n");
     std::fs::write(&p, &b).unwrap();
     let (code, _, err) = seda(&["decay", p.to_str().unwrap(), "--channel", "z"]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("v7.3 (HDF5)") && err.contains("'-v7'") && err.contains("v73.mat"), "{err}");
+    assert!(
+        err.contains("v7.3 (HDF5)") && err.contains("'-v7'") && err.contains("v73.mat"),
+        "{err}"
+    );
 }
 
 /// The simplified diagram's trace with noise, as seda writes it.
@@ -356,7 +435,12 @@ fn a_lab_dialect_in_mm_and_deg_fits_like_the_plain_csv() {
     let fa = fit(&p, start.clone(), &[plain], &options, &mut |_, _| {}).unwrap();
     let fb = fit(&p, start, &[lab], &options, &mut |_, _| {}).unwrap();
     for (x, y) in fa.pots.iter().zip(&fb.pots) {
-        assert!((x.value - y.value).abs() <= 1e-6 * x.value.abs(), "{} vs {}", x.value, y.value);
+        assert!(
+            (x.value - y.value).abs() <= 1e-6 * x.value.abs(),
+            "{} vs {}",
+            x.value,
+            y.value
+        );
     }
     let a_z = fa.pots[0].value;
     assert!((a_z - 57.0).abs() < 1.0, "{a_z}");
@@ -364,11 +448,13 @@ fn a_lab_dialect_in_mm_and_deg_fits_like_the_plain_csv() {
 
 #[test]
 fn the_kvlcc2_decay_in_a_lab_dialect_decays_like_the_original() {
-    let src = std::fs::read_to_string(root().join("tests/data/kvlcc2/model_test_21337.csv")).unwrap();
+    let src =
+        std::fs::read_to_string(root().join("tests/data/kvlcc2/model_test_21337.csv")).unwrap();
     let mut lines = src.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let iphi = header.iter().position(|h| *h == "phi").unwrap();
-    let mut lab = String::from("# KVLCC2 roll decay, as a DAQ would write it\nTime (ms)\tRoll (deg)\n");
+    let mut lab =
+        String::from("# KVLCC2 roll decay, as a DAQ would write it\nTime (ms)\tRoll (deg)\n");
     for l in lines {
         let c: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
         lab.push_str(&format!("{}\t{}\n", c[0] * 1000.0, c[iphi].to_degrees()).replace('.', ","));
@@ -376,7 +462,13 @@ fn the_kvlcc2_decay_in_a_lab_dialect_decays_like_the_original() {
     let p = tmp("kvlcc2_lab.txt");
     std::fs::write(&p, lab).unwrap();
     let base = ["--channel", "phi", "--from", "release", "--json"];
-    let a = seda_json(&[&["decay", "tests/data/kvlcc2/model_test_21337.csv"], &base[..]].concat());
+    let a = seda_json(
+        &[
+            &["decay", "tests/data/kvlcc2/model_test_21337.csv"],
+            &base[..],
+        ]
+        .concat(),
+    );
     let ps = format!("{}:map=phi=Roll", p.display());
     let (code, out, err) = seda(&[&["decay", ps.as_str()], &base[..]].concat());
     assert_eq!(code, 0, "{err}");
@@ -386,7 +478,10 @@ fn the_kvlcc2_decay_in_a_lab_dialect_decays_like_the_original() {
         let (x, y) = (a[k].as_f64().unwrap(), b[k].as_f64().unwrap());
         assert!((x - y).abs() <= 1e-9 * x.abs(), "{k}: {x} vs {y}");
     }
-    assert_eq!(a["points"].as_array().unwrap().len(), b["points"].as_array().unwrap().len());
+    assert_eq!(
+        a["points"].as_array().unwrap().len(),
+        b["points"].as_array().unwrap().len()
+    );
 }
 
 #[test]
@@ -395,7 +490,10 @@ fn a_channel_ten_times_its_declared_range_warns_with_the_fix() {
     let mut text = String::from("t,phi\n");
     for i in 0..300 {
         let t = i as f64 * 0.01;
-        text.push_str(&format!("{t},{}\n", -9.6 * (-0.05 * t).exp() * (2.474 * t).cos()));
+        text.push_str(&format!(
+            "{t},{}\n",
+            -9.6 * (-0.05 * t).exp() * (2.474 * t).cos()
+        ));
     }
     let rec = tmp("roll_deg.csv");
     std::fs::write(&rec, &text).unwrap();
@@ -441,18 +539,38 @@ fn per_record_options_on_two_records_with_different_units() {
     std::fs::write(&plain1, c1).unwrap();
     std::fs::write(&plain2, c2).unwrap();
     // record 2 in the lab's dialect, heave with the wrong sign
-    let text = lab_csv(&tr2).replace("\n", "\n").lines().enumerate().map(|(i, l)| {
-        if i < 4 { return format!("{l}\n"); }
-        let c: Vec<&str> = l.split(';').collect();
-        let z = c[1];
-        let z = if let Some(s) = z.strip_prefix('-') { s.to_string() } else { format!("-{z}") };
-        format!("{};{};{}\n", c[0], z, c[2])
-    }).collect::<String>();
+    let text = lab_csv(&tr2)
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            if i < 4 {
+                return format!("{l}\n");
+            }
+            let c: Vec<&str> = l.split(';').collect();
+            let z = c[1];
+            let z = if let Some(s) = z.strip_prefix('-') {
+                s.to_string()
+            } else {
+                format!("-{z}")
+            };
+            format!("{};{};{}\n", c[0], z, c[2])
+        })
+        .collect::<String>();
     std::fs::write(&lab2, text).unwrap();
     let fit_args = |r1: &str, r2: &str| {
         seda_json(&[
-            "fit", "diagrams/hallberg_simplified.yaml", "--record", r1, "--record", r2,
-            "--tune", "a_z,n_z", "--no-continuation", "--from", "0.1", "--json",
+            "fit",
+            "diagrams/hallberg_simplified.yaml",
+            "--record",
+            r1,
+            "--record",
+            r2,
+            "--tune",
+            "a_z,n_z",
+            "--no-continuation",
+            "--from",
+            "0.1",
+            "--json",
         ])
     };
     let a = fit_args(plain1.to_str().unwrap(), plain2.to_str().unwrap());
@@ -462,7 +580,10 @@ fn per_record_options_on_two_records_with_different_units() {
     );
     let b = fit_args(plain1.to_str().unwrap(), &spec);
     for k in ["a_z", "n_z"] {
-        let (x, y) = (a["pots"][k].as_f64().unwrap(), b["pots"][k].as_f64().unwrap());
+        let (x, y) = (
+            a["pots"][k].as_f64().unwrap(),
+            b["pots"][k].as_f64().unwrap(),
+        );
         assert!((x - y).abs() <= 1e-6 * x.abs(), "{k}: {x} vs {y}");
     }
     // an unknown per-record key: exit 2 naming it, in every command
@@ -477,7 +598,10 @@ fn per_record_options_on_two_records_with_different_units() {
         args.push(&bad);
         let (code, _, err) = seda(&args);
         assert_eq!(code, 2, "{cmd:?}: {err}");
-        assert!(err.contains("unknown per-record option `form`"), "{cmd:?}: {err}");
+        assert!(
+            err.contains("unknown per-record option `form`"),
+            "{cmd:?}: {err}"
+        );
     }
 }
 
@@ -488,11 +612,16 @@ fn selection_with_overrides_per_channel() {
         from: Some(Start::Release),
         ..Selection::default()
     };
-    let o = seda::record::spec::parse("r.csv:unit=z=cm,to=3").unwrap().options;
+    let o = seda::record::spec::parse("r.csv:unit=z=cm,to=3")
+        .unwrap()
+        .options;
     let s = base.with(&o);
     assert_eq!(
         s.units,
-        vec![("theta".to_string(), "deg".to_string()), ("z".to_string(), "cm".to_string())]
+        vec![
+            ("theta".to_string(), "deg".to_string()),
+            ("z".to_string(), "cm".to_string())
+        ]
     );
     assert_eq!((s.from, s.to), (Some(Start::Release), Some(3.0)));
     let _: Option<Trimmed> = None;
