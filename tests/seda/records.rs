@@ -240,11 +240,7 @@ type Fields<'a> = &'a [(&'a str, &'a [f64])];
 /// A MATLAB v5 file: `vars` as double column vectors, `structs` as 1×1
 /// structs of such fields; `compress` wraps every variable in a zlib stream
 /// of stored (uncompressed) deflate blocks, as `-v7` does (with deflate).
-fn mat_v5(
-    vars: &[(&str, &[f64])],
-    structs: &[(&str, Fields<'_>)],
-    compress: bool,
-) -> Vec<u8> {
+fn mat_v5(vars: &[(&str, &[f64])], structs: &[(&str, Fields<'_>)], compress: bool) -> Vec<u8> {
     fn element(ty: u32, data: &[u8]) -> Vec<u8> {
         let mut out = ty.to_le_bytes().to_vec();
         out.extend((data.len() as u32).to_le_bytes());
@@ -354,6 +350,18 @@ fn mat_files_are_read_variables_and_struct_fields() {
             )
             .unwrap();
         assert_eq!(tr.channels[0].v, z.to_vec());
+    }
+    // a damaged file is an error, never a panic
+    let good = mat_v5(&[("t", &t), ("z", &z)], &[("s", &[("theta", &th)])], true);
+    for cut in (0..good.len()).step_by(7) {
+        let p = tmp("cut.mat");
+        let mut b = good.clone();
+        b.truncate(cut.max(128));
+        if cut % 2 == 1 && cut < b.len() {
+            b[cut] ^= 0x5a;
+        }
+        std::fs::write(&p, &b).unwrap();
+        let _ = Record::load(&p);
     }
     // v7.3 (HDF5): exit 2, with the fix
     let p = tmp("v73.mat");
