@@ -329,7 +329,9 @@ impl Record {
             }
         };
         let mut notes = Vec::new();
-        if !table.names[it].eq_ignore_ascii_case("t") {
+        if !table.names[it].eq_ignore_ascii_case("t")
+            && !table.names[it].eq_ignore_ascii_case("time")
+        {
             notes.push(format!("time from column `{}`", table.headers[it]));
         }
         let mut t = std::mem::take(&mut table.columns[it]);

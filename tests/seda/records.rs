@@ -53,7 +53,7 @@ Time;Heave;Pitch\nms;mm;deg\n0;12,5;1,5\n10;12,25;-1,25\n20;12;1e-1\n";
     assert_eq!(
         r.describe(&names(&["z", "theta"]), &s).unwrap(),
         "lab.csv: ';' delimited, decimal comma, 2 preamble lines skipped, header on line 4, \
-units row; time from column `Time`; t in ms → s; z from `Heave`; z in mm → m; theta from `Pitch`; theta in deg → rad"
+units row; t in ms → s; z from `Heave`; z in mm → m; theta from `Pitch`; theta in deg → rad"
     );
 }
 
@@ -480,7 +480,12 @@ fn the_kvlcc2_decay_in_a_lab_dialect_decays_like_the_original() {
     let ps = format!("{}:map=phi=Roll", p.display());
     let (code, out, err) = seda(&[&["decay", ps.as_str()], &base[..]].concat());
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("tab delimited, decimal comma; time from column `Time (ms)`; t in ms → s; phi from `Roll`; phi in deg → rad"), "{err}");
+    assert!(
+        err.contains(
+            "tab delimited, decimal comma; t in ms → s; phi from `Roll`; phi in deg → rad"
+        ),
+        "{err}"
+    );
     let b: serde_json::Value = serde_json::from_str(&out).unwrap();
     for k in ["a", "b"] {
         let (x, y) = (a[k].as_f64().unwrap(), b[k].as_f64().unwrap());
