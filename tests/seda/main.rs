@@ -46,6 +46,9 @@ mod hostile;
 /// What the pictures show: before and after on one scale, a page per
 /// record, legends and clear labels, a unit on every axis.
 mod pictures;
+/// Records as laboratories write them: CSV dialects, units, time columns,
+/// `.mat` files, positioned errors, per-record options.
+mod records;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.
