@@ -708,6 +708,35 @@ impl Record {
             Some((_, u)) => format!("{}: --unit {ch}={u}: {msg}", self.path.display()),
             None => msg,
         };
+        let gain = sel
+            .scale
+            .iter()
+            .rev()
+            .find(|(c, _)| c == ch)
+            .map(|(_, g)| *g)
+            .unwrap_or(1.0);
+        let declared = sel
+            .channel_units
+            .iter()
+            .find(|(c, _)| c == ch)
+            .map(|(_, u)| u.as_str());
+        // A unit seda has no table for (m/s, kp, kp m, …) is accepted when
+        // it is the diagram channel's own (no conversion), or a rate of a
+        // known unit over the channel's denominator (mm/s into m/s).
+        if let Some(w) = &written
+            && units::parse(w).is_none()
+            && !(given.is_none() && units::is_none(w))
+            && let Some(d) = declared
+            && let Some(factor) = units::same_or_rate(w, d)
+        {
+            return Ok(Conversion {
+                from: None,
+                to: "",
+                dimension: None,
+                gain,
+                factor: factor * gain,
+            });
+        }
         let from = match &written {
             None => None,
             Some(w) if given.is_none() && units::is_none(w) => None,
@@ -730,13 +759,6 @@ impl Record {
             .iter()
             .find(|(c, _)| c == ch)
             .and_then(|(_, u)| units::parse(u));
-        let gain = sel
-            .scale
-            .iter()
-            .rev()
-            .find(|(c, _)| c == ch)
-            .map(|(_, g)| *g)
-            .unwrap_or(1.0);
         let (to, unit_factor, dimension) = match (from, target) {
             (None, Some(t)) => (t.name, 1.0, Some(t.dimension)),
             (None, None) => ("", 1.0, None),

@@ -80,6 +80,34 @@ pub fn parse(s: &str) -> Option<Unit> {
     })
 }
 
+/// The factor that takes a value in unit `written` into unit `declared`
+/// when seda has no table entry for them: 1 when both are spelled alike
+/// (blanks, brackets and `*`/`·` ignored: `kp m` = `kp·m`), or, for
+/// `A/D` into `B/D` with the same denominator D, A's factor into B
+/// (`mm/s` into `m/s`: 1e-3); `None` otherwise.
+pub fn same_or_rate(written: &str, declared: &str) -> Option<f64> {
+    let norm = |u: &str| -> String {
+        strip(u)
+            .chars()
+            .filter(|c| !c.is_whitespace() && !matches!(c, '*' | '·' | '⋅'))
+            .collect()
+    };
+    let (w, d) = (norm(written), norm(declared));
+    if w.is_empty() || d.is_empty() {
+        return None;
+    }
+    if w == d {
+        return Some(1.0);
+    }
+    let (wn, wd) = w.split_once('/')?;
+    let (dn, dd) = d.split_once('/')?;
+    if wd != dd {
+        return None;
+    }
+    let (a, b) = (parse(wn)?, parse(dn)?);
+    (a.dimension == b.dimension).then(|| a.to_si / b.to_si)
+}
+
 /// `s` without blanks and one pair of enclosing `[]` or `()`.
 pub fn strip(s: &str) -> &str {
     let s = s.trim();
@@ -123,6 +151,16 @@ pub fn split_name(cell: &str) -> (String, Option<String>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn units_without_a_table_entry() {
+        assert_eq!(same_or_rate("m/s", "m/s"), Some(1.0));
+        assert_eq!(same_or_rate("[kp m]", "kp·m"), Some(1.0));
+        assert_eq!(same_or_rate("mm/s", "m/s"), Some(1e-3));
+        assert_eq!(same_or_rate("deg/s", "rad/s"), Some(std::f64::consts::PI / 180.0));
+        assert_eq!(same_or_rate("mm/s", "m/s²"), None);
+        assert_eq!(same_or_rate("kp", "N"), None);
+    }
 
     #[test]
     fn names_and_units() {
