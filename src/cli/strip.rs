@@ -70,6 +70,22 @@ pub struct StripArgs {
     /// Include Hallberg's non-linear hydrostatics (App. 6, eq. 32) in the output.
     #[arg(long)]
     nonlinear: bool,
+    /// Write WAMIT-style PREFIX.1 (added mass, damping) and PREFIX.3 (exciting force), non-dimensional as WAMIT's (see docs/export.md).
+    #[arg(long, value_name = "PREFIX")]
+    wamit: Option<PathBuf>,
+    /// WAMIT's length scale ULEN (m) of the --wamit files' non-dimensionalisation.
+    #[arg(long, default_value_t = 1.0, value_name = "L")]
+    ulen: f64,
+}
+
+/// `PREFIX.1` and `PREFIX.3` of `--wamit PREFIX`.
+fn wamit_paths(prefix: &std::path::Path) -> [PathBuf; 2] {
+    let with = |ext: &str| {
+        let mut s = prefix.as_os_str().to_os_string();
+        s.push(ext);
+        PathBuf::from(s)
+    };
+    [with(".1"), with(".3")]
 }
 
 pub fn strip(a: &StripArgs) -> Result<(), Failure> {
@@ -79,6 +95,14 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
         outputs.inputs(&diagram_files(d));
     }
     outputs.declare_all(a.emit_pots.iter().chain(&a.plot))?;
+    let wamit = a.wamit.as_deref().map(wamit_paths);
+    outputs.declare_all(wamit.iter().flatten())?;
+    if !(a.ulen.is_finite() && a.ulen > 0.0) {
+        return Err(usage(format!(
+            "--ulen {}: the length scale in m, a finite number > 0",
+            a.ulen
+        )));
+    }
     // Every flag is checked before the hull is read: a bad flag is the
     // error whatever the hull file holds.
     if let Some(v) = a.speed
@@ -247,7 +271,29 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
             .map_err(Failure::classified)?;
         outputs.stage(plot, svg.as_bytes())?;
     }
+    if let Some([one, three]) = &wamit {
+        let f = seda::strip::wamit::files(&model, heading, &results, a.ulen)
+            .map_err(Failure::classified)?;
+        outputs.stage(one, f.added_mass_damping.as_bytes())?;
+        outputs.stage(three, f.exciting.as_bytes())?;
+    }
     outputs.commit()?;
+    if let Some([one, three]) = &wamit {
+        eprintln!(
+            "WAMIT files (ULEN = {} m, ρ = {} kg/m³, g = {} m/s²) → {}, {}",
+            a.ulen,
+            model.rho,
+            model.g,
+            one.display(),
+            three.display()
+        );
+        if hull.speed != 0.0 {
+            eprintln!(
+                "warning: WAMIT files are for zero speed; these hold seda's coefficients at the encounter frequency for V = {:.4} m/s (PER = 2π/ω of the wave; docs/export.md)",
+                hull.speed
+            );
+        }
+    }
     if let Some(m) = emitted {
         eprintln!("{m}");
     }

@@ -133,18 +133,17 @@ impl Trace {
         }
     }
 
-    /// CSV text: `t` then one column per channel; units in a `#` comment.
+    /// CSV text that Python's `csv`, `pandas.read_csv` and
+    /// `numpy.genfromtxt(names=True)` read with no options: the first line
+    /// is the header, `t [s]` then one `name [unit]` cell per channel (just
+    /// `name` when the channel has no unit), then one row of numbers per
+    /// sample; nothing else.
     pub fn to_csv(&self) -> String {
         let mut s = String::with_capacity(self.t.len() * (12 + 20 * self.names.len()));
-        s.push_str("# units: t [s]");
+        s.push_str("t [s]");
         for (n, u) in self.names.iter().zip(&self.units) {
-            s.push_str(&format!(", {n} [{u}]"));
-        }
-        s.push('\n');
-        s.push('t');
-        for n in &self.names {
             s.push(',');
-            s.push_str(n);
+            s.push_str(&header_cell(n, u));
         }
         s.push('\n');
         for (i, t) in self.t.iter().enumerate() {
@@ -155,6 +154,15 @@ impl Trace {
             s.push('\n');
         }
         s
+    }
+}
+
+/// One header cell of a trace CSV: `name [unit]`, or `name` without a unit.
+pub fn header_cell(name: &str, unit: &str) -> String {
+    if unit.trim().is_empty() {
+        name.to_string()
+    } else {
+        format!("{name} [{unit}]")
     }
 }
 

@@ -50,8 +50,12 @@ pub struct Record {
     pub path: PathBuf,
     /// Sample times (s), strictly increasing.
     pub t: Vec<f64>,
-    /// Column names from the header row, the time column excluded.
+    /// Column names from the header row, the time column excluded (a
+    /// `name [unit]` cell gives the name `name`).
     pub names: Vec<String>,
+    /// The unit of each column from a `name [unit]` header cell (`None`
+    /// when the header gives none), in `names` order.
+    pub units: Vec<Option<String>>,
     /// `columns[c][i]`: column c at sample i.
     pub columns: Vec<Vec<f64>>,
 }
@@ -91,6 +95,7 @@ impl Record {
             ))
         };
         let mut names: Option<Vec<String>> = None;
+        let mut units: Vec<Option<String>> = Vec::new();
         let mut t = Vec::new();
         let mut columns: Vec<Vec<f64>> = Vec::new();
         for (ln, raw) in text.lines().enumerate() {
@@ -115,10 +120,10 @@ impl Record {
             }
             match &names {
                 None => {
-                    let hdr: Vec<String> = cells
+                    let (hdr, hdr_units): (Vec<String>, Vec<Option<String>>) = cells
                         .iter()
-                        .map(|(_, c)| c.trim_matches('"').to_string())
-                        .collect();
+                        .map(|(_, c)| split_unit(c.trim_matches('"')))
+                        .unzip();
                     if !hdr[0].eq_ignore_ascii_case("t") && !hdr[0].eq_ignore_ascii_case("time") {
                         return Err(err(
                             line_no,
@@ -128,6 +133,16 @@ impl Record {
                                 hdr[0]
                             ),
                             "put a header row `t,z,theta` (names as the diagram's recorder channels) before the data",
+                        ));
+                    }
+                    if let Some(u) = hdr_units[0].as_deref()
+                        && u != "s"
+                    {
+                        return Err(err(
+                            line_no,
+                            cells[0].0,
+                            format!("time in `{u}`: the time column must be in s"),
+                            "give time in seconds: `t [s]`",
                         ));
                     }
                     for (j, h) in hdr.iter().enumerate() {
@@ -149,6 +164,7 @@ impl Record {
                         }
                     }
                     columns = vec![Vec::new(); hdr.len() - 1];
+                    units = hdr_units[1..].to_vec();
                     names = Some(hdr);
                 }
                 Some(hdr) => {
@@ -234,6 +250,7 @@ impl Record {
             path: path.to_path_buf(),
             t,
             names,
+            units,
             columns,
         })
     }
@@ -296,6 +313,18 @@ pub struct Trimmed {
     pub t0: f64,
     /// The selected channels, in the order asked for.
     pub channels: Vec<Channel>,
+}
+
+/// A header cell `name [unit]` as its name and unit (`None` without a
+/// bracket).
+fn split_unit(cell: &str) -> (String, Option<String>) {
+    let cell = cell.trim();
+    if let Some(body) = cell.strip_suffix(']')
+        && let Some((name, unit)) = body.rsplit_once('[')
+    {
+        return (name.trim().to_string(), Some(unit.trim().to_string()));
+    }
+    (cell.to_string(), None)
 }
 
 fn unit_factor(u: &str) -> Option<f64> {
@@ -408,7 +437,11 @@ impl Record {
                         "units: deg, rad, mm, cm, m",
                     )
                 })?,
-                None => 1.0,
+                // a unit in the header (`theta [deg]`) converts like --unit
+                None => self.units[i]
+                    .as_deref()
+                    .and_then(unit_factor)
+                    .unwrap_or(1.0),
             };
             let v: Vec<f64> = self.columns[i][i0..i1].iter().map(|x| x * factor).collect();
             let q = signal::quantum(&v);
@@ -443,6 +476,23 @@ mod tests {
         assert_eq!(r.names, vec!["z", "theta"]);
         assert_eq!(r.t, vec![0.0, 0.01, 0.025]);
         assert_eq!(r.column("theta").unwrap()[2], 2e-4);
+    }
+
+    #[test]
+    fn reads_units_in_the_header() {
+        let r = Record::parse(
+            Path::new("r.csv"),
+            "t [s],z [m],theta [deg]\n0,0.03,1\n0.01,0.029,2\n",
+        )
+        .unwrap();
+        assert_eq!(r.names, vec!["z", "theta"]);
+        assert_eq!(r.units, vec![Some("m".to_string()), Some("deg".to_string())]);
+        let tr = r
+            .select(&["theta".into()], &[], &Selection::default())
+            .unwrap();
+        assert!((tr.channels[0].v[1] - 2f64.to_radians()).abs() < 1e-15);
+        let e = Record::parse(Path::new("r.csv"), "t [ms],z\n0,1\n").unwrap_err();
+        assert!(e.to_string().contains("r.csv:1:1"), "{e}");
     }
 
     #[test]

@@ -50,3 +50,4 @@ pub mod report;
 pub mod section;
 pub mod section_report;
 pub mod theory;
+pub mod wamit;

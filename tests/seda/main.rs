@@ -37,6 +37,8 @@ mod fit;
 /// Hostile input by machine: mutated files and numeric flags (proptest,
 /// fixed seed, bounded cases).
 mod hostile;
+/// Outputs for scripts: trace CSVs, JSON schemas and units, WAMIT files.
+mod outputs;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.
