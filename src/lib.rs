@@ -110,6 +110,7 @@ pub mod diagram;
 pub mod engine;
 pub mod error;
 pub mod fit;
+pub mod json;
 pub mod model;
 pub mod output;
 pub mod plot;

@@ -51,6 +51,27 @@ impl RunSummary {
     }
 }
 
+impl RunSummary {
+    /// The units of `seda run --json` (see [`crate::json`]).
+    pub fn units(&self) -> crate::json::Units {
+        let mut u = crate::json::units([
+            ("dt", "s"),
+            ("sample", "s"),
+            ("t_end", "s"),
+            ("wall_time_s", "s"),
+            ("steps_per_s", "1/s"),
+            ("channels[].min", "channels[].unit"),
+            ("channels[].max", "channels[].unit"),
+            ("channels[].final_value", "channels[].unit"),
+            ("channels[].period", "s"),
+        ]);
+        for c in &self.channels {
+            u.insert(format!("channels.{}", c.name), c.unit.clone());
+        }
+        u
+    }
+}
+
 impl fmt::Display for RunSummary {
     /// The table `seda run` prints.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -121,6 +142,176 @@ impl fmt::Display for ProgramSummary<'_> {
             .collect();
         write!(f, "\n  recorder: {}", channels.join(", "))
     }
+}
+
+/// A block as `seda check --json` and `seda draw --json` report it.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckedBlock {
+    /// The block's id.
+    pub id: String,
+    /// Its kind (`integrator`, `summer`, `pot`, …).
+    pub kind: String,
+}
+
+impl CheckedBlock {
+    /// Every block of `program`, in diagram order.
+    pub fn all(program: &crate::engine::Program) -> Vec<CheckedBlock> {
+        program
+            .blocks
+            .iter()
+            .map(|b| CheckedBlock {
+                id: b.id.clone(),
+                kind: b.kind.clone(),
+            })
+            .collect()
+    }
+}
+
+/// One pot as `seda check --json` reports it.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckedPot {
+    /// The pot's name.
+    pub name: String,
+    /// Its value as bound (the diagram's, or `--pots`/`--set`), in `unit`.
+    pub value: f64,
+    /// Its unit as the diagram declares it (`null` if none).
+    pub unit: Option<String>,
+    /// Whether it is an expression of other pots.
+    pub derived: bool,
+    /// What it is, in words.
+    pub description: Option<String>,
+}
+
+/// One algebraic loop as `seda check --json` reports it.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckedLoop {
+    /// The blocks in the loop.
+    pub members: Vec<String>,
+    /// Where it is torn (the unknowns).
+    pub tears: Vec<String>,
+    /// `linear solve` or `Newton iteration`.
+    pub solved_by: &'static str,
+}
+
+/// A recorder channel as `seda check --json` reports it.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckedChannel {
+    /// The channel (trace and CSV column).
+    pub name: String,
+    /// Its unit.
+    pub unit: String,
+}
+
+/// What `seda check --json` prints: the compiled program's summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckReport {
+    /// The diagram file.
+    pub diagram: String,
+    /// The diagram's name.
+    pub name: String,
+    /// The unit system the diagram declares, free text.
+    pub unit_system: Option<String>,
+    /// Blocks: id and kind, in diagram order.
+    pub blocks: Vec<CheckedBlock>,
+    /// State variables: the integrators' ids.
+    pub states: Vec<String>,
+    /// Pots with their bound values and units.
+    pub pots: Vec<CheckedPot>,
+    /// Number of operations per evaluation.
+    pub operations: usize,
+    /// The algebraic loops and how each is solved.
+    pub loops: Vec<CheckedLoop>,
+    /// The recorder channels.
+    pub channels: Vec<CheckedChannel>,
+    /// Run settings: end time (s).
+    pub t_end: f64,
+    /// RK4 step (s).
+    pub dt: f64,
+    /// Recorder sample interval (s).
+    pub sample: f64,
+}
+
+impl CheckReport {
+    /// The report of `program` (from file `path`) with pot `values`.
+    pub fn new(path: &Path, program: &crate::engine::Program, values: &[f64]) -> Self {
+        CheckReport {
+            diagram: path.display().to_string(),
+            name: program.name.clone(),
+            unit_system: program.units.clone(),
+            blocks: CheckedBlock::all(program),
+            states: program
+                .states
+                .iter()
+                .map(|s| program.slot_name(s.slot))
+                .collect(),
+            pots: program
+                .pots
+                .iter()
+                .zip(values)
+                .map(|(p, v)| CheckedPot {
+                    name: p.name.clone(),
+                    value: *v,
+                    unit: p.unit.clone(),
+                    derived: p.derived,
+                    description: p.description.clone(),
+                })
+                .collect(),
+            operations: program.ops.len(),
+            loops: program
+                .loops
+                .iter()
+                .map(|lp| CheckedLoop {
+                    members: lp.members.iter().map(|&s| program.slot_name(s)).collect(),
+                    tears: lp.tears.iter().map(|&s| program.slot_name(s)).collect(),
+                    solved_by: if lp.linear {
+                        "linear solve"
+                    } else {
+                        "Newton iteration"
+                    },
+                })
+                .collect(),
+            channels: program
+                .channels
+                .iter()
+                .map(|c| CheckedChannel {
+                    name: c.name.clone(),
+                    unit: c.unit.clone(),
+                })
+                .collect(),
+            t_end: program.run.t_end,
+            dt: program.run.dt,
+            sample: program.run.sample,
+        }
+    }
+
+    /// The units of `seda check --json` ([`crate::json`]).
+    pub fn units(&self, program: &crate::engine::Program) -> crate::json::Units {
+        let mut u = crate::json::program_units(program);
+        for (k, v) in [
+            ("pots[].value", "pots[].unit"),
+            ("t_end", "s"),
+            ("dt", "s"),
+            ("sample", "s"),
+        ] {
+            u.insert(k.to_string(), v.to_string());
+        }
+        u
+    }
+}
+
+/// What `seda draw --json` prints.
+#[derive(Debug, Clone, Serialize)]
+pub struct DrawReport {
+    /// The diagram file.
+    pub diagram: String,
+    /// The diagram's name.
+    pub name: String,
+    /// The SVG file written.
+    pub out: String,
+    /// Blocks drawn: id and kind.
+    pub blocks: Vec<CheckedBlock>,
+    /// Size of the SVG file (bytes).
+    pub bytes: usize,
 }
 
 /// A machine-unit run (`seda run --machine-units`, `Display`): steps, time

@@ -67,7 +67,13 @@ pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
     if a.fit {
         let r = seda::bench::fit_benchmark(&program).map_err(bench_failure)?;
         if a.json {
-            super::print_json(&r);
+            super::print_document(
+                seda::json::schema::BENCH,
+                seda::json::units([("*_s", "s")]),
+                &r,
+                &[],
+                false,
+            );
         } else {
             out!("{}: {r}", a.diagram.display());
         }
@@ -98,7 +104,13 @@ pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
     )
     .map_err(bench_failure)?;
     if a.json {
-        super::print_json(&r);
+        super::print_document(
+            seda::json::schema::BENCH,
+            seda::json::units([("*_s", "s")]),
+            &r,
+            &[],
+            false,
+        );
     } else {
         out!("{r}");
     }
@@ -126,7 +138,13 @@ fn bench_diagnose(a: &BenchArgs) -> Result<(), Failure> {
     )
     .map_err(bench_failure)?;
     if a.json {
-        super::print_json(&r);
+        super::print_document(
+            seda::json::schema::BENCH,
+            seda::json::units([("*_s", "s")]),
+            &r,
+            &[],
+            false,
+        );
     } else {
         out!("{r}");
     }
@@ -141,6 +159,17 @@ fn bench_failure(e: seda::bench::BenchError) -> Failure {
         seda::bench::BenchError::Record(e) => e.into(),
         other => Failure::classified(other),
     }
+}
+
+/// `seda bench --strip --json`.
+#[derive(serde::Serialize)]
+struct StripBench<'a> {
+    hull: &'a str,
+    stations: usize,
+    mapped_sections: usize,
+    frequencies: usize,
+    best_wall_time_s: f64,
+    threads: usize,
 }
 
 fn bench_strip(path: &Path, repeats: usize, json: bool) -> Result<(), Failure> {
@@ -164,9 +193,19 @@ fn bench_strip(path: &Path, repeats: usize, json: bool) -> Result<(), Failure> {
         .map(|n| n.get())
         .unwrap_or(1);
     if json {
-        out!(
-            "{}",
-            serde_json::json!({"hull": hull.name, "stations": hull.stations.len(), "mapped_sections": sections, "frequencies": omegas.len(), "best_wall_time_s": best, "threads": threads})
+        super::print_document(
+            seda::json::schema::BENCH,
+            seda::json::units([("best_wall_time_s", "s")]),
+            &StripBench {
+                hull: &hull.name,
+                stations: hull.stations.len(),
+                mapped_sections: sections,
+                frequencies: omegas.len(),
+                best_wall_time_s: best,
+                threads,
+            },
+            &[],
+            false,
         );
     } else {
         out!(

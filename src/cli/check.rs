@@ -12,12 +12,20 @@ pub struct CheckArgs {
     diagram: PathBuf,
     #[command(flatten)]
     pots: PotArgs,
+    /// Print the compiled program's summary as JSON (blocks, states, pots with values and units, loops, recorder channels; docs/json.md).
+    #[arg(long)]
+    json: bool,
 }
 
 pub fn check(a: &CheckArgs) -> Result<(), Failure> {
     let program = load(&a.diagram)?;
     let values = seda::pots::values(&program, &a.pots.sources(), &[])?;
-    Machine::new(&program, values)?;
+    Machine::new(&program, values.clone())?;
+    if a.json {
+        let r = seda::run::CheckReport::new(&a.diagram, &program, &values);
+        super::print_document(seda::json::schema::CHECK, r.units(&program), &r, &[], false);
+        return Ok(());
+    }
     let summary = seda::run::ProgramSummary {
         path: &a.diagram,
         program: &program,

@@ -87,7 +87,19 @@ pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
     }
     outputs.commit()?;
     if a.json {
-        super::print_json(&r);
+        super::print_document(
+            seda::json::schema::DECAY,
+            r.units(),
+            &DecayJson {
+                record: seda::json::RecordRef {
+                    index: Some(0),
+                    path: Some(a.record.display().to_string()),
+                },
+                report: &r,
+            },
+            &[a.record.display().to_string()],
+            false,
+        );
     } else {
         let summary = seda::fit::summary::DecaySummary {
             record: a.record.display().to_string(),
@@ -102,4 +114,12 @@ pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
         eprintln!("warning: {w}");
     }
     Ok(())
+}
+
+/// `seda decay --json`: the record analysed and the report.
+#[derive(serde::Serialize)]
+struct DecayJson<'a> {
+    record: seda::json::RecordRef,
+    #[serde(flatten)]
+    report: &'a seda::fit::decay::DecayReport,
 }

@@ -180,8 +180,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
             ));
         }
         header.push(
-            "Its integrators start at record 1's fitted initial conditions; the pot file of each record's (FILE.<record>.pots.yaml beside it) sets those of that record."
-                .to_string(),
+            format!("Its integrators start at the fitted initial conditions of record 0 ({}); the pot file of each record (FILE.<record>.pots.yaml beside it) sets those of that record (records numbered from 0 in command-line order).", names.first().map(String::as_str).unwrap_or("?")),
         );
         let y = seda::model::yaml::write(&r.patched, &header, &r.notes);
         outputs.stage(out, y.as_bytes())?;
@@ -238,7 +237,13 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     let mut summary = seda::diagnose::summary::DiagnoseSummary::new(&program.name, &r, &names);
     summary.reproduce = reproduce;
     if a.json {
-        super::print_json_sorted(&summary);
+        super::print_document(
+            seda::json::schema::DIAGNOSE,
+            summary.units(&program),
+            &summary,
+            &names,
+            true,
+        );
     } else {
         out!("{summary}");
     }

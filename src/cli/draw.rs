@@ -11,6 +11,9 @@ pub struct DrawArgs {
     diagram: PathBuf,
     #[arg(long, value_name = "FILE.svg")]
     out: PathBuf,
+    /// Print what was drawn and where the file went as JSON (docs/json.md).
+    #[arg(long)]
+    json: bool,
 }
 
 pub fn draw(a: &DrawArgs) -> Result<(), Failure> {
@@ -22,6 +25,18 @@ pub fn draw(a: &DrawArgs) -> Result<(), Failure> {
     let svg = seda::plot::charts::wiring(&program, &file);
     outputs.stage(&a.out, svg.as_bytes())?;
     outputs.commit()?;
+    if a.json {
+        let r = seda::run::DrawReport {
+            diagram: a.diagram.display().to_string(),
+            name: program.name.clone(),
+            out: a.out.display().to_string(),
+            blocks: seda::run::CheckedBlock::all(&program),
+            bytes: svg.len(),
+        };
+        let units = seda::json::units([("bytes", "byte")]);
+        super::print_document(seda::json::schema::DRAW, units, &r, &[], false);
+        return Ok(());
+    }
     out!("{} → {}", a.diagram.display(), a.out.display());
     Ok(())
 }

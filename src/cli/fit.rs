@@ -150,7 +150,13 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
     }
     outputs.commit()?;
     if a.json {
-        super::print_json_sorted(&summary);
+        super::print_document(
+            seda::json::schema::FIT,
+            summary.units(&program),
+            &summary,
+            &summary.record_names(),
+            true,
+        );
     } else {
         out!("{summary}");
     }

@@ -319,18 +319,26 @@ fn diagram_files(path: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// Print a report's JSON with its keys sorted (as `seda` has always
-/// printed the JSON it assembled).
-fn print_json_sorted(v: &impl serde::Serialize) {
-    match serde_json::to_value(v).and_then(|v| serde_json::to_string_pretty(&v)) {
-        Ok(s) => out!("{s}"),
-        Err(e) => eprintln!("error: cannot write JSON: {e}"),
-    }
-}
-
-/// Print a report's JSON in its fields' order.
-fn print_json(v: &impl serde::Serialize) {
-    match serde_json::to_string_pretty(v) {
+/// Print a report as a JSON document ([`seda::json::Document`]): `schema`,
+/// `units`, then the report's fields — keys sorted when `sorted` (as `seda`
+/// has always printed the JSON of run, fit, diagnose and section), else in
+/// the fields' order — with its records (`records`, paths in command-line
+/// order) referred to as `{"index", "path"}`.
+fn print_document<T: serde::Serialize>(
+    schema: &'static str,
+    units: seda::json::Units,
+    body: &T,
+    records: &[String],
+    sorted: bool,
+) {
+    let doc = seda::json::Document::new(schema, units, body);
+    let text = if sorted {
+        doc.to_value(records)
+            .and_then(|v| serde_json::to_string_pretty(&v))
+    } else {
+        seda::json::with_records(records, || serde_json::to_string_pretty(&doc))
+    };
+    match text {
         Ok(s) => out!("{s}"),
         Err(e) => eprintln!("error: cannot write JSON: {e}"),
     }

@@ -215,7 +215,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     outputs.commit()?;
     let summary = seda::run::RunSummary::new(&a.diagram, &program.name, &run, &trace, wall);
     if a.json {
-        super::print_json_sorted(&summary);
+        super::print_document(
+            seda::json::schema::RUN,
+            summary.units(),
+            &summary,
+            &[],
+            true,
+        );
     } else {
         out!("{summary}");
     }

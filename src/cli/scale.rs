@@ -102,7 +102,21 @@ pub fn scale(a: &ScaleArgs) -> Result<(), Failure> {
     };
     outputs.commit()?;
     if a.json {
-        super::print_json(&report);
+        super::print_document(
+            seda::json::schema::SCALE,
+            seda::json::units([
+                ("time_scale", "1 (computer time τ = time_scale · t, in s)"),
+                ("signals[].max", "the block's physical unit"),
+                ("signals[].k", "V per physical unit"),
+                ("signals[].peak_volts", "V"),
+                ("pots[].coefficient", "1 (machine units)"),
+                ("pots[].setting", "1 (pot fraction in [0, 1])"),
+                ("pots[].gain", "1"),
+            ]),
+            &report,
+            &[],
+            false,
+        );
         return Ok(());
     }
     let summary = ScaleSummary {

@@ -107,7 +107,38 @@ pub fn section(a: &SectionArgs) -> Result<(), Failure> {
         eprintln!("section coefficients → {}", plot.display());
     }
     if a.json {
-        super::print_json_sorted(&report);
+        super::print_document(
+            seda::json::schema::SECTION,
+            seda::json::units([
+                ("beam", "m"),
+                ("draught", "m"),
+                ("area_coefficient", "1"),
+                ("mapping.M", "m"),
+                ("mapping.a", "1"),
+                ("added_mass_infinite_frequency", "kg/m"),
+                ("frequencies[].omega", "rad/s"),
+                ("frequencies[].xi", "1"),
+                ("frequencies[].added_mass", "kg/m"),
+                ("frequencies[].damping", "N s/m²"),
+                ("frequencies[].added_mass_coefficient", "1"),
+                ("frequencies[].damping_coefficient", "1"),
+                ("frequencies[].wave_ratio", "m/m"),
+                ("sway_roll[].omega", "rad/s"),
+                ("sway_roll[].m22", "kg/m"),
+                ("sway_roll[].m24", "kg"),
+                ("sway_roll[].m42", "kg"),
+                ("sway_roll[].m44", "kg m"),
+                ("sway_roll[].N22", "N s/m²"),
+                ("sway_roll[].N24", "N s/m"),
+                ("sway_roll[].N42", "N s/m"),
+                ("sway_roll[].N44", "N m s/m"),
+                ("sway_roll[].wave_ratio_sway", "m/m"),
+                ("sway_roll[].wave_ratio_roll_per_rad", "m/rad"),
+            ]),
+            &report,
+            &[],
+            true,
+        );
     } else {
         out!("{report}");
     }

@@ -310,7 +310,13 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
             nonlinear.as_ref(),
             &results,
         );
-        super::print_json(&j);
+        super::print_document(
+            seda::json::schema::STRIP,
+            rep::sweep_units(),
+            &j,
+            &[],
+            false,
+        );
     } else {
         out!(
             "{}",

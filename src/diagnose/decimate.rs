@@ -66,6 +66,7 @@ const SHORT_SEGMENT: usize = 256;
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct RecordDecimation {
     /// The record, by position in the records given (from 0).
+    #[serde(serialize_with = "crate::json::record_index")]
     pub record: usize,
     /// Every `factor`-th sample is kept (1: the record as it is).
     pub factor: usize,

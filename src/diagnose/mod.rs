@@ -102,6 +102,7 @@ impl Default for DiagnoseOptions {
 #[derive(Debug, Clone, Serialize)]
 pub struct ChannelRms {
     /// The record, by position in the records given (from 0).
+    #[serde(serialize_with = "crate::json::record_index")]
     pub record: usize,
     /// The recorder channel.
     pub channel: String,

@@ -139,6 +139,7 @@ pub struct ChannelResidual<'a> {
 #[derive(Debug, Clone, Serialize)]
 pub struct RmsRatio {
     /// Record name.
+    #[serde(serialize_with = "crate::json::record_path")]
     pub record: String,
     /// Channel.
     pub channel: String,
@@ -156,6 +157,7 @@ pub struct RmsRatio {
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Span {
     /// Record name.
+    #[serde(serialize_with = "crate::json::record_path")]
     pub record: String,
     /// Channel.
     pub channel: String,
@@ -240,6 +242,7 @@ pub struct Correlation {
 #[derive(Debug, Clone, Serialize)]
 pub struct ChannelAnalysis {
     /// Record name.
+    #[serde(serialize_with = "crate::json::record_path")]
     pub record: String,
     /// Channel.
     pub channel: String,

@@ -15,6 +15,7 @@ pub struct NoiseSummary {
     /// Noise standard deviation estimated from the record.
     pub noise: f64,
     /// The record's path.
+    #[serde(serialize_with = "crate::json::record_path_opt")]
     pub record: Option<String>,
 }
 
@@ -42,6 +43,7 @@ pub struct FinalPot {
 #[derive(Debug, Clone, Serialize)]
 pub struct InitialSummary {
     /// The record's path.
+    #[serde(serialize_with = "crate::json::record_path_opt")]
     pub record: Option<String>,
     /// Its start states, each with the pot of the patched diagram that
     /// holds it.
@@ -52,6 +54,7 @@ pub struct InitialSummary {
 #[derive(Debug, Clone, Serialize)]
 pub struct Reproduce {
     /// The record's path.
+    #[serde(serialize_with = "crate::json::record_path")]
     pub record: String,
     /// The pot file of its initial conditions.
     pub pots: String,
@@ -111,8 +114,8 @@ pub struct DiagnoseSummary {
     /// The diagram's name (for the account).
     #[serde(skip)]
     pub diagram_name: String,
-    /// The record paths, in order.
-    #[serde(skip)]
+    /// The record paths, in order (in JSON each `{"index", "path"}`).
+    #[serde(serialize_with = "crate::json::record_paths")]
     pub records: Vec<String>,
     /// Samples used.
     #[serde(skip)]
@@ -120,6 +123,28 @@ pub struct DiagnoseSummary {
 }
 
 impl DiagnoseSummary {
+    /// The units of `seda diagnose --json` ([`crate::json`]): the
+    /// diagram's pot and channel units and the fields that carry them.
+    pub fn units(&self, program: &crate::engine::Program) -> crate::json::Units {
+        let mut u = crate::json::program_units(program);
+        for (k, v) in [
+            ("final_pots[].value", "pots.NAME (final_pots[].name)"),
+            ("final_pots[].start", "pots.NAME"),
+            ("final_pots[].stderr", "pots.NAME"),
+            ("final_pots[].robust_stderr", "pots.NAME"),
+            ("final_pots[].uncertainty", "pots.NAME"),
+            ("final_initial[].pots[].value", "pots.NAME"),
+            ("noise[].noise", "channels.CHANNEL (noise[].channel)"),
+            ("*.rms[].rms", "channels.CHANNEL"),
+            ("*.bic", "1"),
+            ("*.chi2", "1"),
+            ("wall_time_s", "s"),
+        ] {
+            u.insert(k.to_string(), v.to_string());
+        }
+        u
+    }
+
     /// The summary of `r`, a diagnosis of diagram `name` against the
     /// records `records` (paths, in order).
     pub fn new(name: &str, r: &DiagnoseReport, records: &[String]) -> Self {

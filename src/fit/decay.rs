@@ -99,6 +99,57 @@ pub struct Equivalent {
     pub bertin_n: Option<f64>,
 }
 
+impl DecayReport {
+    /// The units of `seda decay --json` ([`crate::json`]), in the
+    /// channel's unit U (`unit`).
+    pub fn units(&self) -> crate::json::Units {
+        let u = if self.unit.is_empty() {
+            "1"
+        } else {
+            self.unit.as_str()
+        };
+        let per = |p: &str| format!("{p}/{u}");
+        let mut out = crate::json::Units::new();
+        for (k, v) in [
+            ("level", u.to_string()),
+            ("noise", u.to_string()),
+            ("extremes[].t", "s".into()),
+            ("extremes[].value", u.to_string()),
+            ("points[].x_m", u.to_string()),
+            ("points[].delta", u.to_string()),
+            ("points[].half_period", "s".into()),
+            ("a", "1".into()),
+            ("a_stderr", "1".into()),
+            ("b", per("1")),
+            ("b_stderr", per("1")),
+            ("c", format!("1/{u}²")),
+            ("c_stderr", format!("1/{u}²")),
+            ("period", "s".into()),
+            ("omega", "rad/s".into()),
+            ("per_inertia.alpha", "1/s".into()),
+            ("per_inertia.beta", per("1")),
+            ("per_inertia.gamma", format!("s/{u}²")),
+            ("equivalent[].amplitude", u.to_string()),
+            ("equivalent[].alpha_e", "1/s".into()),
+            ("equivalent[].zeta_e", "1".into()),
+            ("equivalent[].bertin_n", "deg".into()),
+            ("period_slope", per("s")),
+            ("period_slope_stderr", per("s")),
+            (
+                "coefficients.restoring",
+                format!("F/{u} (as given by --restoring)"),
+            ),
+            (
+                "coefficients.inertia",
+                "F s²/U (restoring's force unit F)".into(),
+            ),
+        ] {
+            out.insert(k.to_string(), v);
+        }
+        out
+    }
+}
+
 /// The result of [`analyse`]: the decay curve Δ(x_m) of one channel
 /// (Hallberg Fig. 10, ITTC eq. 3.12), its fitted coefficients and what
 /// they mean as damping (ITTC eq. 3.13–3.17). Serialised as the JSON of

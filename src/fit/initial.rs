@@ -36,6 +36,7 @@ pub struct StartPot {
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct RecordStarts {
     /// The record, by position in the records fitted (from 0).
+    #[serde(serialize_with = "crate::json::record_index")]
     pub record: usize,
     /// Its start pots, in [`super::FitReport::initial`] order.
     pub pots: Vec<StartPot>,

@@ -243,7 +243,9 @@ impl Default for FitOptions {
 /// The initial condition of one state (integrator output) in one record.
 #[derive(Debug, Clone, Serialize)]
 pub struct Initial {
-    /// The record, by position in the records given to [`fit`] (from 0).
+    /// The record, by position in the records given to [`fit`] (from 0);
+    /// in JSON `{"index", "path"}` ([`crate::json`]).
+    #[serde(serialize_with = "crate::json::record_index")]
     pub record: usize,
     /// The integrator's block id.
     pub state: String,
@@ -289,6 +291,7 @@ fn pick(nominal: Option<f64>, robust: Option<f64>, white: bool) -> Option<f64> {
 #[derive(Debug, Clone, Serialize)]
 pub struct ChannelFit {
     /// The record, by position in the records given to [`fit`] (from 0).
+    #[serde(serialize_with = "crate::json::record_index")]
     pub record: usize,
     /// The recorder channel.
     pub channel: String,
@@ -979,8 +982,7 @@ pub fn fit(
             let si = problem.setups[p.record].ics[p.ic].state;
             format!(
                 "{}[record {}]",
-                program.blocks[program.states[si].slot as usize].id,
-                p.record + 1
+                program.blocks[program.states[si].slot as usize].id, p.record
             )
         }))
         .collect();

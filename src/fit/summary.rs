@@ -25,7 +25,8 @@ pub struct ChannelSummary {
     pub channel: String,
     /// Noise standard deviation estimated from the record.
     pub noise: f64,
-    /// The record's path.
+    /// The record's path (in JSON `{"index", "path"}`, [`crate::json`]).
+    #[serde(serialize_with = "crate::json::record_path")]
     pub record: String,
     /// RMS of model − record.
     pub rms: f64,
@@ -95,6 +96,42 @@ pub struct FitSummary {
 }
 
 impl FitSummary {
+    /// The units of `seda fit --json` ([`crate::json`]): the diagram's pot
+    /// and channel units and the fields that carry them.
+    pub fn units(&self, program: &Program) -> crate::json::Units {
+        let mut u = crate::json::program_units(program);
+        for (k, v) in [
+            ("pots", "pots.NAME"),
+            ("stderr", "pots.NAME"),
+            ("robust_stderr", "pots.NAME"),
+            ("uncertainty", "pots.NAME"),
+            ("start", "pots.NAME (names[i])"),
+            (
+                "initial[].value",
+                "channels.STATE (the integrator's signal unit)",
+            ),
+            ("initial[].stderr", "channels.STATE"),
+            ("initial[].robust_stderr", "channels.STATE"),
+            ("rms[].rms", "channels.CHANNEL"),
+            ("rms[].noise", "channels.CHANNEL"),
+            ("noise", "channels.CHANNEL (rms[i].channel)"),
+            ("chi2_reduced", "1"),
+            ("correlation", "1"),
+            ("wall_time_s", "s"),
+        ] {
+            u.insert(k.to_string(), v.to_string());
+        }
+        u
+    }
+
+    /// The record paths as the JSON refers to them.
+    pub fn record_names(&self) -> Vec<String> {
+        self.records
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect()
+    }
+
     /// The summary of `report`, a fit of `program` to `records` (paths).
     pub fn new(program: &Program, report: &FitReport, records: &[PathBuf]) -> Self {
         let path = |i: usize| {
@@ -216,8 +253,12 @@ impl FitSummary {
             .iter()
             .map(|ic| {
                 format!(
-                    "record {} starts with {} = {:e}{}",
-                    ic.record + 1,
+                    "record {} ({}) starts with {} = {:e}{}",
+                    ic.record,
+                    self.records
+                        .get(ic.record)
+                        .map(|p| p.display().to_string())
+                        .unwrap_or_default(),
                     ic.state,
                     ic.value,
                     match (ic.fitted, ic.stderr) {

@@ -486,7 +486,10 @@ mod tests {
         )
         .unwrap();
         assert_eq!(r.names, vec!["z", "theta"]);
-        assert_eq!(r.units, vec![Some("m".to_string()), Some("deg".to_string())]);
+        assert_eq!(
+            r.units,
+            vec![Some("m".to_string()), Some("deg".to_string())]
+        );
         let tr = r
             .select(&["theta".into()], &[], &Selection::default())
             .unwrap();

@@ -463,6 +463,52 @@ pub fn sweep_json(
     })
 }
 
+/// The units of `seda strip --json` ([`crate::json`]); fields named with
+/// their unit (`speed_m_s`, `hydrostatics.volume_m3`, …) are not repeated.
+pub fn sweep_units() -> crate::json::Units {
+    let f = "frequencies[].";
+    let mut u = crate::json::Units::new();
+    for (k, v) in [
+        ("omega", "rad/s"),
+        ("omega_e", "rad/s"),
+        ("k", "rad/m"),
+        ("wavelength_over_l", "1"),
+        ("A33", "kg"),
+        ("A35", "kg m"),
+        ("A53", "kg m"),
+        ("A55", "kg m²"),
+        ("B33", "N s/m"),
+        ("B35", "N s"),
+        ("B53", "N s"),
+        ("B55", "N m s"),
+        ("C33", "N/m"),
+        ("C35", "N/rad"),
+        ("C53", "N m/m"),
+        ("C55", "N m/rad"),
+        ("F3.amplitude", "N/m (per metre of wave amplitude)"),
+        ("F5.amplitude", "N m/m (per metre of wave amplitude)"),
+        ("F3_froude_krylov.amplitude", "N/m"),
+        ("F5_froude_krylov.amplitude", "N m/m"),
+        ("*.phase_deg", "deg"),
+        ("rao_heave.amplitude", "m/m"),
+        ("rao_pitch.amplitude", "1 (|θ|/(k ζ_a))"),
+        ("rao_pitch.amplitude_rad_per_m", "rad/m"),
+        ("nondimensional.*", "1"),
+        ("section_check", "1"),
+    ] {
+        u.insert(format!("{f}{k}"), v.to_string());
+    }
+    for (k, v) in [
+        ("hydrostatics.C33", "N/m"),
+        ("hydrostatics.C35", "N/rad"),
+        ("hydrostatics.C55_*", "N m/rad"),
+        ("froude_number", "1"),
+    ] {
+        u.insert(k.to_string(), v.to_string());
+    }
+    u
+}
+
 /// The table `seda strip` prints: the hull and its hydrostatics, the
 /// non-linear hydrostatics when fitted, one row per frequency (ω, ω_e,
 /// A33 … B55, |F3|, |F5|, heave and pitch RAOs with phases) and the

@@ -129,8 +129,16 @@ fn wamit_files_read_back_as_seda_s_coefficients() {
             assert_eq!((row[1], row[2]), (i as f64, j as f64));
             let w = 2.0 * PI / row[0];
             let lk = ulen.powi(k);
-            close(row[3] * rho * lk, a, &format!("A{i}{j} at ω = {}", omegas[n]));
-            close(row[4] * rho * w * lk, b, &format!("B{i}{j} at ω = {}", omegas[n]));
+            close(
+                row[3] * rho * lk,
+                a,
+                &format!("A{i}{j} at ω = {}", omegas[n]),
+            );
+            close(
+                row[4] * rho * w * lk,
+                b,
+                &format!("B{i}{j} at ω = {}", omegas[n]),
+            );
         }
         for (m, (i, x, e)) in [(3, r.f3, 2), (5, r.f5, 3)].into_iter().enumerate() {
             let row = &three[2 * n + m];
@@ -143,8 +151,14 @@ fn wamit_files_read_back_as_seda_s_coefficients() {
             close(row[5] * s, x.re, &format!("Re F{i}"));
             close(row[6] * s, x.im, &format!("Im F{i}"));
             let pha = row[4].to_radians();
-            assert!((row[3] * pha.cos() - row[5]).abs() < 1e-6 * row[3], "Mod cos Pha = Re");
-            assert!((row[3] * pha.sin() - row[6]).abs() < 1e-6 * row[3], "Mod sin Pha = Im");
+            assert!(
+                (row[3] * pha.cos() - row[5]).abs() < 1e-6 * row[3],
+                "Mod cos Pha = Re"
+            );
+            assert!(
+                (row[3] * pha.sin() - row[6]).abs() < 1e-6 * row[3],
+                "Mod sin Pha = Im"
+            );
         }
     }
     // a bad length scale is refused before anything is written
