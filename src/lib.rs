@@ -107,6 +107,7 @@ pub mod bench;
 pub mod demo;
 pub mod diagnose;
 pub mod diagram;
+pub mod display;
 pub mod engine;
 pub mod error;
 pub mod fit;

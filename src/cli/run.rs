@@ -61,6 +61,9 @@ pub struct RunArgs {
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     json: bool,
+    /// Show a channel in another unit in the CSV, the plot and the JSON: --display-unit theta=deg (repeatable; m, cm, mm, rad, deg, also over /s).
+    #[arg(long = "display-unit", value_name = "CHANNEL=UNIT")]
+    display_unit: Vec<String>,
 }
 
 fn settings(program: &Program, a: &RunArgs) -> Result<RunSettings, Failure> {
@@ -141,6 +144,11 @@ fn machine_units(a: &RunArgs) -> Result<(), Failure> {
 
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
     if a.machine_units || a.overload_check {
+        if !a.display_unit.is_empty() {
+            return Err(usage(
+                "--display-unit: a machine-unit run is in volts and machine time τ; drop --display-unit or --machine-units".into(),
+            ));
+        }
         return machine_units(a);
     }
     let mut outputs = outputs(a)?;
@@ -192,6 +200,29 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     let wall = start.elapsed().as_secs_f64();
     if let Some(sigma) = a.noise {
         trace.add_noise(sigma, a.seed);
+    }
+    let display: Vec<seda::display::DisplayUnit> = a
+        .display_unit
+        .iter()
+        .map(|s| seda::display::DisplayUnit::parse(s))
+        .collect::<Result<_, _>>()
+        .map_err(Failure::classified)?;
+    let diagram_units = trace.units.clone();
+    let converted =
+        seda::display::convert_trace(&mut trace, &display).map_err(Failure::classified)?;
+    // overlays in the diagram's unit are shown in the display unit too
+    let mut records = records;
+    for r in &mut records {
+        for &(c, f) in &converted {
+            if let Some(j) = r.names.iter().position(|n| *n == trace.names[c]) {
+                let unit = r.units.get(j).cloned().flatten();
+                if unit.is_none() || unit.as_deref() == Some(diagram_units[c].as_str()) {
+                    for v in &mut r.columns[j] {
+                        *v *= f;
+                    }
+                }
+            }
+        }
     }
     if let Some(out) = &a.out {
         outputs.stage(out, trace.to_csv().as_bytes())?;

@@ -84,6 +84,7 @@ pub fn run_svg(
         lanes,
         solution_label: labels.solution,
         record_label: labels.overlay,
+        time_axis: super::TIME_AXIS,
     })
 }
 
@@ -118,6 +119,7 @@ pub fn machine_svg(
         lanes,
         solution_label: "amplifier output",
         record_label: "",
+        time_axis: super::MACHINE_TIME_AXIS,
     })
 }
 
@@ -176,6 +178,7 @@ pub fn fit_svg(
         lanes,
         solution_label: "solution of the fitted equation of motion",
         record_label: "model test result",
+        time_axis: super::TIME_AXIS,
     };
     Ok(super::recorder_svg_string(&chart)?)
 }
@@ -268,6 +271,7 @@ pub fn diagnosis_svgs(
         lanes,
         solution_label: "solution of the equation of motion",
         record_label: "model test result",
+        time_axis: super::TIME_AXIS,
     };
     let chart = super::recorder_svg_string(&chart)?;
     let curves = crate::diagnose::curves::decay_curves(records, &before, &after, &|name| {

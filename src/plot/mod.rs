@@ -88,7 +88,15 @@ pub struct RecorderChart<'a> {
     pub solution_label: &'a str,
     /// Legend label of the record ink (red), e.g. "model test result".
     pub record_label: &'a str,
+    /// Label of the time axis: [`TIME_AXIS`], or [`MACHINE_TIME_AXIS`] for
+    /// a machine-unit run in computer time.
+    pub time_axis: &'a str,
 }
+
+/// The time axis of a recorder chart in real time.
+pub const TIME_AXIS: &str = "t [s]";
+/// The time axis of a machine-unit run: computer time τ = β t.
+pub const MACHINE_TIME_AXIS: &str = "machine time τ [s]";
 
 const PAPER: RGBColor = RGBColor(252, 249, 238);
 const MINOR: RGBColor = RGBColor(244, 214, 190);
@@ -250,7 +258,7 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
                     (l.solution, INK_SOLUTION, false),
                     (l.record, INK_RECORD, true),
                 ],
-                last,
+                last.then_some(chart.time_axis),
             )?;
             if l.residual {
                 let area = &areas[ai];
@@ -272,7 +280,7 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
                         t_step,
                         rmax,
                         &[(Some((tr, &res)), INK_RECORD, false)],
-                        last,
+                        last.then_some(chart.time_axis),
                     )?;
                 }
             }
@@ -293,8 +301,9 @@ fn draw_lane<DB: DrawingBackend>(
     t_step: f64,
     vmax: f64,
     series: &[Series],
-    last: bool,
+    time_axis: Option<&str>,
 ) -> Result<(), PlotError> {
+    let last = time_axis.is_some();
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{x:?}"));
     // Symmetric about zero, as a recorder pen centred on its zero line.
     // About one labelled division per 35 px of lane height.
@@ -323,7 +332,7 @@ fn draw_lane<DB: DrawingBackend>(
         } else {
             format!("{name} [{unit}]")
         })
-        .x_desc(if last { "t [s]" } else { "" })
+        .x_desc(time_axis.unwrap_or(""))
         .axis_desc_style(("sans-serif", 15).into_font().color(&TEXT))
         .label_style(("sans-serif", 12).into_font().color(&TEXT))
         .bold_line_style(MAJOR.stroke_width(1))

@@ -177,3 +177,138 @@ fn wamit_files_read_back_as_seda_s_coefficients() {
     assert!(err.contains("--ulen"), "{err}");
     assert!(!prefix2.with_extension("1").exists());
 }
+
+/// Every `--json` carries its schema id and units; `check` and `draw`
+/// have one; a fit refers to its records as `{index, path}`.
+#[test]
+fn json_has_schema_units_and_records_by_index_and_path() {
+    use crate::common::seda_json;
+    let j = seda_json(&["check", "diagrams/damped_oscillator.yaml", "--json"]);
+    assert_eq!(j["schema"], "seda.check/1");
+    assert_eq!(j["units"]["pots.n"], "N s/m");
+    assert_eq!(j["units"]["channels.x"], "m");
+    let states: Vec<&str> = j["states"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap())
+        .collect();
+    assert_eq!(states, ["xd", "x"]);
+    let n = j["pots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "n")
+        .unwrap();
+    assert_eq!(n["unit"], "N s/m");
+    assert!(n["value"].as_f64().unwrap() < 0.0);
+    let svg = tmp("d.svg");
+    let j = seda_json(&[
+        "draw",
+        "diagrams/damped_oscillator.yaml",
+        "--out",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(j["schema"], "seda.draw/1");
+    assert_eq!(j["out"], svg.to_str().unwrap());
+    assert_eq!(
+        j["bytes"].as_u64().unwrap(),
+        std::fs::metadata(&svg).unwrap().len()
+    );
+    let j = seda_json(&[
+        "run",
+        "diagrams/damped_oscillator.yaml",
+        "--t-end",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(j["schema"], "seda.run/1");
+    assert_eq!(j["units"]["dt"], "s");
+    assert_eq!(j["units"]["channels.x"], "m");
+    // a fit to two records: each referred to by index and path
+    let rec = |name: &str, n: f64| {
+        let p = tmp(name);
+        let (code, _, err) = seda(&[
+            "run",
+            "diagrams/damped_oscillator.yaml",
+            "--set",
+            &format!("n={n}"),
+            "--t-end",
+            "6",
+            "--noise",
+            "1e-4",
+            "--out",
+            p.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        p.to_str().unwrap().to_string()
+    };
+    let (r0, r1) = (rec("a.csv", -0.5), rec("b.csv", -0.5));
+    let j = seda_json(&[
+        "fit",
+        "diagrams/damped_oscillator.yaml",
+        &r0,
+        &r1,
+        "--tune",
+        "n",
+        "--json",
+    ]);
+    assert_eq!(j["schema"], "seda.fit/1");
+    assert_eq!(j["units"]["pots.n"], "N s/m");
+    let rms = j["rms"].as_array().unwrap();
+    assert_eq!(rms[0]["record"], serde_json::json!({"index": 0, "path": r0}));
+    assert!(
+        rms.iter()
+            .any(|c| c["record"] == serde_json::json!({"index": 1, "path": r1}))
+    );
+    for ic in j["initial"].as_array().unwrap() {
+        let i = ic["record"]["index"].as_u64().unwrap() as usize;
+        assert_eq!(ic["record"]["path"], [&r0, &r1][i].as_str());
+    }
+}
+
+/// `seda run --display-unit x=mm`: the CSV, the JSON and the plot's lane
+/// label in mm, the values 1000 × those in m; a unit that does not
+/// convert is refused with exit 2.
+#[test]
+fn display_unit_converts_and_labels_run_outputs() {
+    let (m_csv, mm_csv, svg) = (tmp("m.csv"), tmp("mm.csv"), tmp("mm.svg"));
+    let base = ["run", "diagrams/damped_oscillator.yaml", "--t-end", "2"];
+    let (code, _, err) = seda(&[&base[..], &["--out", m_csv.to_str().unwrap()]].concat());
+    assert_eq!(code, 0, "{err}");
+    let j = crate::common::seda_json(
+        &[
+            &base[..],
+            &[
+                "--display-unit",
+                "x=mm",
+                "--out",
+                mm_csv.to_str().unwrap(),
+                "--plot",
+                svg.to_str().unwrap(),
+                "--json",
+            ],
+        ]
+        .concat(),
+    );
+    let m = seda::record::Record::load(&m_csv).unwrap();
+    let mm = seda::record::Record::load(&mm_csv).unwrap();
+    assert_eq!(mm.units[0].as_deref(), Some("mm"));
+    assert_eq!(mm.units[1].as_deref(), Some("m/s"));
+    for (a, b) in m.columns[0].iter().zip(&mm.columns[0]) {
+        assert!((b - 1000.0 * a).abs() <= 1e-9 * b.abs().max(1e-9), "{a} m, {b} mm");
+    }
+    assert_eq!(m.columns[1], mm.columns[1]);
+    let x = &j["channels"][0];
+    assert_eq!(x["unit"], "mm");
+    assert_eq!(j["units"]["channels.x"], "mm");
+    let max = x["max"].as_f64().unwrap();
+    let want = 1000.0 * m.columns[0].iter().copied().fold(f64::MIN, f64::max);
+    assert!((max / want - 1.0).abs() < 1e-6, "{max} against {want}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("x [mm]"), "the lane is labelled in mm");
+    let (code, _, err) = seda(&[&base[..], &["--display-unit", "x=deg"]].concat());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("does not convert"), "{err}");
+}
