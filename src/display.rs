@@ -105,7 +105,10 @@ pub fn factor(from: &str, to: &str) -> Option<f64> {
 /// # Errors
 /// [`DisplayError::Channel`] for a channel the trace does not have,
 /// [`DisplayError::Units`] for units that do not convert.
-pub fn convert_trace(trace: &mut Trace, d: &[DisplayUnit]) -> Result<Vec<(usize, f64)>, DisplayError> {
+pub fn convert_trace(
+    trace: &mut Trace,
+    d: &[DisplayUnit],
+) -> Result<Vec<(usize, f64)>, DisplayError> {
     let mut done = Vec::new();
     for du in d {
         let Some(c) = trace.names.iter().position(|n| *n == du.channel) else {

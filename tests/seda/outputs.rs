@@ -248,7 +248,9 @@ fn json_has_schema_units_and_records_by_index_and_path() {
     let j = seda_json(&[
         "fit",
         "diagrams/damped_oscillator.yaml",
+        "--record",
         &r0,
+        "--record",
         &r1,
         "--tune",
         "n",
@@ -257,7 +259,10 @@ fn json_has_schema_units_and_records_by_index_and_path() {
     assert_eq!(j["schema"], "seda.fit/1");
     assert_eq!(j["units"]["pots.n"], "N s/m");
     let rms = j["rms"].as_array().unwrap();
-    assert_eq!(rms[0]["record"], serde_json::json!({"index": 0, "path": r0}));
+    assert_eq!(
+        rms[0]["record"],
+        serde_json::json!({"index": 0, "path": r0})
+    );
     assert!(
         rms.iter()
             .any(|c| c["record"] == serde_json::json!({"index": 1, "path": r1}))
@@ -297,7 +302,10 @@ fn display_unit_converts_and_labels_run_outputs() {
     assert_eq!(mm.units[0].as_deref(), Some("mm"));
     assert_eq!(mm.units[1].as_deref(), Some("m/s"));
     for (a, b) in m.columns[0].iter().zip(&mm.columns[0]) {
-        assert!((b - 1000.0 * a).abs() <= 1e-9 * b.abs().max(1e-9), "{a} m, {b} mm");
+        assert!(
+            (b - 1000.0 * a).abs() <= 1e-9 * b.abs().max(1e-9),
+            "{a} m, {b} mm"
+        );
     }
     assert_eq!(m.columns[1], mm.columns[1]);
     let x = &j["channels"][0];
