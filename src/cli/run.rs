@@ -65,6 +65,9 @@ pub struct RunArgs {
     /// Print a machine-readable summary on stdout.
     #[arg(long)]
     json: bool,
+    /// Show a channel in another unit in the CSV, the plot and the JSON: --display-unit theta=deg (repeatable; m, cm, mm, rad, deg, also over /s).
+    #[arg(long = "display-unit", value_name = "CHANNEL=UNIT")]
+    display_unit: Vec<String>,
 }
 
 fn settings(program: &Program, a: &RunArgs) -> Result<RunSettings, Failure> {
@@ -149,6 +152,11 @@ fn machine_units(a: &RunArgs) -> Result<(), Failure> {
 
 pub fn run(a: &RunArgs) -> Result<(), Failure> {
     if a.machine_units || a.overload_check {
+        if !a.display_unit.is_empty() {
+            return Err(usage(
+                "--display-unit: a machine-unit run is in volts and machine time τ; drop --display-unit or --machine-units".into(),
+            ));
+        }
         return machine_units(a);
     }
     let mut outputs = outputs(a)?;
@@ -209,6 +217,26 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     if let Some(sigma) = a.noise {
         trace.add_noise(sigma, a.seed);
     }
+    let display: Vec<seda::display::DisplayUnit> = a
+        .display_unit
+        .iter()
+        .map(|s| seda::display::DisplayUnit::parse(s))
+        .collect::<Result<_, _>>()
+        .map_err(Failure::classified)?;
+    let converted =
+        seda::display::convert_trace(&mut trace, &display).map_err(Failure::classified)?;
+    // the overlays were read into the diagram's units (`read_records`): they
+    // are shown in the display units too
+    let mut records = records;
+    for r in &mut records {
+        for &(c, f) in &converted {
+            if let Some(j) = r.names.iter().position(|n| *n == trace.names[c]) {
+                for v in &mut r.columns[j] {
+                    *v *= f;
+                }
+            }
+        }
+    }
     if let Some(out) = &a.out {
         outputs.stage(out, trace.to_csv().as_bytes())?;
     }
@@ -231,7 +259,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     outputs.commit()?;
     let summary = seda::run::RunSummary::new(&a.diagram, &program.name, &run, &trace, wall);
     if a.json {
-        super::print_json_sorted(&summary);
+        super::print_document(
+            seda::json::schema::RUN,
+            summary.units(),
+            &summary,
+            &[],
+            true,
+        );
     } else {
         out!("{summary}");
     }

@@ -86,6 +86,7 @@ pub fn run_svg(
         lanes,
         solution_label: labels.solution,
         record_label: labels.overlay,
+        time_axis: super::TIME_AXIS,
     })
 }
 
@@ -122,6 +123,7 @@ pub fn machine_svg(
         lanes,
         solution_label: "amplifier output",
         record_label: "",
+        time_axis: super::MACHINE_TIME_AXIS,
     })
 }
 
@@ -182,6 +184,7 @@ pub fn fit_svg(
         lanes,
         solution_label: "solution of the fitted equation of motion",
         record_label: "model test result",
+        time_axis: super::TIME_AXIS,
     };
     Ok(super::recorder_svg_string(&chart)?)
 }
@@ -322,6 +325,7 @@ pub fn diagnosis_svgs(
             lanes,
             solution_label: "solution of the equation of motion",
             record_label: "model test result",
+            time_axis: super::TIME_AXIS,
         };
         pages.push(super::recorder_svg_string(&chart)?);
     }

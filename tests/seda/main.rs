@@ -49,6 +49,8 @@ mod pictures;
 /// Records as laboratories write them: CSV dialects, units, time columns,
 /// `.mat` files, positioned errors, per-record options.
 mod records;
+/// Outputs for scripts: trace CSVs, JSON schemas and units, WAMIT files.
+mod outputs;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.
