@@ -454,6 +454,11 @@ impl Record {
             format: table.format,
         })
     }
+    /// The unit written for each column (parallel to `names`; `None` where
+    /// the file names none).
+    pub fn units(&self) -> Vec<Option<String>> {
+        self.info.iter().map(|c| c.unit.clone()).collect()
+    }
 
     /// The values of the column named `name` (record units, untrimmed);
     /// `None` if the record has no such column.

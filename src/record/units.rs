@@ -157,7 +157,10 @@ mod tests {
         assert_eq!(same_or_rate("m/s", "m/s"), Some(1.0));
         assert_eq!(same_or_rate("[kp m]", "kp·m"), Some(1.0));
         assert_eq!(same_or_rate("mm/s", "m/s"), Some(1e-3));
-        assert_eq!(same_or_rate("deg/s", "rad/s"), Some(std::f64::consts::PI / 180.0));
+        assert_eq!(
+            same_or_rate("deg/s", "rad/s"),
+            Some(std::f64::consts::PI / 180.0)
+        );
         assert_eq!(same_or_rate("mm/s", "m/s²"), None);
         assert_eq!(same_or_rate("kp", "N"), None);
     }

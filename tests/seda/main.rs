@@ -43,14 +43,14 @@ mod help;
 /// Hostile input by machine: mutated files and numeric flags (proptest,
 /// fixed seed, bounded cases).
 mod hostile;
+/// Outputs for scripts: trace CSVs, JSON schemas and units, WAMIT files.
+mod outputs;
 /// What the pictures show: before and after on one scale, a page per
 /// record, legends and clear labels, a unit on every axis.
 mod pictures;
 /// Records as laboratories write them: CSV dialects, units, time columns,
 /// `.mat` files, positioned errors, per-record options.
 mod records;
-/// Outputs for scripts: trace CSVs, JSON schemas and units, WAMIT files.
-mod outputs;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.

@@ -39,7 +39,7 @@ fn trace_csv_is_a_plain_table_with_units_in_the_header() {
     let rec = seda::record::Record::load(&out).unwrap();
     assert_eq!(rec.names, vec!["x", "xd"]);
     assert_eq!(
-        rec.units,
+        rec.units(),
         vec![Some("m".to_string()), Some("m/s".to_string())]
     );
     // Python's csv module, when there is a python3
@@ -299,8 +299,8 @@ fn display_unit_converts_and_labels_run_outputs() {
     );
     let m = seda::record::Record::load(&m_csv).unwrap();
     let mm = seda::record::Record::load(&mm_csv).unwrap();
-    assert_eq!(mm.units[0].as_deref(), Some("mm"));
-    assert_eq!(mm.units[1].as_deref(), Some("m/s"));
+    assert_eq!(mm.units()[0].as_deref(), Some("mm"));
+    assert_eq!(mm.units()[1].as_deref(), Some("m/s"));
     for (a, b) in m.columns[0].iter().zip(&mm.columns[0]) {
         assert!(
             (b - 1000.0 * a).abs() <= 1e-9 * b.abs().max(1e-9),
