@@ -111,3 +111,93 @@ pub fn apply_to_file(file: &mut Diagram, program: &Program, values: &[f64]) {
         values.get(i).copied()
     });
 }
+
+/// A record's fitted start, as a pot file gives it: the record time (s)
+/// its run starts at and the start of each state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordStart {
+    /// The pot file it came from.
+    pub file: PathBuf,
+    /// The record as the pot file names it.
+    pub record: String,
+    /// Record time (s) the fitted run starts at (the run's t = 0).
+    pub from: f64,
+    /// (state index in the program, start value in the integrator's unit).
+    pub states: Vec<(usize, f64)>,
+}
+
+/// Whether the pot file's `named` record (a path as the fit was given it)
+/// is `record`: the same file (both exist), else the same path, else the
+/// same file name.
+fn same_record(named: &str, record: &std::path::Path) -> bool {
+    let n = std::path::Path::new(named);
+    if let (Ok(a), Ok(b)) = (n.canonicalize(), record.canonicalize()) {
+        return a == b;
+    }
+    n == record || (n.file_name().is_some() && n.file_name() == record.file_name())
+}
+
+/// The fitted start of `record` from the pot files of `sources` (the last
+/// file that has one wins); `None` when no file names the record. Every
+/// state must be an integrator of `program`.
+///
+/// # Errors
+/// [`PotError::File`] when a file cannot be read; [`PotError::Unknown`]
+/// (with the position) for a state the diagram does not have.
+pub fn record_start(
+    program: &Program,
+    sources: &PotSources,
+    record: &std::path::Path,
+) -> Result<Option<RecordStart>, PotError> {
+    let mut found = None;
+    for f in &sources.files {
+        for entry in diagram::load_pot_file_initial(f)? {
+            if !same_record(&entry.record, record) {
+                continue;
+            }
+            let mut states = Vec::new();
+            for (name, v, at) in &entry.states {
+                let Some(i) = program
+                    .states
+                    .iter()
+                    .position(|s| program.blocks[s.slot as usize].id == *name)
+                else {
+                    let pos = at
+                        .is_known()
+                        .then(|| crate::source::Pos::new(f, at.line as usize, at.column as usize));
+                    return Err(PotError::Unknown(Diagnostics(vec![
+                        crate::source::Diagnostic::error(
+                            pos,
+                            format!(
+                                "the start of `{name}` for record {}: the diagram has no integrator `{name}`",
+                                entry.record
+                            ),
+                        )
+                        .with_help(
+                            "run the pot file with the diagram it was fitted with",
+                        ),
+                    ])));
+                };
+                states.push((i, *v));
+            }
+            found = Some(RecordStart {
+                file: f.clone(),
+                record: entry.record.clone(),
+                from: entry.from,
+                states,
+            });
+        }
+    }
+    Ok(found)
+}
+
+/// The records a pot file set has fitted starts for (for a hint).
+pub fn records_with_starts(sources: &PotSources) -> Vec<String> {
+    sources
+        .files
+        .iter()
+        .filter_map(|f| diagram::load_pot_file_initial(f).ok())
+        .flatten()
+        .map(|e| e.record)
+        .collect()
+}

@@ -20,8 +20,14 @@ pub struct FitArgs {
     /// Pots to tune, comma-separated (default: the a_*, n_*, q_* pots).
     #[arg(long, value_delimiter = ',')]
     tune: Vec<String>,
-    /// Fit each record's initial position and velocity too.
+    /// Hold each record's initial conditions at the values read off its first
+    /// samples (a noise-robust cubic) instead of fitting them; by default they
+    /// are fitted with the pots, as an error in them biases the pots.
     #[arg(long)]
+    hold_initial: bool,
+    /// Accepted for old scripts and does nothing: the initial conditions are
+    /// fitted by default now (see --hold-initial).
+    #[arg(long, conflicts_with = "hold_initial")]
     tune_initial: bool,
     /// Bounds for a tuned pot: --bound n_z=-1000:0 (repeatable; over the diagram's min/max).
     #[arg(long = "bound", value_name = "POT=LO:HI")]
@@ -99,7 +105,7 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
     }
     let options = FitOptions {
         tune,
-        tune_initial: a.tune_initial,
+        tune_initial: !a.hold_initial,
         bounds,
         dt,
         stages: if a.no_continuation {
@@ -134,7 +140,11 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
     let summary = FitSummary::new(&program, &report, &a.records);
     if let Some(out) = &a.out {
         let y = summary
-            .pot_file(&program, &a.diagram.display().to_string())
+            .pot_file_from(
+                &program,
+                &a.diagram.display().to_string(),
+                &records.iter().map(|r| r.t0).collect::<Vec<_>>(),
+            )
             .map_err(Failure::classified)?;
         outputs.stage(out, y.as_bytes())?;
     }

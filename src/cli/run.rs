@@ -31,7 +31,9 @@ pub struct RunArgs {
     /// Write the pen-recorder picture (SVG).
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
-    /// Draw a recording (CSV with columns named like the channels) in the same lanes.
+    /// Draw a recording (CSV with columns named like the channels) in the same lanes; when a
+    /// --pots file from `seda fit --out` names the record, the run starts from its fitted
+    /// initial conditions (and its fitted start time).
     #[arg(long, value_name = "RECORD.csv")]
     overlay: Vec<PathBuf>,
     /// Run the machine-unit program instead (±100 V, computer time; see `seda scale`).
@@ -154,11 +156,46 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
             "--noise {sigma}: give a standard deviation >= 0"
         )));
     }
-    let records: Vec<Record> = a
+    let mut records: Vec<Record> = a
         .overlay
         .iter()
         .map(|p| Record::load(p))
         .collect::<Result<_, _>>()?;
+    // a fitted pot file's start of the (first) overlaid record it names
+    let mut start = None;
+    for p in &a.overlay {
+        if let Some(s) = seda::pots::record_start(&program, &a.pots.sources(), p)? {
+            match &start {
+                None => start = Some(s),
+                Some(first) => eprintln!(
+                    "warning: {}: the run starts from {}'s fitted initial conditions, not this record's (one --overlay per run to start from its own)",
+                    p.display(),
+                    first.record
+                ),
+            }
+        }
+    }
+    if start.is_none() && !a.overlay.is_empty() {
+        let named = seda::pots::records_with_starts(&a.pots.sources());
+        if !named.is_empty() {
+            eprintln!(
+                "note: the pot files have fitted initial conditions for {}, not for the overlaid record; the run starts from the diagram's",
+                named.join(", ")
+            );
+        }
+    }
+    if let Some(s) = &start
+        && s.from != 0.0
+    {
+        // the fitted run's t = 0 is record time `from`: draw the record from there
+        for r in records.iter_mut() {
+            let i0 = r.t.partition_point(|&x| x < s.from - 1e-9);
+            r.t = r.t[i0..].iter().map(|x| x - s.from).collect();
+            for c in r.columns.iter_mut() {
+                c.drain(..i0);
+            }
+        }
+    }
     for r in &records {
         let matched: Vec<&String> = r
             .names
@@ -186,7 +223,22 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         }
     }
     let mut machine = Machine::new(&program, values)?;
-    let x0 = machine.initial_state();
+    let mut x0 = machine.initial_state();
+    if let Some(s) = &start {
+        for &(i, v) in &s.states {
+            x0[i] = v;
+        }
+        eprintln!(
+            "note: starting from the fitted initial conditions of {} in {}{}",
+            s.record,
+            s.file.display(),
+            if s.from != 0.0 {
+                format!(" (the run's t = 0 is the record's t = {} s)", s.from)
+            } else {
+                String::new()
+            }
+        );
+    }
     let start = Instant::now();
     let mut trace = engine::simulate(&mut machine, &x0, &run)?;
     let wall = start.elapsed().as_secs_f64();

@@ -134,6 +134,18 @@ pub struct PotAssignment {
     pub pos: Option<Pos>,
 }
 
+/// Read the `initial:` list of a pot file (each record's fitted start
+/// states, as `seda fit --out` writes them); empty when it has none.
+pub fn load_pot_file_initial(
+    path: &Path,
+) -> Result<Vec<crate::model::yaml::PotFileInitial>, DiagramError> {
+    let text = read(path)?;
+    yaml::parse_pot_file_initial(path, &text).map_err(|d| DiagramError::Invalid {
+        diagnostics: d,
+        text: text.clone(),
+    })
+}
+
 /// Read a pot file: `pots:` mapping names to numbers (or to
 /// `{value, unit, description}`), as `seda fit --out` writes.
 pub fn load_pot_file(path: &Path) -> Result<Vec<PotAssignment>, DiagramError> {

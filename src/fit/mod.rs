@@ -12,8 +12,9 @@
 //! Entry point: [`fit`]. Each record is its own run of the diagram with its
 //! own initial conditions: the integrator of each recorded channel starts
 //! at the record's first sample (a local quadratic through the first
-//! samples, which also gives the velocity integrator its start), or these
-//! are fitted per record (`tune_initial`). Residuals of all records and
+//! samples, which also gives the velocity integrator its start), and these
+//! are then fitted per record with the pots (`tune_initial`, the default:
+//! held at the record's values an error in them biases the pots). Residuals of all records and
 //! channels are weighted by each channel's noise, estimated from the
 //! record. Minimised by Levenberg–Marquardt ([`lm`]) in scaled parameters
 //! within bounds, with a continuation in record length for robustness to a
@@ -208,7 +209,8 @@ impl crate::error::Classify for FitError {
 pub struct FitOptions {
     /// Pots to tune, by name.
     pub tune: Vec<String>,
-    /// Fit each record's initial position and velocity too.
+    /// Fit each record's initial position and velocity too (true by
+    /// default; false holds them at the values read off the records).
     pub tune_initial: bool,
     /// Bounds by pot name, over those the diagram declares.
     pub bounds: Vec<(String, f64, f64)>,
@@ -230,7 +232,7 @@ impl Default for FitOptions {
     fn default() -> Self {
         FitOptions {
             tune: Vec::new(),
-            tune_initial: false,
+            tune_initial: true,
             bounds: Vec::new(),
             dt: None,
             max_iterations: 100,
@@ -1079,7 +1081,7 @@ pub fn fit(
     }
     if !options.tune_initial && chi2_reduced > 1.3 {
         warnings.push(format!(
-            "the residual is {:.1}× the noise (χ²_red {chi2_reduced:.2}); the initial conditions were taken from the records' first samples, and an error there biases the pots: try --tune-initial",
+            "the residual is {:.1}× the noise (χ²_red {chi2_reduced:.2}); the initial conditions were taken from the records' first samples, and an error there biases the pots: fit them (drop --hold-initial)",
             chi2_reduced.sqrt()
         ));
     }

@@ -8,7 +8,7 @@
 
 use super::FitReport;
 use crate::engine::Program;
-use crate::model::yaml::{PotFileEntry, WriteError, write_pot_file};
+use crate::model::yaml::{PotFileEntry, PotFileInitial, WriteError, write_pot_file_with_initial};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -157,9 +157,25 @@ impl FitSummary {
 
     /// The pot file of the fitted values (`seda fit --out`), loadable with
     /// `seda run --pots`: the tuned pots with their standard errors, and
-    /// the pots the fit held at values other than the diagram's.
+    /// the pots the fit held at values other than the diagram's; and an
+    /// `initial:` list with each record's start states (fitted or read off
+    /// the record), which `seda run --pots FILE --overlay RECORD` applies
+    /// (each record's fitted run starting at its first sample: see
+    /// [`FitSummary::pot_file_from`] for trimmed records).
     /// Fails only when a fitted value is not finite (nothing is written).
     pub fn pot_file(&self, program: &Program, diagram: &str) -> Result<String, WriteError> {
+        self.pot_file_from(program, diagram, &[])
+    }
+
+    /// [`FitSummary::pot_file`] for records trimmed before the fit: record
+    /// `r`'s fitted run starts at record time `t0[r]` (s; 0 where not
+    /// given), which the `initial:` list gives as `from:`.
+    pub fn pot_file_from(
+        &self,
+        program: &Program,
+        diagram: &str,
+        t0: &[f64],
+    ) -> Result<String, WriteError> {
         let r = &self.report;
         let header = vec![
             format!(
@@ -211,10 +227,10 @@ impl FitSummary {
                 ));
             }
         }
-        let trailer: Vec<String> = r
-            .initial
-            .iter()
-            .map(|ic| {
+        let mut trailer: Vec<String> = vec![
+            "`initial:` holds each record's start states; `seda run DIAGRAM --pots FILE --overlay RECORD` starts from them".into(),
+        ];
+        trailer.extend(r.initial.iter().map(|ic| {
                 format!(
                     "record {} starts with {} = {:e}{}",
                     ic.record + 1,
@@ -231,9 +247,31 @@ impl FitSummary {
                         (false, _) => String::new(),
                     }
                 )
+        }));
+        let initial: Vec<PotFileInitial> = self
+            .records
+            .iter()
+            .enumerate()
+            .map(|(k, path)| PotFileInitial {
+                record: path.display().to_string(),
+                from: t0.get(k).copied().unwrap_or(0.0),
+                states: r
+                    .initial
+                    .iter()
+                    .filter(|ic| ic.record == k)
+                    .map(|ic| (ic.state.clone(), ic.value, crate::model::Loc::NONE))
+                    .collect(),
+                at: crate::model::Loc::NONE,
             })
+            .filter(|i| !i.states.is_empty())
             .collect();
-        write_pot_file(&header, &format!("seda fit {diagram}"), &pots, &trailer)
+        write_pot_file_with_initial(
+            &header,
+            &format!("seda fit {diagram}"),
+            &pots,
+            &initial,
+            &trailer,
+        )
     }
 }
 

@@ -238,8 +238,26 @@ pub struct DiagramFile {
 pub struct PotFileSpec {
     #[serde(default)]
     pub pots: SpannedMap<Spanned<PotSpec>>,
+    /// Fitted initial conditions, one entry per record (`seda fit --out`
+    /// writes them; `seda run --overlay RECORD` starts from them).
+    #[serde(default)]
+    pub initial: Vec<InitialSpec>,
     /// Where the values came from (free text; seda writes it, nothing reads it).
     #[serde(default)]
     #[allow(dead_code)]
     pub source: Option<String>,
+}
+
+/// One record's start states in a pot file: `{record: FILE, from: S,
+/// states: {z: 0.03, vz: 0}}` — the record (as the fit was given it), the
+/// record time (s) its fitted run starts at, and each integrator's start
+/// (block id → value in the integrator's unit).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    pub record: Spanned<String>,
+    #[serde(default)]
+    pub from: Option<f64>,
+    #[serde(default)]
+    pub states: SpannedMap<Spanned<f64>>,
 }

@@ -443,6 +443,45 @@ pub(crate) fn parse_pot_file(path: &Path, src: &str) -> Result<Vec<Pot>, Diagnos
     Ok(spec.pots.0.iter().map(|(k, v)| pot(k, v)).collect())
 }
 
+/// One record's fitted start states in a pot file (its `initial:` list):
+/// what `seda fit --out` writes and `seda run --overlay RECORD` applies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PotFileInitial {
+    /// The record, as the fit was given it (a path).
+    pub record: String,
+    /// Record time (s) the fitted run starts at (the run's t = 0).
+    pub from: f64,
+    /// (integrator block id, start value in the integrator's unit, where
+    /// it was written).
+    pub states: Vec<(String, f64, Loc)>,
+    /// Where the entry's `record:` was written.
+    pub at: Loc,
+}
+
+/// Read the `initial:` list of a pot file (empty when it has none).
+pub(crate) fn parse_pot_file_initial(
+    path: &Path,
+    src: &str,
+) -> Result<Vec<PotFileInitial>, Diagnostics> {
+    let spec: PotFileSpec =
+        serde_saphyr::from_str(src).map_err(|e| Diagnostics(vec![yaml_error(path, &e)]))?;
+    Ok(spec
+        .initial
+        .iter()
+        .map(|i| PotFileInitial {
+            record: i.record.value.clone(),
+            from: i.from.unwrap_or(0.0),
+            states: i
+                .states
+                .0
+                .iter()
+                .map(|(k, v)| (k.value.clone(), v.value, loc(k)))
+                .collect(),
+            at: loc(&i.record),
+        })
+        .collect())
+}
+
 // ---- writing ---------------------------------------------------------------
 
 /// Quote a string for YAML (double quotes, backslash escapes; line breaks
@@ -673,6 +712,19 @@ pub fn write_pot_file(
     pots: &[PotFileEntry],
     trailer: &[String],
 ) -> Result<String, WriteError> {
+    write_pot_file_with_initial(header, source, pots, &[], trailer)
+}
+
+/// [`write_pot_file`] with an `initial:` list after the pots: each
+/// record's start states (block id → value, every digit), which `seda run
+/// --overlay RECORD` applies. Refuses a non-finite value or start.
+pub fn write_pot_file_with_initial(
+    header: &[String],
+    source: &str,
+    pots: &[PotFileEntry],
+    initial: &[PotFileInitial],
+    trailer: &[String],
+) -> Result<String, WriteError> {
     let mut y = String::new();
     for h in header {
         comment(&mut y, "", h);
@@ -697,6 +749,28 @@ pub fn write_pot_file(
                 let _ = writeln!(y, "  {}: {v}", p.name);
             }
         }
+    }
+    if !initial.is_empty() {
+        y.push_str("initial:\n");
+    }
+    for r in initial {
+        let mut states = Vec::new();
+        for (name, v, _) in &r.states {
+            if !v.is_finite() {
+                return Err(WriteError::NonFinite {
+                    name: format!("start of {name} in {}", r.record),
+                    value: *v,
+                });
+            }
+            states.push(format!("{}: {v:e}", q(name)));
+        }
+        let from = if r.from.is_finite() { r.from } else { 0.0 };
+        let _ = writeln!(
+            y,
+            "  - {{record: {}, from: {from:e}, states: {{{}}}}}",
+            q(&r.record),
+            states.join(", ")
+        );
     }
     for t in trailer {
         comment(&mut y, "", t);

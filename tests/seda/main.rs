@@ -37,6 +37,8 @@ mod fit;
 /// Hostile input by machine: mutated files and numeric flags (proptest,
 /// fixed seed, bounded cases).
 mod hostile;
+/// Release and end of a decay found; default fits unbiased and reproducible by `seda run`.
+mod window;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.

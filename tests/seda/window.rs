@@ -1,0 +1,185 @@
+//! Release and end of the usable decay (`record::window`), and fits that
+//! are unbiased by default and reproducible by `seda run`.
+
+use crate::common::*;
+use seda::fit::summary::FitSummary;
+use seda::fit::{FitOptions, fit, solution_at_records};
+use seda::record::{Record, Selection};
+use std::path::PathBuf;
+
+/// A synthetic 50 Hz record of hallberg_simplified through `seda run`
+/// (6 s, noise σ = 1e-4 m/rad).
+fn synthetic(name: &str, extra: &[&str]) -> PathBuf {
+    let p = tmp(name);
+    let ps = p.to_str().unwrap().to_string();
+    let mut args = vec![
+        "run",
+        "diagrams/hallberg_simplified.yaml",
+        "--t-end",
+        "6",
+        "--sample",
+        "0.02",
+        "--noise",
+        "1e-4",
+        "--out",
+        &ps,
+    ];
+    args.extend_from_slice(extra);
+    let (code, _, err) = seda(&args);
+    assert_eq!(code, 0, "{err}");
+    p
+}
+
+fn two_tests() -> (PathBuf, PathBuf) {
+    (
+        synthetic("t1.csv", &["--seed", "3"]),
+        synthetic(
+            "t2.csv",
+            &["--seed", "4", "--pots", "diagrams/pots/test2.yaml"],
+        ),
+    )
+}
+
+#[test]
+fn the_default_fit_of_two_clean_records_is_unbiased() {
+    let (r1, r2) = two_tests();
+    let fit_json = |extra: &[&str]| {
+        let mut args = vec![
+            "fit",
+            "diagrams/hallberg_simplified.yaml",
+            "--record",
+            r1.to_str().unwrap(),
+            "--record",
+            r2.to_str().unwrap(),
+            "--tune",
+            "a_z,n_z,a_t,n_t",
+            "--set",
+            "a_z=50",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        seda_json(&args)
+    };
+    // fitted initial conditions (the default): a_z within 2 σ of the truth 57
+    let j = fit_json(&[]);
+    let (a_z, se) = (
+        j["pots"]["a_z"].as_f64().unwrap(),
+        j["stderr"]["a_z"].as_f64().unwrap(),
+    );
+    assert!((a_z - 57.0).abs() < 2.0 * se, "{a_z} ± {se}");
+    assert!(j["initial"].as_array().unwrap().len() == 8);
+    // the old default, held at the records' first samples: biased, and said
+    let j = fit_json(&["--hold-initial"]);
+    let (a_z, se) = (
+        j["pots"]["a_z"].as_f64().unwrap(),
+        j["stderr"]["a_z"].as_f64().unwrap(),
+    );
+    assert!((a_z - 57.0).abs() > 3.0 * se, "{a_z} ± {se}");
+    assert!(
+        j["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("--hold-initial")),
+        "{}",
+        j["warnings"]
+    );
+    // --tune-initial is still accepted (a no-op) and gives the default fit
+    let k = fit_json(&["--tune-initial"]);
+    assert_eq!(k["pots"]["a_z"], fit_json(&[])["pots"]["a_z"]);
+}
+
+/// The trace CSV's columns by name (comment lines and the header skipped).
+fn trace_columns(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut names = Vec::new();
+    let mut cols: Vec<Vec<f64>> = Vec::new();
+    for line in text.lines().filter(|l| !l.starts_with('#') && !l.is_empty()) {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if names.is_empty() {
+            names = cells.iter().map(|c| c.to_string()).collect();
+            cols = vec![Vec::new(); names.len()];
+            continue;
+        }
+        for (c, x) in cols.iter_mut().zip(&cells) {
+            c.push(x.parse().unwrap());
+        }
+    }
+    (names, cols)
+}
+
+#[test]
+fn run_with_the_fitted_pot_file_reproduces_the_fitted_curve_of_each_record() {
+    let (r1, r2) = two_tests();
+    let program = diagram("hallberg_simplified.yaml");
+    let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
+    let sel = Selection::default();
+    let records: Vec<_> = [&r1, &r2]
+        .iter()
+        .map(|p| Record::load(p).unwrap().select(&wanted, &[], &sel).unwrap())
+        .collect();
+    let options = FitOptions {
+        tune: ["a_z", "n_z", "a_t", "n_t"].map(String::from).to_vec(),
+        ..FitOptions::default()
+    };
+    let report = fit(
+        &program,
+        pots(&program, &[("a_z", 50.0)]),
+        &records,
+        &options,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert!(report.initial.iter().all(|ic| ic.fitted));
+    let curves = solution_at_records(&program, &report, &records, program.run.dt).unwrap();
+    let summary = FitSummary::new(&program, &report, &[r1.clone(), r2.clone()]);
+    let pot_file = tmp("fitted.yaml");
+    let t0: Vec<f64> = records.iter().map(|r| r.t0).collect();
+    std::fs::write(
+        &pot_file,
+        summary
+            .pot_file_from(&program, "diagrams/hallberg_simplified.yaml", &t0)
+            .unwrap(),
+    )
+    .unwrap();
+    for (k, rec) in [&r1, &r2].iter().enumerate() {
+        let trace = tmp("trace.csv");
+        let (code, _, err) = seda(&[
+            "run",
+            "diagrams/hallberg_simplified.yaml",
+            "--pots",
+            pot_file.to_str().unwrap(),
+            "--overlay",
+            rec.to_str().unwrap(),
+            "--sample",
+            "0.02",
+            "--out",
+            trace.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        assert!(err.contains("fitted initial conditions"), "{err}");
+        let (names, cols) = trace_columns(&trace);
+        let n = records[k].channels[0].t.len();
+        assert_eq!(cols[0].len(), n);
+        for (c, ch) in program.channels.iter().enumerate() {
+            let col = names.iter().position(|x| *x == ch.name).unwrap();
+            let worst = (0..n)
+                .map(|i| (cols[col][i] - curves[k][c][i]).abs())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-9, "record {k} {}: {worst:e}", ch.name);
+        }
+    }
+    // without an overlay naming a record, the diagram's own start
+    let trace = tmp("plain.csv");
+    let (code, _, err) = seda(&[
+        "run",
+        "diagrams/hallberg_simplified.yaml",
+        "--pots",
+        pot_file.to_str().unwrap(),
+        "--out",
+        trace.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (_, cols) = trace_columns(&trace);
+    assert_eq!(cols[1][0], 0.03);
+}
