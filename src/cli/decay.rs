@@ -45,6 +45,21 @@ pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
         std::slice::from_ref(&a.channel),
         &sel,
     )?;
+    let windows = super::report_windows(
+        &sel,
+        std::slice::from_ref(&a.channel),
+        &[(a.record.clone(), rec.clone())],
+    );
+    let window_note = windows
+        .first()
+        .and_then(|w| w.as_ref())
+        .map(|w| {
+            format!(
+                "; release {:.3} s: {}; end {:.3} s: {}",
+                w.t_release, w.release_reason, w.t_end, w.end_reason
+            )
+        })
+        .unwrap_or_default();
     let ch = &trimmed.channels[0];
     let unit_given = sel
         .units
@@ -77,7 +92,7 @@ pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::new(e.kind(), format!("{}: {e}", a.record.display())))?;
     if let Some(plot) = &a.plot {
         let title = format!(
-            "Decay of {} in {} (from t = {:.3} s)",
+            "Decay of {} in {} (from t = {:.3} s{window_note})",
             a.channel,
             a.record.display(),
             trimmed.t0

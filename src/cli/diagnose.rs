@@ -136,9 +136,13 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
     let required: Vec<String> = sel.map.iter().map(|(c, _)| c.clone()).collect();
     let mut records = Vec::new();
+    let mut loaded = Vec::new();
     for path in &a.records {
-        records.push(Record::load(path)?.select(&wanted, &required, &sel)?);
+        let rec = Record::load(path)?;
+        records.push(rec.select(&wanted, &required, &sel)?);
+        loaded.push((path.clone(), rec));
     }
+    let windows = super::report_windows(&sel, &wanted, &loaded);
     let mut options = DiagnoseOptions {
         tune,
         dt,
@@ -209,12 +213,13 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         }
     }
     if let Some(plot) = &a.plot {
-        let pictures = seda::plot::charts::diagnosis_svgs(
+        let pictures = seda::plot::charts::diagnosis_svgs_marked(
             &program,
             &r,
             &records,
             dt.unwrap_or(program.run.dt),
             &names,
+            &windows,
         )?;
         outputs.stage(plot, pictures.chart.as_bytes())?;
         if let Some(d) = &pictures.decay {

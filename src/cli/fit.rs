@@ -99,10 +99,13 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
     let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
     let required: Vec<String> = sel.map.iter().map(|(c, _)| c.clone()).collect();
     let mut records = Vec::new();
+    let mut loaded = Vec::new();
     for path in &a.records {
         let rec = Record::load(path)?;
         records.push(rec.select(&wanted, &required, &sel)?);
+        loaded.push((path.clone(), rec));
     }
+    let windows = super::report_windows(&sel, &wanted, &loaded);
     let options = FitOptions {
         tune,
         tune_initial: !a.hold_initial,
@@ -149,12 +152,13 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
         outputs.stage(out, y.as_bytes())?;
     }
     if let Some(plot) = &a.plot {
-        let svg = seda::plot::charts::fit_svg(
+        let svg = seda::plot::charts::fit_svg_marked(
             &program,
             &report,
             &records,
             dt.unwrap_or(program.run.dt),
             &a.diagram,
+            &windows,
         )?;
         outputs.stage(plot, svg.as_bytes())?;
     }

@@ -107,12 +107,14 @@ pub struct RecordArgs {
     /// Unit of a column when not the diagram's: --unit phi=deg (deg, rad, mm, cm, m).
     #[arg(long = "unit", value_name = "CHANNEL=UNIT")]
     unit: Vec<String>,
-    /// Start of the part used: a time (s) or `release` (the extremum at the largest excursion).
+    /// Start of the part used: a time (s) or `release` (found: the end of a hold plateau or
+    /// of a heel-up by hand, or the start of a record that starts free; see docs/release-and-end.md).
     #[arg(long)]
     from: Option<String>,
-    /// End of the part used (s).
+    /// End of the part used: a time (s) or `end` (found: the carriage stopping, a channel going
+    /// flat, or the decay sinking into the noise).
     #[arg(long)]
-    to: Option<f64>,
+    to: Option<String>,
 }
 
 /// A failure: the message for stderr and the exit code it maps to.
@@ -367,17 +369,50 @@ fn selection(r: &RecordArgs) -> Result<seda::record::Selection, Failure> {
             }
         },
     };
-    if let Some(t) = r.to
-        && !t.is_finite()
-    {
-        return Err(usage(format!("--to {t}: give a finite time in s")));
-    }
+    let (to, auto_end) = match r.to.as_deref().map(str::trim) {
+        None => (None, false),
+        Some("end") => (None, true),
+        Some(x) => match x.parse::<f64>() {
+            Ok(t) if t.is_finite() => (Some(t), false),
+            _ => {
+                return Err(usage(format!(
+                    "--to {x}: give a finite time in s or `end`"
+                )));
+            }
+        },
+    };
     Ok(seda::record::Selection {
         map,
         units,
         from,
-        to: r.to,
+        to,
+        auto_end,
     })
+}
+
+/// Print (stderr) what `--from release` / `--to end` chose in each record
+/// and why, with the warnings of an ambiguous choice; returns the windows
+/// (by record) for the pictures.
+fn report_windows(
+    sel: &seda::record::Selection,
+    wanted: &[String],
+    records: &[(PathBuf, seda::record::Record)],
+) -> Vec<Option<seda::record::window::Window>> {
+    let auto = sel.from == Some(seda::record::Start::Release) || sel.auto_end;
+    records
+        .iter()
+        .map(|(path, rec)| {
+            if !auto {
+                return None;
+            }
+            let w = rec.window(wanted, sel)?;
+            eprintln!("note: {}: {w}", path.display());
+            for x in &w.warnings {
+                eprintln!("warning: {}: {x}", path.display());
+            }
+            Some(w)
+        })
+        .collect()
 }
 
 /// A numeric flag that must be a finite number > 0 (`flag` names it in

@@ -11,6 +11,7 @@ use crate::diagnose::DiagnoseReport;
 use crate::engine::{EngineError, Program, Trace};
 use crate::error::{Classify, ErrorKind};
 use crate::fit::{FitReport, solution_at_records};
+use crate::record::window::Window;
 use crate::record::{Record, Trimmed};
 use std::path::Path;
 use thiserror::Error;
@@ -76,6 +77,7 @@ pub fn run_svg(
                 .iter()
                 .find_map(|r| r.column(name).map(|c| (r.t.as_slice(), c))),
             residual: false,
+            markers: Vec::new(),
         })
         .collect();
     super::recorder_svg_string(&RecorderChart {
@@ -105,6 +107,7 @@ pub fn machine_svg(
             solution: Some((&trace.t, &trace.values[i])),
             record: None,
             residual: false,
+            markers: Vec::new(),
         })
         .collect();
     super::recorder_svg_string(&RecorderChart {
@@ -137,6 +140,32 @@ pub fn fit_svg(
     dt: f64,
     diagram: &Path,
 ) -> Result<String, ChartError> {
+    fit_svg_marked(program, report, records, dt, diagram, &[])
+}
+
+/// The release and end of record `rec`'s usable window as lane markers,
+/// on the trimmed record's time axis (s from its first sample kept).
+pub fn window_markers(rec: &Trimmed, w: Option<&Window>) -> Vec<(f64, String)> {
+    let Some(w) = w else { return Vec::new() };
+    vec![
+        (
+            w.t_release - rec.t0,
+            format!("release {:.2} s", w.t_release),
+        ),
+        (w.t_end - rec.t0, format!("end {:.2} s", w.t_end)),
+    ]
+}
+
+/// [`fit_svg`] with each record's release and end ([`Window`], by record;
+/// `None` or missing: no markers) marked on its lanes.
+pub fn fit_svg_marked(
+    program: &Program,
+    report: &FitReport,
+    records: &[Trimmed],
+    dt: f64,
+    diagram: &Path,
+    windows: &[Option<Window>],
+) -> Result<String, ChartError> {
     let sol = solution_at_records(program, report, records, dt)?;
     let mut names = Vec::new();
     for (ri, rec) in records.iter().enumerate() {
@@ -162,6 +191,7 @@ pub fn fit_svg(
             solution: Some((&ch.t, &sol[*ri][*tc])),
             record: Some((&ch.t, &ch.v)),
             residual: true,
+            markers: window_markers(&records[*ri], windows.get(*ri).and_then(|w| w.as_ref())),
         })
         .collect();
     let chart = RecorderChart {
@@ -199,6 +229,19 @@ pub fn diagnosis_svgs(
     records: &[Trimmed],
     dt: f64,
     record_names: &[String],
+) -> Result<DiagnosisPictures, ChartError> {
+    diagnosis_svgs_marked(program, report, records, dt, record_names, &[])
+}
+
+/// [`diagnosis_svgs`] with each record's release and end ([`Window`], by
+/// record) marked on its lanes.
+pub fn diagnosis_svgs_marked(
+    program: &Program,
+    report: &DiagnoseReport,
+    records: &[Trimmed],
+    dt: f64,
+    record_names: &[String],
+    windows: &[Option<Window>],
 ) -> Result<DiagnosisPictures, ChartError> {
     let patched = crate::diagram::compile_parsed(Path::new("<patched>"), "", &report.patched)
         .map_err(|d| ChartError::Diagram(d.to_string()))?
@@ -242,6 +285,7 @@ pub fn diagnosis_svgs(
                 solution: Some((&ch.t, sol)),
                 record: Some((&ch.t, &ch.v)),
                 residual: true,
+                markers: window_markers(&records[*ri], windows.get(*ri).and_then(|w| w.as_ref())),
             }
         })
         .collect();

@@ -72,6 +72,9 @@ pub struct Lane<'a> {
     pub record: Option<(&'a [f64], &'a [f64])>,
     /// A residual lane (record − solution) drawn under this one.
     pub residual: bool,
+    /// Vertical markers: (time on the lane's axis in s, label), e.g. the
+    /// release and the end of a decay found by `record::window`.
+    pub markers: Vec<(f64, String)>,
 }
 
 /// What goes on the chart.
@@ -251,6 +254,7 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
                     (l.record, INK_RECORD, true),
                 ],
                 last,
+                &l.markers,
             )?;
             if l.residual {
                 let area = &areas[ai];
@@ -273,6 +277,7 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
                         rmax,
                         &[(Some((tr, &res)), INK_RECORD, false)],
                         last,
+                        &[],
                     )?;
                 }
             }
@@ -294,6 +299,7 @@ fn draw_lane<DB: DrawingBackend>(
     vmax: f64,
     series: &[Series],
     last: bool,
+    markers: &[(f64, String)],
 ) -> Result<(), PlotError> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{x:?}"));
     // Symmetric about zero, as a recorder pen centred on its zero line.
@@ -339,6 +345,26 @@ fn draw_lane<DB: DrawingBackend>(
             MAJOR.stroke_width(2),
         ))
         .map_err(e)?;
+    for (tm, label) in markers {
+        if !(tm.is_finite() && *tm >= t_min && *tm <= t_max) {
+            continue;
+        }
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(*tm, -top), (*tm, top)],
+                4,
+                3,
+                TEXT.stroke_width(1),
+            ))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (*tm, top * 0.92),
+                ("sans-serif", 12).into_font().color(&TEXT),
+            )))
+            .map_err(e)?;
+    }
     for (data, color, dashed) in series {
         let Some((t, v)) = data else { continue };
         let pts = decimate(t, v, 4000);

@@ -13,6 +13,7 @@
 //! equations; the records are Hallberg's free-decay tests and the like.
 
 pub mod signal;
+pub mod window;
 
 use crate::source::{Diagnostic, Pos};
 use std::path::{Path, PathBuf};
@@ -253,7 +254,9 @@ impl Record {
 pub enum Start {
     /// At this time (s).
     Time(f64),
-    /// At the release of the decay: the extremum at the largest excursion.
+    /// At the release of the decay, found by [`window::find`]: the end of a
+    /// hold plateau or of a heel-up by hand, or the record's start when it
+    /// starts free.
     Release,
 }
 
@@ -268,6 +271,9 @@ pub struct Selection {
     pub from: Option<Start>,
     /// Trim after this time (s).
     pub to: Option<f64>,
+    /// Trim after the end of the usable decay found by [`window::find`]
+    /// (`--to end`); with `to` too, the earlier of the two.
+    pub auto_end: bool,
 }
 
 /// One channel of a (trimmed) record, in the diagram's units.
@@ -366,26 +372,34 @@ impl Record {
         }
         // Trim.
         let mut i0 = 0;
-        match sel.from {
-            Some(Start::Time(t)) => i0 = self.t.partition_point(|&x| x < t),
-            Some(Start::Release) => {
-                let v = &self.columns[picked[0].2];
-                i0 = signal::release_index(v).ok_or_else(|| {
-                    whole(
-                        format!(
-                            "cannot find a release in column `{}`: it does not move",
-                            picked[0].1
-                        ),
-                        "give the start time: --from <s>",
-                    )
-                })?;
-            }
-            None => {}
+        let found = if sel.from == Some(Start::Release) || sel.auto_end {
+            let cols: Vec<(&str, &[f64])> = picked
+                .iter()
+                .map(|(_, col, i)| (col.as_str(), self.columns[*i].as_slice()))
+                .collect();
+            Some(window::find(&self.t, &cols).map_err(|e| {
+                whole(
+                    format!("cannot find the release and end of the decay: {e}"),
+                    "give the times: --from <s> --to <s>",
+                )
+            })?)
+        } else {
+            None
+        };
+        match (sel.from, &found) {
+            (Some(Start::Time(t)), _) => i0 = self.t.partition_point(|&x| x < t),
+            (Some(Start::Release), Some(w)) => i0 = w.release,
+            _ => {}
         }
-        let i1 = match sel.to {
+        let mut i1 = match sel.to {
             Some(t) => self.t.partition_point(|&x| x <= t),
             None => self.t.len(),
         };
+        if sel.auto_end
+            && let Some(w) = &found
+        {
+            i1 = i1.min(w.end + 1);
+        }
         if i1 <= i0 + 1 {
             return Err(whole(
                 format!(
@@ -426,6 +440,29 @@ impl Record {
             t0,
             channels,
         })
+    }
+
+    /// The usable window ([`window::find`]) of the record's columns for
+    /// the `wanted` diagram channels (mapped by `sel`), for reporting what
+    /// `--from release` / `--to end` chose; `None` when no column is
+    /// picked or no decay is found.
+    pub fn window(&self, wanted: &[String], sel: &Selection) -> Option<window::Window> {
+        let cols: Vec<(&str, &[f64])> = wanted
+            .iter()
+            .filter_map(|ch| {
+                let col = sel
+                    .map
+                    .iter()
+                    .find(|(c, _)| c == ch)
+                    .map(|(_, col)| col.as_str())
+                    .unwrap_or(ch.as_str());
+                Some((col, self.column(col)?))
+            })
+            .collect();
+        if cols.is_empty() {
+            return None;
+        }
+        window::find(&self.t, &cols).ok()
     }
 }
 
