@@ -375,9 +375,7 @@ fn selection(r: &RecordArgs) -> Result<seda::record::Selection, Failure> {
         Some(x) => match x.parse::<f64>() {
             Ok(t) if t.is_finite() => (Some(t), false),
             _ => {
-                return Err(usage(format!(
-                    "--to {x}: give a finite time in s or `end`"
-                )));
+                return Err(usage(format!("--to {x}: give a finite time in s or `end`")));
             }
         },
     };

@@ -231,22 +231,22 @@ impl FitSummary {
             "`initial:` holds each record's start states; `seda run DIAGRAM --pots FILE --overlay RECORD` starts from them".into(),
         ];
         trailer.extend(r.initial.iter().map(|ic| {
-                format!(
-                    "record {} starts with {} = {:e}{}",
-                    ic.record + 1,
-                    ic.state,
-                    ic.value,
-                    match (ic.fitted, ic.stderr) {
-                        (true, Some(e)) => format!(
-                            " ± {e:.2e}{} (fitted)",
-                            ic.robust_stderr
-                                .map(|r| format!(", robust ± {r:.2e}"))
-                                .unwrap_or_default()
-                        ),
-                        (true, None) => format!(" (fitted, standard error {UNDETERMINED})"),
-                        (false, _) => String::new(),
-                    }
-                )
+            format!(
+                "record {} starts with {} = {:e}{}",
+                ic.record + 1,
+                ic.state,
+                ic.value,
+                match (ic.fitted, ic.stderr) {
+                    (true, Some(e)) => format!(
+                        " ± {e:.2e}{} (fitted)",
+                        ic.robust_stderr
+                            .map(|r| format!(", robust ± {r:.2e}"))
+                            .unwrap_or_default()
+                    ),
+                    (true, None) => format!(" (fitted, standard error {UNDETERMINED})"),
+                    (false, _) => String::new(),
+                }
+            )
         }));
         let initial: Vec<PotFileInitial> = self
             .records

@@ -206,7 +206,11 @@ fn ar_fit(v: &[f64], s: usize, lo: usize, hi: usize) -> Option<[f64; 3]> {
     Some([c[0], c[1], c[2]])
 }
 
+/// The recursion's residual at centre `n` (0 where a sample is missing).
 fn ar_res(v: &[f64], s: usize, a: &[f64; 3], n: usize) -> f64 {
+    if n < s || n + s >= v.len() {
+        return 0.0;
+    }
     v[n + s] - a[0] * v[n] - a[1] * v[n - s] - a[2]
 }
 
@@ -249,7 +253,11 @@ fn channel(name: &str, t: &[f64], v: &[f64]) -> Option<ChannelWindow> {
     let h = (t[n - 1] - t[0]) / (n - 1) as f64;
     let q = {
         let q = quantum(v);
-        if q.is_finite() && q < f64::MAX { q } else { 0.0 }
+        if q.is_finite() && q < f64::MAX {
+            q
+        } else {
+            0.0
+        }
     };
     let sigma = noise_sigma(v).max(q / 2.0).max(1e-300);
     // the equilibrium: the median of the middle half (robust to a hold at
@@ -274,7 +282,10 @@ fn channel(name: &str, t: &[f64], v: &[f64]) -> Option<ChannelWindow> {
         let d = v[i] - eq;
         if d * state < 0.0 && d.abs() > 3.0 * sigma {
             // interpolate the crossing between the last sample on the other side
-            let j = (imax..i).rev().find(|&j| (v[j] - eq) * state > 0.0).unwrap_or(i - 1);
+            let j = (imax..i)
+                .rev()
+                .find(|&j| (v[j] - eq) * state > 0.0)
+                .unwrap_or(i - 1);
             let (a0, a1) = (v[j] - eq, v[j + 1] - eq);
             let f = if a1 != a0 { a0 / (a0 - a1) } else { 0.0 };
             crossings.push(t[j] + f.clamp(0.0, 1.0) * (t[j + 1] - t[j]));
@@ -351,9 +362,7 @@ fn channel(name: &str, t: &[f64], v: &[f64]) -> Option<ChannelWindow> {
                     .min_by(|x, y| x.abs().total_cmp(&y.abs()))
                 {
                     let tx = tr + x;
-                    r = (pre_hi..n)
-                        .find(|&i| t[i] >= tx - 0.5 * h)
-                        .unwrap_or(b + 1);
+                    r = (pre_hi..n).find(|&i| t[i] >= tx - 0.5 * h).unwrap_or(b + 1);
                 }
             }
             let mut r = r.min(anchor);
@@ -363,11 +372,11 @@ fn channel(name: &str, t: &[f64], v: &[f64]) -> Option<ChannelWindow> {
             let phi = b.saturating_sub(s).max(plo + 1);
             let plateau = &v[plo..phi];
             let plevel = median(plateau);
-            let pspread = plateau.iter().map(|x| (x - plevel).abs()).fold(0.0, f64::max);
-            if phi - plo >= 5
-                && pspread <= 5.0 * sigma + q
-                && (plevel - eq).abs() > 0.3 * dmax
-            {
+            let pspread = plateau
+                .iter()
+                .map(|x| (x - plevel).abs())
+                .fold(0.0, f64::max);
+            if phi - plo >= 5 && pspread <= 5.0 * sigma + q && (plevel - eq).abs() > 0.3 * dmax {
                 let tol = 3.0 * sigma + q;
                 if let Some(i) = (phi..anchor.min(n - 1))
                     .find(|&i| (v[i] - plevel).abs() > tol && (v[i + 1] - plevel).abs() > tol)
@@ -380,10 +389,7 @@ fn channel(name: &str, t: &[f64], v: &[f64]) -> Option<ChannelWindow> {
             let before = &v[hold_lo..r];
             let level = median(before);
             let spread = before.iter().map(|x| (x - level).abs()).fold(0.0, f64::max);
-            let reason = if r >= 5
-                && spread <= 5.0 * sigma + q
-                && (level - eq).abs() > 0.3 * dmax
-            {
+            let reason = if r >= 5 && spread <= 5.0 * sigma + q && (level - eq).abs() > 0.3 * dmax {
                 ReleaseReason::HoldEnd { level }
             } else if r < per / 4 {
                 ReleaseReason::AfterTransient
@@ -460,7 +466,9 @@ fn channel(name: &str, t: &[f64], v: &[f64]) -> Option<ChannelWindow> {
                     let hi = hi.min(n);
                     v[lo.min(hi)..hi].iter().sum::<f64>() / (hi - lo.min(hi)).max(1) as f64
                 };
-                let shift = (mean(i + 2 * s, i + 2 * s + per) - mean(i.saturating_sub(per).max(release), i)).abs();
+                let shift = (mean(i + 2 * s, i + 2 * s + per)
+                    - mean(i.saturating_sub(per).max(release), i))
+                .abs();
                 let amp_here = amplitude(t, v, i.saturating_sub(per).max(release), i, omega);
                 let outlier = after.len() >= 8
                     && after.iter().filter(|x| **x > 4.0).count() * 20 < after.len()
@@ -521,11 +529,7 @@ pub fn find(t: &[f64], channels: &[(&str, &[f64])]) -> Result<Window, WindowErro
         .filter(|(_, v)| v.len() == t.len())
         .filter_map(|(name, v)| channel(name, t, v))
         .collect();
-    let Some(main) = found
-        .iter()
-        .max_by(|a, b| a.snr.total_cmp(&b.snr))
-        .cloned()
-    else {
+    let Some(main) = found.iter().max_by(|a, b| a.snr.total_cmp(&b.snr)).cloned() else {
         return Err(WindowError::NotMoving);
     };
     let h = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;

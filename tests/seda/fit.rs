@@ -304,9 +304,11 @@ fn kvlcc2_release_is_found_and_the_record_fits() {
     let t = rec
         .select(&["phi".to_string()], &["phi".to_string()], &sel)
         .unwrap();
-    // README: release at about t = 24.9 s, φ = −9.6°
-    assert!((t.t0 - 24.9).abs() < 0.1, "{}", t.t0);
-    assert!((t.channels[0].v[0].to_degrees() + 9.6).abs() < 0.1);
+    // driven by hand to about −10° and let go on the way (record::window):
+    // the free motion begins before the extremum at 24.9 s (φ = −9.6°),
+    // already past the hand's push (−0.35° at 24.0 s)
+    assert!(t.t0 > 24.5 && t.t0 < 24.95, "{}", t.t0);
+    assert!(t.channels[0].v[0].to_degrees() < -5.0);
     // the quantisation step 0.005° is found and sets the noise floor
     assert!((t.channels[0].quantum.to_degrees() - 0.005).abs() < 1e-6);
     let p = diagram("roll_decay.yaml");

@@ -37,8 +37,6 @@ mod fit;
 /// Hostile input by machine: mutated files and numeric flags (proptest,
 /// fixed seed, bounded cases).
 mod hostile;
-/// Release and end of a decay found; default fits unbiased and reproducible by `seda run`.
-mod window;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.
@@ -52,3 +50,5 @@ mod strip_section;
 mod uncertainty;
 /// Bad input: positioned messages, exit 2, nothing written.
 mod validation;
+/// Release and end of a decay found; default fits unbiased and reproducible by `seda run`.
+mod window;

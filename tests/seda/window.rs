@@ -94,7 +94,10 @@ fn trace_columns(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut names = Vec::new();
     let mut cols: Vec<Vec<f64>> = Vec::new();
-    for line in text.lines().filter(|l| !l.starts_with('#') && !l.is_empty()) {
+    for line in text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+    {
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         if names.is_empty() {
             names = cells.iter().map(|c| c.to_string()).collect();
@@ -182,4 +185,126 @@ fn run_with_the_fitted_pot_file_reproduces_the_fitted_curve_of_each_record() {
     assert_eq!(code, 0, "{err}");
     let (_, cols) = trace_columns(&trace);
     assert_eq!(cols[1][0], 0.03);
+}
+
+/// hallberg_simplified's test 1 (heave released from 0.03 m) at 50 Hz,
+/// held at its start for `hold` s, then free; noise σ = 1e-4; as CSV text.
+fn held_record(hold: f64, seed: u64) -> String {
+    let p = diagram("hallberg_simplified.yaml");
+    let mut m = seda::engine::Machine::new(&p, p.pot_values(&[])).unwrap();
+    let x0 = m.initial_state();
+    let run = seda::engine::RunSettings {
+        t_end: 8.0,
+        dt: 0.001,
+        sample: 0.02,
+        limit: 1e9,
+    };
+    let tr = seda::engine::simulate(&mut m, &x0, &run).unwrap();
+    let k = (hold / 0.02).round() as usize;
+    let n = k + tr.t.len();
+    let nz = seda::record::signal::gaussian_noise(n, 1e-4, seed);
+    let nt = seda::record::signal::gaussian_noise(n, 1e-4, seed + 100);
+    let (z, th) = (tr.channel("z").unwrap(), tr.channel("theta").unwrap());
+    let mut s = String::from("t,z,theta\n");
+    for i in 0..n {
+        let j = i.saturating_sub(k);
+        s.push_str(&format!(
+            "{},{:e},{:e}\n",
+            i as f64 * 0.02,
+            z[j] + nz[i],
+            th[j] + nt[i]
+        ));
+    }
+    s
+}
+
+#[test]
+fn a_held_release_is_found_at_the_end_of_the_hold_and_the_fit_is_unbiased() {
+    let p = diagram("hallberg_simplified.yaml");
+    let wanted: Vec<String> = p.channels.iter().map(|c| c.name.clone()).collect();
+    let rec = Record::parse(std::path::Path::new("held.csv"), &held_record(1.5, 5)).unwrap();
+    // the old rule (largest excursion from the first samples' level) took the first trough
+    let old = seda::record::signal::release_index(rec.column("z").unwrap()).unwrap();
+    assert!(rec.t[old] > 1.9, "{}", rec.t[old]);
+    let w = rec
+        .window(&wanted, &Selection::default())
+        .expect("a window");
+    // released at 1.50 s (the last held sample is 1.48 s): within two samples
+    assert!((w.t_release - 1.5).abs() <= 0.041, "{w}");
+    assert!(
+        matches!(w.release_reason, seda::record::window::ReleaseReason::HoldEnd { level } if (level - 0.03).abs() < 2e-4),
+        "{w}"
+    );
+    assert_eq!(w.release_channel, "z");
+    // the heave decays into the noise long before the record ends (9.5 s)
+    assert_eq!(
+        w.end_reason,
+        seda::record::window::EndReason::NoiseFloor,
+        "{w}"
+    );
+    assert!(w.t_end > 4.5 && w.t_end < 8.0, "{w}");
+    let sel = Selection {
+        from: Some(seda::record::Start::Release),
+        auto_end: true,
+        ..Selection::default()
+    };
+    let t = rec.select(&wanted, &[], &sel).unwrap();
+    assert_eq!(t.t0, w.t_release);
+    let options = FitOptions {
+        tune: ["a_z", "n_z"].map(String::from).to_vec(),
+        ..FitOptions::default()
+    };
+    let r = fit(
+        &p,
+        pots(&p, &[("a_z", 50.0)]),
+        &[t],
+        &options,
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let a_z = r.pot("a_z").unwrap();
+    let se = a_z.uncertainty().unwrap();
+    assert!((a_z.value - 57.0).abs() < 2.0 * se, "{} ± {se}", a_z.value);
+}
+
+#[test]
+fn a_record_that_starts_free_starts_at_its_first_sample() {
+    let p = diagram("hallberg_simplified.yaml");
+    let wanted: Vec<String> = p.channels.iter().map(|c| c.name.clone()).collect();
+    let rec = Record::parse(std::path::Path::new("free.csv"), &held_record(0.0, 6)).unwrap();
+    let w = rec.window(&wanted, &Selection::default()).unwrap();
+    assert!(w.release <= 2, "{w}");
+}
+
+#[test]
+fn kvlcc2_release_and_end_are_plausible_and_said() {
+    let rec = Record::load(&root().join("tests/data/kvlcc2/model_test_21337.csv")).unwrap();
+    let w = rec
+        .window(&["phi".to_string()], &Selection::default())
+        .unwrap();
+    // upright until 22.4 s, pushed by hand to −9.6° at 24.9 s: the free
+    // motion begins on the way there, after the push (−0.35° at 24.0 s)
+    assert!(w.t_release > 24.5 && w.t_release < 24.95, "{w}");
+    assert_eq!(
+        w.release_reason,
+        seda::record::window::ReleaseReason::HeelUp,
+        "{w}"
+    );
+    // at 0 knots nothing stops: the decay is above the noise to the end
+    assert!(w.t_end > 91.0, "{w}");
+    let (code, _, err) = seda(&[
+        "decay",
+        "tests/data/kvlcc2/model_test_21337.csv",
+        "--channel",
+        "phi",
+        "--from",
+        "release",
+        "--to",
+        "end",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("release at 24.") && err.contains("heel-up"),
+        "{err}"
+    );
 }
