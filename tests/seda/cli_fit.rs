@@ -187,6 +187,7 @@ fn bad_records_give_positioned_errors_and_exit_2() {
         short.to_str().unwrap(),
         "--tune",
         "a_z,n_z,a_t",
+        "--hold-initial",
     ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("samples for 3 parameters"), "{err}");
