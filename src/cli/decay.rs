@@ -51,6 +51,17 @@ pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
     if let Some(d) = rec.describe(wanted, &sel) {
         eprintln!("note: {d}");
     }
+    let windows = super::report_windows(&sel, wanted, &[(path.clone(), rec.clone())]);
+    let window_note = windows
+        .first()
+        .and_then(|w| w.as_ref())
+        .map(|w| {
+            format!(
+                "; release {:.3} s: {}; end {:.3} s: {}",
+                w.t_release, w.release_reason, w.t_end, w.end_reason
+            )
+        })
+        .unwrap_or_default();
     let ch = &trimmed.channels[0];
     let conv = rec
         .index_of(&ch.column)
@@ -81,7 +92,7 @@ pub fn decay(a: &DecayArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::new(e.kind(), format!("{}: {e}", path.display())))?;
     if let Some(plot) = &a.plot {
         let title = format!(
-            "Decay of {} in {} (from t = {:.3} s)",
+            "Decay of {} in {} (from t = {:.3} s{window_note})",
             a.channel,
             path.display(),
             trimmed.t0

@@ -143,7 +143,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     // --pots / --set change the diagram's start values
     let values = seda::pots::values(&program, &a.pots.sources(), &[])?;
     seda::pots::apply_to_file(&mut file, &program, &values);
-    let records = super::read_records(&program, &a.diagram, &inputs)?;
+    let (records, windows) = super::read_records_windows(&program, &a.diagram, &inputs)?;
     let mut options = DiagnoseOptions {
         tune,
         dt,
@@ -213,12 +213,13 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         }
     }
     if let Some(plot) = &a.plot {
-        let pictures = seda::plot::charts::diagnosis_svgs(
+        let pictures = seda::plot::charts::diagnosis_svgs_marked(
             &program,
             &r,
             &records,
             dt.unwrap_or(program.run.dt),
             &names,
+            &windows,
         )?;
         for (path, page) in pages.iter().zip(&pictures.pages) {
             outputs.stage(path, page.as_bytes())?;

@@ -130,12 +130,14 @@ pub struct RecordArgs {
     /// Multiply a column by a factor (sign and gain), on top of its unit: --scale z=-1 (repeatable).
     #[arg(long = "scale", value_name = "CHANNEL=FACTOR")]
     scale: Vec<String>,
-    /// Start of the part used: a time (s) or `release` (the extremum at the largest excursion).
+    /// Start of the part used: a time (s) or `release` (found: the end of a hold plateau or
+    /// of a heel-up by hand, or the start of a record that starts free; see docs/release-and-end.md).
     #[arg(long)]
     from: Option<String>,
-    /// End of the part used (s).
+    /// End of the part used: a time (s) or `end` (found: the carriage stopping, a channel going
+    /// flat, or the decay sinking into the noise).
     #[arg(long)]
-    to: Option<f64>,
+    to: Option<String>,
 }
 
 /// A failure: the message for stderr and the exit code it maps to.
@@ -412,16 +414,22 @@ fn selection(r: &RecordArgs) -> Result<seda::record::Selection, Failure> {
             }
         },
     };
-    if let Some(t) = r.to
-        && !t.is_finite()
-    {
-        return Err(usage(format!("--to {t}: give a finite time in s")));
-    }
+    let (to, auto_end) = match r.to.as_deref().map(str::trim) {
+        None => (None, false),
+        Some("end") => (None, true),
+        Some(x) => match x.parse::<f64>() {
+            Ok(t) if t.is_finite() => (Some(t), false),
+            _ => {
+                return Err(usage(format!("--to {x}: give a finite time in s or `end`")));
+            }
+        },
+    };
     Ok(seda::record::Selection {
         map,
         units,
         from,
-        to: r.to,
+        to,
+        auto_end,
         scale,
         ..Default::default()
     })
@@ -444,15 +452,51 @@ fn record_specs(
         .collect()
 }
 
-/// Read and select the records for `program` (its channels, their units
-/// and the diagram's `max:` of each), printing on stderr what was detected
-/// and converted (one line per record read otherwise than as plain CSV) and
-/// a warning per channel that exceeds its declared range 10×.
+/// Print (stderr) what `--from release` / `--to end` chose in each record
+/// and why, with the warnings of an ambiguous choice; returns the windows
+/// (by record) for the pictures.
+fn report_windows(
+    sel: &seda::record::Selection,
+    wanted: &[String],
+    records: &[(PathBuf, seda::record::Record)],
+) -> Vec<Option<seda::record::window::Window>> {
+    let auto = sel.from == Some(seda::record::Start::Release) || sel.auto_end;
+    records
+        .iter()
+        .map(|(path, rec)| {
+            if !auto {
+                return None;
+            }
+            let w = rec.window(wanted, sel)?;
+            eprintln!("note: {}: {w}", path.display());
+            for x in &w.warnings {
+                eprintln!("warning: {}: {x}", path.display());
+            }
+            Some(w)
+        })
+        .collect()
+}
+
+/// [`read_records_windows`] without the windows.
 fn read_records(
     program: &seda::Program,
     diagram: &Path,
     inputs: &[(PathBuf, seda::record::Selection)],
 ) -> Result<Vec<seda::record::Trimmed>, Failure> {
+    Ok(read_records_windows(program, diagram, inputs)?.0)
+}
+
+/// Read and select the records for `program` (its channels, their units
+/// and the diagram's `max:` of each), printing on stderr what was detected
+/// and converted (one line per record read otherwise than as plain CSV) and
+/// a warning per channel that exceeds its declared range 10×, and what
+/// `--from release` / `--to end` chose in each (returned for the pictures).
+#[allow(clippy::type_complexity)]
+fn read_records_windows(
+    program: &seda::Program,
+    diagram: &Path,
+    inputs: &[(PathBuf, seda::record::Selection)],
+) -> Result<(Vec<seda::record::Trimmed>, Vec<Option<seda::record::window::Window>>), Failure> {
     let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
     let units: Vec<(String, String)> = program
         .channels
@@ -470,6 +514,7 @@ fn read_records(
         })
         .collect();
     let mut out = Vec::new();
+    let mut windows = Vec::new();
     let mut notes = Vec::new();
     for (path, sel) in inputs {
         let mut sel = sel.clone();
@@ -489,11 +534,12 @@ fn read_records(
                 .map(|w| format!("warning: {w}")),
         );
         out.push(trimmed);
+        windows.extend(report_windows(&sel, &wanted, &[(path.clone(), rec)]));
     }
     for n in notes {
         eprintln!("{n}");
     }
-    Ok(out)
+    Ok((out, windows))
 }
 
 /// A numeric flag that must be a finite number > 0 (`flag` names it in

@@ -80,6 +80,9 @@ pub struct Lane<'a> {
     pub range: Option<f64>,
     /// The residual lane's half-range, as [`Lane::range`].
     pub residual_range: Option<f64>,
+    /// Vertical markers: (time on the lane's axis in s, label), e.g. the
+    /// release and the end of a decay found by `record::window`.
+    pub markers: Vec<(f64, String)>,
 }
 
 /// What goes on the chart.
@@ -270,6 +273,7 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
                     (l.record, INK_RECORD, true),
                 ],
                 last.then_some(chart.time_axis),
+                                &l.markers,
             )?;
             if l.residual {
                 let area = &areas[ai];
@@ -296,6 +300,7 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
                         rmax,
                         &[(Some((tr, &res)), INK_RECORD, false)],
                         last.then_some(chart.time_axis),
+                        &[],
                     )?;
                     draw_note(area, note.trim_end())?;
                 }
@@ -357,6 +362,7 @@ fn draw_lane<DB: DrawingBackend>(
     vmax: f64,
     series: &[Series],
     time_axis: Option<&str>,
+    markers: &[(f64, String)],
 ) -> Result<(), PlotError> {
     let last = time_axis.is_some();
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| PlotError::Draw(format!("{x:?}"));
@@ -406,6 +412,26 @@ fn draw_lane<DB: DrawingBackend>(
             MAJOR.stroke_width(2),
         ))
         .map_err(e)?;
+    for (tm, label) in markers {
+        if !(tm.is_finite() && *tm >= t_min && *tm <= t_max) {
+            continue;
+        }
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(*tm, -top), (*tm, top)],
+                4,
+                3,
+                TEXT.stroke_width(1),
+            ))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.clone(),
+                (*tm, top * 0.92),
+                ("sans-serif", 12).into_font().color(&TEXT),
+            )))
+            .map_err(e)?;
+    }
     for (data, color, dashed) in series {
         let Some((t, v)) = data else { continue };
         let pts = decimate(t, v, 4000);
