@@ -496,7 +496,13 @@ fn read_records_windows(
     program: &seda::Program,
     diagram: &Path,
     inputs: &[(PathBuf, seda::record::Selection)],
-) -> Result<(Vec<seda::record::Trimmed>, Vec<Option<seda::record::window::Window>>), Failure> {
+) -> Result<
+    (
+        Vec<seda::record::Trimmed>,
+        Vec<Option<seda::record::window::Window>>,
+    ),
+    Failure,
+> {
     let wanted: Vec<String> = program.channels.iter().map(|c| c.name.clone()).collect();
     let units: Vec<(String, String)> = program
         .channels

@@ -279,7 +279,6 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         seda::display::convert_trace(&mut trace, &display).map_err(Failure::classified)?;
     // the overlays were read into the diagram's units (`read_records`): they
     // are shown in the display units too
-    let mut records = records;
     for r in &mut records {
         for &(c, f) in &converted {
             if let Some(j) = r.names.iter().position(|n| *n == trace.names[c]) {

@@ -273,7 +273,7 @@ pub fn recorder_svg_string(chart: &RecorderChart) -> Result<String, PlotError> {
                     (l.record, INK_RECORD, true),
                 ],
                 last.then_some(chart.time_axis),
-                                &l.markers,
+                &l.markers,
             )?;
             if l.residual {
                 let area = &areas[ai];

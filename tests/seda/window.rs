@@ -100,7 +100,11 @@ fn trace_columns(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
     {
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         if names.is_empty() {
-            names = cells.iter().map(|c| c.to_string()).collect();
+            // the header is `t [s],z [m],…`: the names without their units
+            names = cells
+                .iter()
+                .map(|c| c.split(" [").next().unwrap_or(c).to_string())
+                .collect();
             cols = vec![Vec::new(); names.len()];
             continue;
         }
