@@ -237,8 +237,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     if let Some(s) = &start
         && s.from != 0.0
     {
-        // the fitted run's t = 0 is record time `from`: draw the record from there
-        for r in records.iter_mut() {
+        // the fitted run's t = 0 is record time `from`: draw the record from
+        // there (a record trimmed by its own --from already starts at 0)
+        for (r, _) in records
+            .iter_mut()
+            .zip(&inputs)
+            .filter(|(_, (_, sel))| sel.from.is_none())
+        {
             let i0 = r.t.partition_point(|&x| x < s.from - 1e-9);
             r.t = r.t[i0..].iter().map(|x| x - s.from).collect();
             for c in r.columns.iter_mut() {
