@@ -312,3 +312,85 @@ fn kvlcc2_release_and_end_are_plausible_and_said() {
         "{err}"
     );
 }
+
+/// A roll decay with its end spoiled two ways, as a test engineer meets
+/// them: the carriage stopping (a step of the mean and a new slow motion
+/// at 30 s) and the gauge clipping (flat from 20 s). `--to end` trims at
+/// the sample where the free decay stops, and says why.
+#[test]
+fn a_carriage_stop_and_a_flat_channel_end_the_usable_decay() {
+    let clean = tmp("roll_clean.csv");
+    let (code, _, err) = seda(&[
+        "run",
+        "diagrams/roll_decay.yaml",
+        "--t-end",
+        "40",
+        "--sample",
+        "0.01",
+        "--noise",
+        "5e-4",
+        "--seed",
+        "3",
+        "--out",
+        clean.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&clean).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().to_string();
+    let rows: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let mut c = l.split(',');
+            let t: f64 = c.next().unwrap().parse().unwrap();
+            let phi: f64 = c.next().unwrap().parse().unwrap();
+            (t, phi)
+        })
+        .collect();
+    let write = |name: &str, f: &dyn Fn(f64, f64) -> f64| {
+        let p = tmp(name);
+        let mut s = header.clone() + "\n";
+        for &(t, phi) in &rows {
+            s.push_str(&format!("{t},{}\n", f(t, phi)));
+        }
+        std::fs::write(&p, s).unwrap();
+        p
+    };
+    let stop = write("roll_stop.csv", &|t, phi| {
+        if t > 30.0 {
+            phi + 0.02 + 0.015 * (1.3 * (t - 30.0)).sin() * (-0.05 * (t - 30.0)).exp()
+        } else {
+            phi
+        }
+    });
+    let flat = write("roll_flat.csv", &|t, phi| {
+        if t > 20.0 { 0.0123 } else { phi }
+    });
+    for (p, t_end, why) in [(&stop, 30.0, "sudden change"), (&flat, 20.0, "flat")] {
+        let (code, _, err) = seda(&[
+            "decay",
+            p.to_str().unwrap(),
+            "--channel",
+            "phi",
+            "--from",
+            "release",
+            "--to",
+            "end",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let note = err
+            .lines()
+            .find(|l| l.contains("end at"))
+            .unwrap_or_else(|| panic!("no end reported: {err}"));
+        let at: f64 = note
+            .split("end at ")
+            .nth(1)
+            .and_then(|s| s.split(' ').next())
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| panic!("{note}"));
+        assert!(
+            (at - t_end).abs() <= 0.1,
+            "end at {at} s, want {t_end}: {note}"
+        );
+        assert!(note.contains(why), "{note}");
+    }
+}
