@@ -98,6 +98,39 @@ pub fn factor(from: &str, to: &str) -> Option<f64> {
     (qa == qb).then_some(a / b)
 }
 
+/// The display units `d` resolved against a diagram's recorder channels,
+/// given as (name, unit): (channel, factor, display unit) for each, the
+/// factor taking the channel's unit into the display unit.
+///
+/// # Errors
+/// [`DisplayError::Channel`] for a channel the diagram does not record,
+/// [`DisplayError::Units`] for units that do not convert.
+pub fn resolve(
+    channels: &[(String, String)],
+    d: &[DisplayUnit],
+) -> Result<Vec<(String, f64, String)>, DisplayError> {
+    d.iter()
+        .map(|du| {
+            let Some((_, unit)) = channels.iter().find(|(n, _)| *n == du.channel) else {
+                return Err(DisplayError::Channel {
+                    channel: du.channel.clone(),
+                    known: channels
+                        .iter()
+                        .map(|(n, _)| n.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                });
+            };
+            let f = factor(unit, &du.unit).ok_or_else(|| DisplayError::Units {
+                channel: du.channel.clone(),
+                from: unit.clone(),
+                to: du.unit.clone(),
+            })?;
+            Ok((du.channel.clone(), f, du.unit.clone()))
+        })
+        .collect()
+}
+
 /// Convert `trace`'s channels to the display units `d` (values and unit
 /// labels). Returns `(channel index, factor)` for each converted channel,
 /// so that records drawn beside it can be converted alike.

@@ -59,6 +59,9 @@ pub struct DiagnoseArgs {
     /// Print the diagnosis as JSON on stdout instead of text (findings with ΔBIC, fits before and after, final pots, unexplained residuals).
     #[arg(long)]
     json: bool,
+    /// Show a channel in another unit in the plot: --display-unit theta=deg (repeatable; m, cm, mm, rad, deg, also over /s). The fit itself and the JSON keep the diagram's units.
+    #[arg(long = "display-unit", value_name = "CHANNEL=UNIT")]
+    display_unit: Vec<String>,
 }
 
 /// `--vocabulary`.
@@ -144,6 +147,7 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
     let values = seda::pots::values(&program, &a.pots.sources(), &[])?;
     seda::pots::apply_to_file(&mut file, &program, &values);
     let (records, windows) = super::read_records_windows(&program, &a.diagram, &inputs)?;
+    let display = super::display_units(&program, &a.display_unit)?;
     let mut options = DiagnoseOptions {
         tune,
         dt,
@@ -213,13 +217,14 @@ pub fn diagnose(a: &DiagnoseArgs) -> Result<(), Failure> {
         }
     }
     if let Some(plot) = &a.plot {
-        let pictures = seda::plot::charts::diagnosis_svgs_marked(
+        let pictures = seda::plot::charts::diagnosis_svgs_shown(
             &program,
             &r,
             &records,
             dt.unwrap_or(program.run.dt),
             &names,
             &windows,
+            &display,
         )?;
         for (path, page) in pages.iter().zip(&pictures.pages) {
             outputs.stage(path, page.as_bytes())?;

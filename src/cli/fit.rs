@@ -52,6 +52,9 @@ pub struct FitArgs {
     /// Print the fit as JSON on stdout instead of text (pots with standard errors and correlations, χ²_red, residual whiteness, initial conditions).
     #[arg(long)]
     json: bool,
+    /// Show a channel in another unit in the plot: --display-unit theta=deg (repeatable; m, cm, mm, rad, deg, also over /s). The fit itself and the JSON keep the diagram's units.
+    #[arg(long = "display-unit", value_name = "CHANNEL=UNIT")]
+    display_unit: Vec<String>,
 }
 
 /// A fit error and its exit code (from its own kind).
@@ -100,6 +103,7 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
         super::tune_list(&a.tune)?
     };
     let (records, windows) = super::read_records_windows(&program, &a.diagram, &inputs)?;
+    let display = super::display_units(&program, &a.display_unit)?;
     let options = FitOptions {
         tune,
         tune_initial: !a.hold_initial,
@@ -146,13 +150,14 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
         outputs.stage(out, y.as_bytes())?;
     }
     if let Some(plot) = &a.plot {
-        let svg = seda::plot::charts::fit_svg_marked(
+        let svg = seda::plot::charts::fit_svg_shown(
             &program,
             &report,
             &records,
             dt.unwrap_or(program.run.dt),
             &a.diagram,
             &windows,
+            &display,
         )?;
         outputs.stage(plot, svg.as_bytes())?;
     }

@@ -477,6 +477,26 @@ fn report_windows(
         .collect()
 }
 
+/// `--display-unit CHANNEL=UNIT` values resolved against `program`'s
+/// recorder channels (exit 2 for a channel it does not record or units
+/// that do not convert).
+fn display_units(
+    program: &seda::Program,
+    specs: &[String],
+) -> Result<Vec<(String, f64, String)>, Failure> {
+    let d: Vec<seda::display::DisplayUnit> = specs
+        .iter()
+        .map(|s| seda::display::DisplayUnit::parse(s))
+        .collect::<Result<_, _>>()
+        .map_err(Failure::classified)?;
+    let channels: Vec<(String, String)> = program
+        .channels
+        .iter()
+        .map(|c| (c.name.clone(), c.unit.clone()))
+        .collect();
+    seda::display::resolve(&channels, &d).map_err(Failure::classified)
+}
+
 /// [`read_records_windows`] without the windows.
 fn read_records(
     program: &seda::Program,

@@ -149,6 +149,49 @@ pub fn fit_svg(
     fit_svg_marked(program, report, records, dt, diagram, &[])
 }
 
+/// A channel's display: the factor into the unit shown, and that unit
+/// (`display` from [`crate::display::resolve`]; the diagram's own unit
+/// and 1 when the channel is not listed).
+fn shown<'a>(
+    program: &'a Program,
+    display: &'a [(String, f64, String)],
+    name: &str,
+) -> (f64, &'a str) {
+    display
+        .iter()
+        .rev()
+        .find(|(c, _, _)| c == name)
+        .map(|(_, f, u)| (*f, u.as_str()))
+        .unwrap_or_else(|| {
+            (
+                1.0,
+                program
+                    .channels
+                    .iter()
+                    .find(|c| c.name == name)
+                    .map(|c| c.unit.as_str())
+                    .unwrap_or(""),
+            )
+        })
+}
+
+/// `records` with every channel in its display unit.
+fn shown_records(
+    program: &Program,
+    display: &[(String, f64, String)],
+    records: &[Trimmed],
+) -> Vec<Trimmed> {
+    let mut out = records.to_vec();
+    for r in &mut out {
+        for ch in &mut r.channels {
+            let (f, _) = shown(program, display, &ch.name);
+            ch.v.iter_mut().for_each(|v| *v *= f);
+            ch.noise *= f.abs();
+        }
+    }
+    out
+}
+
 /// The release and end of record `rec`'s usable window as lane markers,
 /// on the trimmed record's time axis (s from its first sample kept).
 pub fn window_markers(rec: &Trimmed, w: Option<&Window>) -> Vec<(f64, String)> {
@@ -172,7 +215,30 @@ pub fn fit_svg_marked(
     diagram: &Path,
     windows: &[Option<Window>],
 ) -> Result<String, ChartError> {
-    let sol = solution_at_records(program, report, records, dt)?;
+    fit_svg_shown(program, report, records, dt, diagram, windows, &[])
+}
+
+/// [`fit_svg_marked`] with channels shown in display units (`display` from
+/// [`crate::display::resolve`], `seda fit --display-unit`).
+pub fn fit_svg_shown(
+    program: &Program,
+    report: &FitReport,
+    records: &[Trimmed],
+    dt: f64,
+    diagram: &Path,
+    windows: &[Option<Window>],
+    display: &[(String, f64, String)],
+) -> Result<String, ChartError> {
+    let mut sol = solution_at_records(program, report, records, dt)?;
+    for (ri, rec) in sol.iter_mut().enumerate() {
+        for (tc, v) in rec.iter_mut().enumerate() {
+            let _ = ri;
+            let (f, _) = shown(program, display, &program.channels[tc].name);
+            v.iter_mut().for_each(|x| *x *= f);
+        }
+    }
+    let shown_recs = shown_records(program, display, records);
+    let records = &shown_recs[..];
     let mut names = Vec::new();
     for (ri, rec) in records.iter().enumerate() {
         for ch in &rec.channels {
@@ -193,7 +259,7 @@ pub fn fit_svg_marked(
         .iter()
         .map(|(ri, ch, label, tc)| Lane {
             name: label,
-            unit: &program.channels[*tc].unit,
+            unit: shown(program, display, &program.channels[*tc].name).1,
             solution: Some((&ch.t, &sol[*ri][*tc])),
             record: Some((&ch.t, &ch.v)),
             residual: true,
@@ -277,6 +343,21 @@ pub fn diagnosis_svgs(
     diagnosis_svgs_marked(program, report, records, dt, record_names, &[])
 }
 
+/// [`diagnosis_svgs_marked`] with channels shown in display units
+/// (`display` from [`crate::display::resolve`], `seda diagnose
+/// --display-unit`), the decay curves' x_m too.
+pub fn diagnosis_svgs_shown(
+    program: &Program,
+    report: &DiagnoseReport,
+    records: &[Trimmed],
+    dt: f64,
+    record_names: &[String],
+    windows: &[Option<Window>],
+    display: &[(String, f64, String)],
+) -> Result<DiagnosisPictures, ChartError> {
+    diagnosis_svgs_impl(program, report, records, dt, record_names, windows, display)
+}
+
 /// [`diagnosis_svgs`] with each record's release and end ([`Window`], by
 /// record) marked on its lanes.
 pub fn diagnosis_svgs_marked(
@@ -287,14 +368,34 @@ pub fn diagnosis_svgs_marked(
     record_names: &[String],
     windows: &[Option<Window>],
 ) -> Result<DiagnosisPictures, ChartError> {
+    diagnosis_svgs_impl(program, report, records, dt, record_names, windows, &[])
+}
+
+fn diagnosis_svgs_impl(
+    program: &Program,
+    report: &DiagnoseReport,
+    records: &[Trimmed],
+    dt: f64,
+    record_names: &[String],
+    windows: &[Option<Window>],
+    display: &[(String, f64, String)],
+) -> Result<DiagnosisPictures, ChartError> {
     let patched = crate::diagram::compile_parsed(Path::new("<patched>"), "", &report.patched)
         .map_err(|d| ChartError::Diagram(d.to_string()))?
         .program;
     let (Some(br), Some(fr)) = (&report.baseline_report, &report.final_report) else {
         return Err(ChartError::NoFit);
     };
-    let before = solution_at_records(program, br, records, dt)?;
-    let after = solution_at_records(&patched, fr, records, dt)?;
+    let mut before = solution_at_records(program, br, records, dt)?;
+    let mut after = solution_at_records(&patched, fr, records, dt)?;
+    for (sols, p) in [(&mut before, program), (&mut after, &patched)] {
+        for rec in sols.iter_mut() {
+            for (c, v) in rec.iter_mut().enumerate() {
+                let (f, _) = shown(program, display, &p.channels[c].name);
+                v.iter_mut().for_each(|x| *x *= f);
+            }
+        }
+    }
     let channel_pair = |name: &str| -> Result<(usize, usize), ChartError> {
         Ok((
             channel_index(program, name)?,
@@ -312,8 +413,9 @@ pub fn diagnosis_svgs_marked(
     } else {
         found.join(", ")
     };
+    let shown_recs = shown_records(program, display, records);
     let mut pages = Vec::new();
-    for (ri, rec) in records.iter().enumerate() {
+    for (ri, rec) in shown_recs.iter().enumerate() {
         let mut labels = Vec::new();
         for ch in &rec.channels {
             let (tc, pc) = channel_pair(&ch.name)?;
@@ -337,7 +439,7 @@ pub fn diagnosis_svgs_marked(
             .iter()
             .map(|(ch, l, tc, sol, range, residual_range)| Lane {
                 name: l,
-                unit: &program.channels[*tc].unit,
+                unit: shown(program, display, &program.channels[*tc].name).1,
                 solution: Some((&ch.t, sol)),
                 record: Some((&ch.t, &ch.v)),
                 residual: true,
@@ -373,13 +475,13 @@ pub fn diagnosis_svgs_marked(
         };
         pages.push(super::recorder_svg_string(&chart)?);
     }
-    let mut curves = crate::diagnose::curves::decay_curves(records, &before, &after, &|name| {
+    let mut curves = crate::diagnose::curves::decay_curves(&shown_recs, &before, &after, &|name| {
         channel_pair(name).ok()
     });
-    // x_m in the channel's unit (the diagram's)
+    // x_m in the channel's unit (the diagram's, or the display unit)
     for c in &mut curves {
-        if let Ok(i) = channel_index(program, &c.channel) {
-            let unit = program.channels[i].unit.clone();
+        if channel_index(program, &c.channel).is_ok() {
+            let unit = shown(program, display, &c.channel).1.to_string();
             for r in [Some(&mut c.record), c.before.as_mut(), c.after.as_mut()]
                 .into_iter()
                 .flatten()

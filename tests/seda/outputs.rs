@@ -320,3 +320,57 @@ fn display_unit_converts_and_labels_run_outputs() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("does not convert"), "{err}");
 }
+
+/// `seda fit --display-unit`: the picture shows heave in mm and pitch in
+/// degrees (labels and values: Hallberg's test 1 starts at 30 mm), the fit
+/// itself unchanged; a unit that does not convert exits 2.
+#[test]
+fn fit_pictures_in_display_units() {
+    let svg = tmp("fit_display.svg");
+    let args = [
+        "fit",
+        "diagrams/hallberg_simplified.yaml",
+        "--record",
+        "tests/data/concealed/test1.csv",
+        "--tune",
+        "a_z,n_z",
+        "--plot",
+        svg.to_str().unwrap(),
+        "--display-unit",
+        "z=mm",
+        "--display-unit",
+        "theta=deg",
+    ];
+    let (code, out, err) = seda(&args);
+    assert_eq!(code, 0, "{err}");
+    let (code2, out2, err2) = seda(&args[..6]);
+    assert_eq!(code2, 0, "{err2}");
+    // (the first line carries the wall time)
+    let table = |o: &str| o.lines().skip(1).collect::<Vec<_>>().join("\n");
+    assert_eq!(
+        table(&out),
+        table(&out2),
+        "the fit does not depend on the display units"
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains("z [mm]") && text.contains("theta [deg]"),
+        "labels"
+    );
+    assert!(
+        !text.contains("z [m]") && !text.contains("theta [rad]"),
+        "labels"
+    );
+    // the heave lane's ticks reach the 30-mm release: ±40 mm
+    assert!(text.lines().any(|l| l.trim() == "40"), "ticks in mm");
+    let (code, _, err) = seda(&[
+        "fit",
+        "diagrams/hallberg_simplified.yaml",
+        "--record",
+        "tests/data/concealed/test1.csv",
+        "--display-unit",
+        "theta=kp",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("does not convert"), "{err}");
+}
