@@ -431,13 +431,14 @@ pub fn scale(file: &Diagram, time_scale: f64) -> Result<(ScaleReport, Diagram), 
                     ));
                     spec = pot_block(id.to_string(), &mid, &n);
                 }
-                Kind::Function {
-                    input,
-                    function,
-                    function_at,
-                } => {
+                Kind::Function { input, .. } | Kind::Table { input, .. } => {
+                    // a function generator or a table: its input scaled into
+                    // machine units by a pot, its output by another
                     let (sgn, u) = (input.sign(), input.block.clone());
-                    let f = function.name();
+                    let f = match &b.kind {
+                        Kind::Function { function, .. } => function.name(),
+                        _ => "table",
+                    };
                     let ku = k_of(&u);
                     functions.push((
                         id.to_string(),
@@ -456,36 +457,7 @@ pub fn scale(file: &Diagram, time_scale: f64) -> Result<(ScaleReport, Diagram), 
                     new_blocks.push(pot_block(inid.clone(), &u, &pin));
                     let mut fb = b.clone();
                     fb.id = fid.clone();
-                    fb.kind = Kind::Function {
-                        input: Signal::of(&inid),
-                        function: *function,
-                        function_at: *function_at,
-                    };
-                    fb.max = None;
-                    new_blocks.push(fb);
-                    spec = pot_block(id.to_string(), &fid, &pout);
-                }
-                Kind::Table { input, .. } => {
-                    let (sgn, u) = (input.sign(), input.block.clone());
-                    let ku = k_of(&u);
-                    functions.push((
-                        id.to_string(),
-                        format!(
-                            "Y_{id} = {ky} · table({}{} / {ku})",
-                            if sgn < 0.0 { "−" } else { "" },
-                            u.to_uppercase()
-                        ),
-                    ));
-                    let inid = format!("{id}__in");
-                    let fid = format!("{id}__f");
-                    let pin = format!("{id}__kin");
-                    let pout = format!("{id}__kout");
-                    new_pots.push((pin.clone(), sgn / ku));
-                    new_pots.push((pout.clone(), ky));
-                    new_blocks.push(pot_block(inid.clone(), &u, &pin));
-                    let mut fb = b.clone();
-                    fb.id = fid.clone();
-                    if let Kind::Table { input, .. } = &mut fb.kind {
+                    if let Kind::Function { input, .. } | Kind::Table { input, .. } = &mut fb.kind {
                         *input = Signal::of(&inid);
                     }
                     fb.max = None;
