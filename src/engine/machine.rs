@@ -245,6 +245,10 @@ pub struct Machine<'p> {
     /// all before it depend on time alone (Hallberg's eq. 8: everything
     /// between two forcing evaluations), taken out of `code`.
     tail: Option<Tail2>,
+    /// The time-only code run for RK4's two stage times of a step at once
+    /// (`Machine::rk4_stages`), when it holds only sums, time, sines and
+    /// cosines.
+    pair: Option<TimePair>,
     last_t: f64,
     pub(super) terms: Vec<BTerm>,
     loops: Vec<BoundLoop>,
@@ -307,11 +311,15 @@ impl<'p> Machine<'p> {
     pub(super) fn zero_pattern(&self) -> ZeroMask {
         let mut terms = vec![false; self.terms.len()];
         for op in &self.pending {
-            if let BOp::Lin { first, n, .. } = *op {
-                let range = first as usize..(first + n) as usize;
-                for (keep, t) in terms[range.clone()].iter_mut().zip(&self.terms[range]) {
-                    *keep = t.k != 0.0;
+            let range = match *op {
+                BOp::Lin { first, n, .. } => first as usize..(first + n) as usize,
+                BOp::Poly { first, n, .. } => {
+                    first as usize..first as usize + n.iter().map(|&c| c as usize).sum::<usize>()
                 }
+                _ => continue,
+            };
+            for (keep, t) in terms[range.clone()].iter_mut().zip(&self.terms[range]) {
+                *keep = t.k != 0.0;
             }
         }
         let multis = self
@@ -399,6 +407,7 @@ impl<'p> Machine<'p> {
             n_time_code: 0,
             pairs: Vec::new(),
             tail: None,
+            pair: None,
             last_t: f64::NAN,
             terms: Vec::new(),
             loops: Vec::new(),
@@ -556,6 +565,33 @@ impl<'p> Machine<'p> {
             self.tail = Some(Tail2 { groups, outs });
             code.pop();
         }
+        let simple = code[..n_time_code].iter().all(|i| {
+            matches!(
+                i,
+                Inst::Time { .. }
+                    | Inst::Lin1 { .. }
+                    | Inst::Lin2 { .. }
+                    | Inst::Lin3 { .. }
+                    | Inst::Sin { .. }
+                    | Inst::Cos { .. }
+            )
+        });
+        self.pair = (n_time_code > 0 && simple).then(|| TimePair {
+            // constants and the sums of no terms, as in `sig`
+            sig: self.sig.clone(),
+            outs: code[..n_time_code]
+                .iter()
+                .filter_map(|i| match *i {
+                    Inst::Time { out }
+                    | Inst::Lin1 { out, .. }
+                    | Inst::Lin2 { out, .. }
+                    | Inst::Lin3 { out, .. }
+                    | Inst::Sin { out, .. }
+                    | Inst::Cos { out, .. } => Some(out),
+                    _ => None,
+                })
+                .collect(),
+        });
         self.code = code;
         self.n_time_code = n_time_code;
         self.pairs = pairs;
@@ -911,16 +947,41 @@ impl<'p> Machine<'p> {
     /// forcing network of a free-decay run with F_z = F_t = 0.
     fn drop_dead(&mut self, mut ops: Vec<BOp>, mask: &ZeroMask) -> Vec<BOp> {
         let p = self.program;
+        let keep = |i: usize| mask.terms.get(i).copied().unwrap_or(true);
         for op in &mut ops {
-            if let BOp::Lin { first, n, .. } = op {
-                let (f, c) = (*first as usize, *n as usize);
-                let kept: Vec<BTerm> = (f..f + c)
-                    .filter(|&i| mask.terms.get(i).copied().unwrap_or(true))
-                    .map(|i| self.terms[i])
-                    .collect();
-                *first = self.terms.len() as u32;
-                *n = kept.len() as u32;
-                self.terms.extend(kept);
+            match op {
+                BOp::Lin { first, n, .. } => {
+                    let (f, c) = (*first as usize, *n as usize);
+                    let kept: Vec<BTerm> = (f..f + c)
+                        .filter(|&i| keep(i))
+                        .map(|i| self.terms[i])
+                        .collect();
+                    *first = self.terms.len() as u32;
+                    *n = kept.len() as u32;
+                    self.terms.extend(kept);
+                }
+                // A polynomial sum's groups start from +0.0, which no
+                // addition of a zero turns into −0.0: dropping its zero
+                // terms (k = 0, finite signals) leaves every sum the same
+                // to the bit — and frees what only they read (the forcing
+                // of a free decay, once a generator folds into its sum).
+                BOp::Poly { first, n, .. } => {
+                    let mut i = *first as usize;
+                    let mut kept = Vec::new();
+                    for c in n.iter_mut() {
+                        let before = kept.len();
+                        kept.extend(
+                            (i..i + *c as usize)
+                                .filter(|&j| keep(j))
+                                .map(|j| self.terms[j]),
+                        );
+                        i += *c as usize;
+                        *c = (kept.len() - before) as u16;
+                    }
+                    *first = self.terms.len() as u32;
+                    self.terms.extend(kept);
+                }
+                _ => {}
             }
         }
         for (mi, m) in self.multis.iter_mut().enumerate() {
@@ -1205,6 +1266,35 @@ impl<'p> Machine<'p> {
         Ok(())
     }
 
+    /// [`Machine::derivatives`] for a machine of exactly `N` states: the
+    /// same copies, unrolled.
+    #[inline(always)]
+    pub(super) fn derivatives_fixed<const N: usize>(
+        &mut self,
+        t: f64,
+        x: &[f64; N],
+        dx: &mut [f64; N],
+    ) -> Result<(), EngineError> {
+        let (Ok(ss), Ok(ds)) = (
+            <[u32; N]>::try_from(&self.state_slots[..]),
+            <[u32; N]>::try_from(&self.deriv_slots[..]),
+        ) else {
+            return self.derivatives(t, x, dx);
+        };
+        {
+            let mut slots = Slots(&mut self.sig);
+            for i in 0..N {
+                slots.set(ss[i], x[i]);
+            }
+        }
+        self.eval(t)?;
+        let slots = Slots(&mut self.sig);
+        for i in 0..N {
+            dx[i] = slots.get(ds[i]);
+        }
+        Ok(())
+    }
+
     /// RK4's stages 2 to 4 and the update of `x` (see
     /// [`super::Rk4::step_from_k1`]) for a machine of exactly `N` states,
     /// with each stage's state written straight into the states' signals
@@ -1239,13 +1329,22 @@ impl<'p> Machine<'p> {
             std::array::from_fn(|i| slots.get(ds[i]))
         };
         put(self, k1, half);
-        self.eval(t + half)?;
+        let paired = self.pair.is_some();
+        if paired {
+            self.eval_pair_first(t + half, t_next)?;
+        } else {
+            self.eval(t + half)?;
+        }
         let k2 = get(self);
         put(self, &k2, half);
         self.eval(t + half)?;
         let k3 = get(self);
         put(self, &k3, h);
-        self.eval(t_next)?;
+        if paired {
+            self.eval_pair_second(t_next)?;
+        } else {
+            self.eval(t_next)?;
+        }
         let k4 = get(self);
         let sixth = h / 6.0;
         for i in 0..N {
@@ -1272,6 +1371,111 @@ impl<'p> Machine<'p> {
             tail.apply(&mut Slots(&mut self.sig));
         }
         Ok(())
+    }
+
+    /// An evaluation at `ta` (RK4's stage 2) that also runs the time-only
+    /// code at `tb` (stage 4's time) into `pair`, for
+    /// [`Machine::eval_pair_second`]: one pass over the time-only code for
+    /// both times, each doing what [`Machine::eval`] would.
+    #[inline(always)]
+    fn eval_pair_first(&mut self, ta: f64, tb: f64) -> Result<(), EngineError> {
+        self.run_time2(ta, tb);
+        self.last_t = ta;
+        self.eval_rest(ta)
+    }
+
+    /// An evaluation at `tb` after [`Machine::eval_pair_first`] (nothing
+    /// in between evaluated the time-only code at another time): the
+    /// time-only signals are those the pair computed for `tb`.
+    #[inline(always)]
+    fn eval_pair_second(&mut self, tb: f64) -> Result<(), EngineError> {
+        self.restore_pair();
+        self.last_t = tb;
+        self.eval_rest(tb)
+    }
+
+    /// The time-only signals of the pair's second time, into `sig`.
+    #[inline(always)]
+    fn restore_pair(&mut self) {
+        if let Some(pair) = &self.pair {
+            let mut a = Slots(&mut self.sig);
+            // `pair.sig` has the length of `sig` (a clone of it), and its
+            // outputs are the time-only code's verified slots
+            let b = &pair.sig;
+            for &o in &pair.outs {
+                debug_assert!((o as usize) < b.len());
+                // SAFETY: as for `Slots`; `b.len() == sig.len()`.
+                a.set(o, unsafe { *b.get_unchecked(o as usize) });
+            }
+        }
+    }
+
+    /// The evaluation after the time-only code: the rest of the code and
+    /// the tail.
+    #[inline(always)]
+    fn eval_rest(&mut self, t: f64) -> Result<(), EngineError> {
+        if self.n_time_code < self.code.len() {
+            self.run_code(self.n_time_code, t)?;
+        }
+        if let Some(tail) = &self.tail {
+            tail.apply(&mut Slots(&mut self.sig));
+        }
+        Ok(())
+    }
+
+    /// The time-only code (only sums, time, sines and cosines: checked
+    /// when `pair` was built) at `ta` into `sig` and at `tb` into
+    /// `pair.sig`, instruction by instruction for both.
+    #[inline(never)]
+    fn run_time2(&mut self, ta: f64, tb: f64) {
+        let Machine {
+            sig,
+            code,
+            pair,
+            n_time_code,
+            ..
+        } = self;
+        let Some(pair) = pair else { return };
+        let mut a = Slots(sig);
+        let mut b = Slots(&mut pair.sig);
+        let z = sum_start();
+        for inst in &code[..*n_time_code] {
+            match *inst {
+                Inst::Time { out } => {
+                    a.set(out, ta);
+                    b.set(out, tb);
+                }
+                Inst::Lin1 { out, x, k } => {
+                    let (va, vb) = (z + k * a.get(x), z + k * b.get(x));
+                    a.set(out, va);
+                    b.set(out, vb);
+                }
+                Inst::Lin2 { out, x, k } => {
+                    let va = (z + k[0] * a.get(x[0])) + k[1] * a.get(x[1]);
+                    let vb = (z + k[0] * b.get(x[0])) + k[1] * b.get(x[1]);
+                    a.set(out, va);
+                    b.set(out, vb);
+                }
+                Inst::Lin3 { out, x, k } => {
+                    let va = ((z + k[0] * a.get(x[0])) + k[1] * a.get(x[1])) + k[2] * a.get(x[2]);
+                    let vb = ((z + k[0] * b.get(x[0])) + k[1] * b.get(x[1])) + k[2] * b.get(x[2]);
+                    a.set(out, va);
+                    b.set(out, vb);
+                }
+                Inst::Sin { out, input } => {
+                    let (va, vb) = (a.get(input).sin(), b.get(input).sin());
+                    a.set(out, va);
+                    b.set(out, vb);
+                }
+                Inst::Cos { out, input } => {
+                    let (va, vb) = (a.get(input).cos(), b.get(input).cos());
+                    a.set(out, va);
+                    b.set(out, vb);
+                }
+                // `build_code` makes a pair only of the kinds above
+                _ => {}
+            }
+        }
     }
 
     /// Run `code[start..]` at time `t`: the instructions that need only the
@@ -1532,6 +1736,15 @@ struct Term2 {
 struct Tail2 {
     groups: [Vec<Term2>; GROUPS],
     outs: [u32; 2],
+}
+
+/// The time-only code's signals at a second time (`Machine::pair`): a
+/// copy of the signal vector (constants included) that the two-time pass
+/// writes, and the slots that pass computes.
+#[derive(Debug, Clone)]
+struct TimePair {
+    sig: Vec<f64>,
+    outs: Vec<u32>,
 }
 
 impl Tail2 {

@@ -25,6 +25,22 @@ pub trait System {
     /// error stops the run (e.g. a loop that cannot be solved).
     fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), EngineError>;
 
+    /// [`System::derivatives`] for a system of exactly `N` states (RK4's
+    /// first stage on the fixed-size path of [`Rk4::step`]); a system may
+    /// unroll its copies for the constant size.
+    #[inline(always)]
+    fn derivatives_fixed<const N: usize>(
+        &mut self,
+        t: f64,
+        x: &[f64; N],
+        dx: &mut [f64; N],
+    ) -> Result<(), EngineError>
+    where
+        Self: Sized,
+    {
+        self.derivatives(t, x, dx)
+    }
+
     /// RK4's stages 2 to 4 and the update of `x` from (t, x) to `t_next`,
     /// given `k1 = f(t, x)`, for a system of exactly `N` states: by
     /// default [`System::derivatives`] on stage vectors; a system may do
@@ -81,6 +97,16 @@ impl System for super::Machine<'_> {
     }
 
     #[inline(always)]
+    fn derivatives_fixed<const N: usize>(
+        &mut self,
+        t: f64,
+        x: &[f64; N],
+        dx: &mut [f64; N],
+    ) -> Result<(), EngineError> {
+        super::Machine::derivatives_fixed(self, t, x, dx)
+    }
+
+    #[inline(always)]
     fn rk4_stages<const N: usize>(
         &mut self,
         t: f64,
@@ -115,7 +141,10 @@ impl Rk4 {
         }
     }
 
-    /// One step from (t, x) to t_next, computing k1 first.
+    /// One step from (t, x) to t_next, computing k1 first (into
+    /// `self.k1`). Systems of up to eight states take the fixed-size path
+    /// for all four stages, as [`Rk4::step_from_k1`] does for the last
+    /// three: the same operations in the same order.
     pub fn step<S: System>(
         &mut self,
         sys: &mut S,
@@ -123,8 +152,38 @@ impl Rk4 {
         t_next: f64,
         x: &mut [f64],
     ) -> Result<(), EngineError> {
+        if x.len() == self.k1.len() {
+            match x.len() {
+                1 => return self.step_full::<1, S>(sys, t, t_next, x),
+                2 => return self.step_full::<2, S>(sys, t, t_next, x),
+                3 => return self.step_full::<3, S>(sys, t, t_next, x),
+                4 => return self.step_full::<4, S>(sys, t, t_next, x),
+                5 => return self.step_full::<5, S>(sys, t, t_next, x),
+                6 => return self.step_full::<6, S>(sys, t, t_next, x),
+                7 => return self.step_full::<7, S>(sys, t, t_next, x),
+                8 => return self.step_full::<8, S>(sys, t, t_next, x),
+                _ => {}
+            }
+        }
         sys.derivatives(t, x, &mut self.k1)?;
         self.step_from_k1(sys, t, t_next, x)
+    }
+
+    /// [`Rk4::step`] for exactly `N` states (`x` and `self.k1` of length
+    /// `N`; panics otherwise): k1 in a local array too.
+    #[inline(always)]
+    fn step_full<const N: usize, S: System>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        t_next: f64,
+        x: &mut [f64],
+    ) -> Result<(), EngineError> {
+        let x: &mut [f64; N] = x.try_into().expect("N states");
+        let mut k1 = [0.0; N];
+        sys.derivatives_fixed(t, x, &mut k1)?;
+        self.k1.copy_from_slice(&k1);
+        sys.rk4_stages(t, t_next, x, &k1)
     }
 
     /// One step from (t, x) to t_next, with `self.k1 = f(t, x)` already
