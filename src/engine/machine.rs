@@ -17,7 +17,11 @@
 //!   iteration (finite-difference Jacobian, warm start, convergence check);
 //! - the operations that depend on time alone (the wave forcing) come
 //!   first and are skipped when an evaluation repeats the previous time, as
-//!   RK4's stages 2 and 3 do, and its last stage and the next step's first.
+//!   RK4's stages 2 and 3 do, and its last stage and the next step's first;
+//!   RK4's stage 2 runs them for its own time and stage 4's in one pass
+//!   (`Machine::run_time2`);
+//! - a term whose coefficient is zero is dropped, from plain and polynomial
+//!   sums alike, and then whatever only it read (a free decay's forcing).
 //!
 //! The bound operations are then translated into the evaluation code
 //! (`Inst`): sums of up to three terms carry them inline, a solved loop of
