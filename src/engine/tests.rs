@@ -342,3 +342,68 @@ fn a_subset_of_lanes_runs_as_the_whole_batch_would() {
     let bad = simulate_batch_lanes(&batch, &[0, 1], &[x0[0].clone(), vec![0.0]], &run, None);
     assert!(bad[0].is_ok() && matches!(bad[1], Err(EngineError::Settings(_))));
 }
+
+/// A forced oscillator whose sum holds a folded x² term (a polynomial
+/// sum), forced by `F cos(w t)`; `forcing: false` leaves the forcing out.
+fn poly_forced(forcing: bool) -> Program {
+    let f = if forcing {
+        "  - {id: time, kind: time}\n  - {id: wt, kind: pot, input: time, pot: w}\n  - {id: cw, kind: function, fn: cos, input: wt}\n  - {id: fx, kind: pot, input: cw, pot: F}\n"
+    } else {
+        ""
+    };
+    let sum = if forcing {
+        "[-x, cx2, fx, -v]"
+    } else {
+        "[-x, cx2, -v]"
+    };
+    compile(&format!(
+        "run: {{t_end: 2.0, dt: 0.01, sample: 0.05}}\npots: {{F: 0, w: 5, c: -0.5}}\nblocks:\n  - {{id: v, kind: integrator, input: a}}\n  - {{id: x, kind: integrator, input: v, initial: 0.1}}\n  - {{id: x2, kind: function, fn: square, input: x}}\n  - {{id: cx2, kind: pot, input: x2, pot: c}}\n{f}  - {{id: a, kind: summer, inputs: {sum}}}\nrecorder: [{{signal: x}}, {{signal: v}}]\n"
+    ))
+}
+
+#[test]
+fn a_zero_term_of_a_polynomial_sum_frees_the_forcing_it_reads() {
+    let p = poly_forced(true);
+    let m = Machine::new(&p, p.pot_values(&[])).unwrap();
+    let d = m.describe();
+    // F = 0: the x² sum keeps no forcing term, so nothing reads the time
+    assert!(d.contains("Poly"), "{d}");
+    assert!(!d.contains("Cos") && !d.contains("Time"), "{d}");
+    // and the run is the unforced diagram's to the bit
+    let free = poly_forced(false);
+    let (a, b) = (run(&p).unwrap(), run(&free).unwrap());
+    assert_eq!(a.values, b.values);
+    assert_eq!(a.final_state, b.final_state);
+    // with F ≠ 0 the forcing is kept, and moves the run
+    let f = p.pot_index("F").unwrap();
+    let mf = Machine::new(&p, p.pot_values(&[(f, 0.3)])).unwrap();
+    assert!(mf.describe().contains("Cos"));
+    let mut mf = mf;
+    let x0 = mf.initial_state();
+    let forced = simulate(&mut mf, &x0, &p.run).unwrap();
+    assert_ne!(forced.values, a.values);
+}
+
+#[test]
+fn rk4_step_on_the_fixed_path_is_k1_then_step_from_k1_to_the_bit() {
+    // forced: the time-only code runs for both stage times in one pass
+    let p = hallberg();
+    let pots = hallberg_sets(&p, &[("", 1.0)]).remove(0);
+    let (mut a, mut b) = (
+        Machine::new(&p, pots.clone()).unwrap(),
+        Machine::new(&p, pots).unwrap(),
+    );
+    let mut xa = a.initial_state();
+    let mut xb = xa.clone();
+    let (mut ra, mut rb) = (Rk4::new(xa.len()), Rk4::new(xb.len()));
+    let dt = 0.001;
+    for n in 0..2000 {
+        let (t, t_next) = (n as f64 * dt, (n + 1) as f64 * dt);
+        ra.step(&mut a, t, t_next, &mut xa).unwrap();
+        b.derivatives(t, &xb, &mut rb.k1).unwrap();
+        rb.step_from_k1(&mut b, t, t_next, &mut xb).unwrap();
+        assert_eq!(ra.k1, rb.k1, "step {n}");
+    }
+    assert_eq!(xa, xb);
+    assert!(xa.iter().all(|x| x.is_finite()) && xa.iter().any(|x| *x != 0.0));
+}
