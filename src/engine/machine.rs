@@ -30,6 +30,9 @@
 use super::EngineError;
 use super::program::{Function, Op, Program, Table};
 
+mod events;
+pub(super) use events::{BranchKind, BranchSite};
+
 /// A bound term. In a plain sum it is k·x; in a polynomial sum, the group it
 /// is in says what it does with x: k·x, k·x², k·x³, k·x|x| or k·x·y, with y
 /// at `slot2` (unused otherwise).
@@ -171,6 +174,10 @@ pub(super) enum Inst {
     Sin { out: u32, input: u32 },
     /// `sig[out] = cos(sig[input])`.
     Cos { out: u32, input: u32 },
+    /// `sig[out] = sig[a]·sig[input] + sig[a + 1]`: a switching block
+    /// (sign, abs, limiter) with its branch held by an adaptive run with
+    /// events (`machine/events.rs`); never in a fixed-step machine's code.
+    Branch { out: u32, input: u32, a: u32 },
     /// Any other operation, as bound.
     Op(BOp),
 }
@@ -1368,6 +1375,10 @@ impl<'p> Machine<'p> {
                 }
                 Inst::Op(BOp::Loop { index }) => {
                     newton(p, &mut loops[index as usize], terms, slots.0, t)?
+                }
+                Inst::Branch { out, input, a } => {
+                    let v = slots.get(a) * slots.get(input) + slots.get(a + 1);
+                    slots.set(out, v);
                 }
                 Inst::Op(ref op) => exec(op, terms, &mut slots, t, &p.tables),
             }

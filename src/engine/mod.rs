@@ -12,12 +12,17 @@
 //! the classical fourth-order Runge–Kutta scheme at a fixed step.
 
 mod batch;
+mod dopri5;
 mod machine;
 pub mod program;
 mod rk4;
 mod trace;
 
 pub use batch::{Batch, simulate_batch, simulate_batch_lanes};
+pub use dopri5::{
+    AdaptiveStats, Dopri5Settings, EVENTS_LISTED, MAX_ADAPTIVE_STEPS, MAX_EVENTS, MIN_RTOL,
+    SwitchDirection, SwitchEvent, simulate_dopri5, simulate_dopri5_at,
+};
 pub use machine::Machine;
 pub use program::{Program, RunSettings};
 pub use rk4::{Rk4, System};
@@ -101,6 +106,15 @@ pub enum EngineError {
     /// Run settings that are not finite, positive or consistent.
     #[error("invalid run settings: {0}")]
     Settings(String),
+    /// The adaptive integrator's step size control failed (step size
+    /// underflow, stiffness, chattering switching events).
+    #[error("the adaptive (Dopri5) run failed at t = {time:.6} s: {reason}")]
+    StepControl {
+        /// When (s).
+        time: f64,
+        /// What happened, in words.
+        reason: String,
+    },
 }
 
 impl crate::error::Classify for EngineError {
@@ -112,7 +126,8 @@ impl crate::error::Classify for EngineError {
         match self {
             EngineError::Diverged { .. }
             | EngineError::LoopNotConverged { .. }
-            | EngineError::NonFiniteSignal { .. } => ErrorKind::Failed,
+            | EngineError::NonFiniteSignal { .. }
+            | EngineError::StepControl { .. } => ErrorKind::Failed,
             EngineError::BadCoefficient { .. }
             | EngineError::SingularLoop { .. }
             | EngineError::Settings(_) => ErrorKind::Input,
