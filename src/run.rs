@@ -30,6 +30,45 @@ pub struct RunSummary {
     pub t_end: f64,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
+    /// The integrator and what it did.
+    pub integrator: IntegratorReport,
+}
+
+/// The integrator of a run (`seda run --integrator`), in the JSON as
+/// `integrator: {method: "rk4", dt}` or `{method: "dopri5", rtol, atol, …}`.
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "method", rename_all = "snake_case")]
+pub enum IntegratorReport {
+    /// Classical RK4 at a fixed step.
+    Rk4 {
+        /// The step (s).
+        dt: f64,
+    },
+    /// Adaptive Dormand–Prince 5(4) with switching events
+    /// ([`crate::engine::simulate_dopri5`]).
+    Dopri5 {
+        /// Its tolerances and step limit (h_max in s).
+        #[serde(flatten)]
+        settings: crate::engine::Dopri5Settings,
+        /// Steps, rejections, evaluations and the located switching events.
+        #[serde(flatten)]
+        stats: crate::engine::AdaptiveStats,
+    },
+}
+
+impl RunSummary {
+    /// The summary of an adaptive run: `stats` of a Dopri5 run at `opts`.
+    pub fn dopri5(
+        mut self,
+        opts: &crate::engine::Dopri5Settings,
+        stats: crate::engine::AdaptiveStats,
+    ) -> Self {
+        self.integrator = IntegratorReport::Dopri5 {
+            settings: *opts,
+            stats,
+        };
+        self
+    }
 }
 
 impl RunSummary {
@@ -47,6 +86,7 @@ impl RunSummary {
             steps_per_s: trace.steps as f64 / wall.max(1e-12),
             t_end: run.t_end,
             wall_time_s: wall,
+            integrator: IntegratorReport::Rk4 { dt: run.dt },
         }
     }
 }
@@ -64,6 +104,10 @@ impl RunSummary {
             ("channels[].max", "channels[].unit"),
             ("channels[].final_value", "channels[].unit"),
             ("channels[].period", "s"),
+            ("integrator.dt", "s"),
+            ("integrator.h_max", "s"),
+            ("integrator.atol", "the states' units"),
+            ("integrator.events[].time", "s"),
         ]);
         for c in &self.channels {
             u.insert(format!("channels.{}", c.name), c.unit.clone());
@@ -75,11 +119,52 @@ impl RunSummary {
 impl fmt::Display for RunSummary {
     /// The table `seda run` prints.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}: {} RK4 steps of {} s in {:.3} s",
-            self.name, self.steps, self.dt, self.wall_time_s
-        )?;
+        match &self.integrator {
+            IntegratorReport::Rk4 { dt } => write!(
+                f,
+                "{}: {} RK4 steps of {} s in {:.3} s",
+                self.name, self.steps, dt, self.wall_time_s
+            )?,
+            IntegratorReport::Dopri5 { settings, stats } => {
+                write!(
+                    f,
+                    "{}: Dopri5 at rtol {:e}, atol {:e}{}: {} steps ({} rejected), {} evaluations, {} switching events in {:.3} s",
+                    self.name,
+                    settings.rtol,
+                    settings.atol,
+                    settings
+                        .h_max
+                        .map(|h| format!(", h_max {h} s"))
+                        .unwrap_or_default(),
+                    stats.steps,
+                    stats.rejected,
+                    stats.evaluations,
+                    stats.event_count,
+                    self.wall_time_s
+                )?;
+                if !stats.switching_blocks.is_empty() {
+                    write!(
+                        f,
+                        "\n  switching blocks: {}",
+                        stats.switching_blocks.join(", ")
+                    )?;
+                }
+                for e in stats.events.iter().take(8) {
+                    write!(
+                        f,
+                        "\n  event t = {:.9} s  {:<10} {}",
+                        e.time, e.block, e.direction
+                    )?;
+                }
+                if stats.event_count > 8 {
+                    write!(
+                        f,
+                        "\n  … {} more events (--json lists the first 10000)",
+                        stats.event_count - 8
+                    )?;
+                }
+            }
+        }
         for c in &self.channels {
             let period = c
                 .period

@@ -16,6 +16,8 @@
 
 #![warn(missing_docs)]
 
+pub mod dopri5;
+
 use crate::engine::{EngineError, Machine, Program, Rk4};
 use crate::error::{Classify, ErrorKind};
 use std::hint::black_box;

@@ -39,6 +39,16 @@ pub struct BenchArgs {
     /// With --diagnose: fit every sample at the diagram's RK4 step (no decimation).
     #[arg(long, requires = "diagnose")]
     full_rate: bool,
+    /// Time the diagram's own run (t_end, sample) with this integrator against the fixed-step
+    /// RK4 at the diagram's dt instead, side by side (dopri5; rk4 is the default benchmark).
+    #[arg(long, value_enum)]
+    integrator: Option<super::run::Integrator>,
+    /// With --integrator dopri5: its relative tolerance per step (dimensionless).
+    #[arg(long, default_value_t = 1e-8)]
+    rtol: f64,
+    /// With --integrator dopri5: its absolute tolerance per step, in the states' units.
+    #[arg(long, default_value_t = 1e-10)]
+    atol: f64,
     /// Print the timings as JSON on stdout instead of text.
     #[arg(long)]
     json: bool,
@@ -94,6 +104,9 @@ pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
     };
     let values = seda::pots::values(&program, &a.pots.sources(), &forcing)?;
     let mut machine = Machine::new(&program, values)?;
+    if a.integrator == Some(super::run::Integrator::Dopri5) {
+        return bench_dopri5(a, &mut machine);
+    }
     let concealed = ["test1.csv", "test2.csv"].map(|f| Path::new("tests/data/concealed").join(f));
     let r = seda::bench::suite(
         &a.diagram,
@@ -142,6 +155,36 @@ fn bench_diagnose(a: &BenchArgs) -> Result<(), Failure> {
         super::print_document(
             seda::json::schema::BENCH,
             seda::json::units([("*_s", "s")]),
+            &r,
+            &[],
+            false,
+        );
+    } else {
+        out!("{r}");
+    }
+    Ok(())
+}
+
+/// `seda bench --integrator dopri5`.
+fn bench_dopri5(a: &BenchArgs, machine: &mut Machine) -> Result<(), Failure> {
+    let opts = seda::engine::Dopri5Settings {
+        rtol: a.rtol,
+        atol: a.atol,
+        h_max: None,
+    };
+    opts.validate().map_err(|e| match e {
+        seda::engine::EngineError::Settings(m) => usage(format!("--rtol/--atol: {m}")),
+        other => other.into(),
+    })?;
+    let r =
+        seda::bench::dopri5::dopri5_benchmark(machine, &opts, a.repeats).map_err(bench_failure)?;
+    if a.json {
+        super::print_document(
+            seda::json::schema::BENCH,
+            seda::json::units([
+                ("*_s", "s"),
+                ("differences[].max_abs", "differences[].unit"),
+            ]),
             &r,
             &[],
             false,

@@ -18,7 +18,7 @@ Examples (from the repository root):
   seda run diagrams/roll_decay.yaml --plot roll.svg
   seda run diagrams/hallberg_complete.yaml --pots diagrams/pots/test2.yaml --t-end 8 --out test2.csv
   seda run diagrams/hallberg_simplified.yaml --overlay tests/data/concealed/test1.csv --plot overlay.svg
-  seda run diagrams/hallberg_complete.yaml --machine-units --overload-check";
+  seda run diagrams/coulomb_oscillator.yaml --integrator dopri5 --rtol 1e-10 --out coulomb.csv";
 
 pub const FIT: &str = "\
 --out writes the fitted pots (a pot file for `seda run --pots`).
@@ -69,7 +69,7 @@ Examples (from the repository root):
 pub const BENCH: &str = "\
 Examples (from the repository root):
   seda bench --steps 100000 --repeats 1
-  seda bench --fit --repeats 1
+  seda bench --integrator dopri5 --repeats 1
   seda bench --strip diagrams/hulls/canada.yaml --repeats 1 --json";
 
 pub const DEMO: &str = "\

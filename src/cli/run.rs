@@ -26,6 +26,8 @@ pub struct RunArgs {
     /// Recorder sample interval (s), overriding run.sample.
     #[arg(long)]
     sample: Option<f64>,
+    #[command(flatten)]
+    integrator: IntegratorArgs,
     /// Write the trace as CSV (t, then one column per recorder channel).
     #[arg(long, value_name = "FILE.csv")]
     out: Option<PathBuf>,
@@ -70,6 +72,67 @@ pub struct RunArgs {
     /// Show a channel in another unit in the CSV, the plot and the JSON: --display-unit theta=deg (repeatable; m, cm, mm, rad, deg, also over /s).
     #[arg(long = "display-unit", value_name = "CHANNEL=UNIT")]
     display_unit: Vec<String>,
+}
+
+/// Which integrator runs the diagram.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Integrator {
+    /// Classical RK4 at the fixed step --dt (the default; what fit and diagnose use).
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) at --rtol/--atol, with switching events at sign, abs and
+    /// limiter blocks (dry friction sticks): a reference for the fixed step.
+    Dopri5,
+}
+
+/// The integrator flags of `seda run` (and `seda bench --integrator`).
+#[derive(Args, Clone, Debug)]
+pub struct IntegratorArgs {
+    /// Integrator: rk4 (fixed step --dt) or dopri5 (adaptive, error per step below
+    /// rtol·|x| + atol; --dt is then only its first step's guess).
+    #[arg(long, value_enum, default_value_t = Integrator::Rk4)]
+    pub integrator: Integrator,
+    /// Dopri5's relative tolerance per step, dimensionless (1e-13 … <1) [default: 1e-8].
+    #[arg(long, value_name = "RTOL")]
+    pub rtol: Option<f64>,
+    /// Dopri5's absolute tolerance per step, in each state's own unit (m, rad, m/s, …)
+    /// [default: 1e-10].
+    #[arg(long, value_name = "ATOL")]
+    pub atol: Option<f64>,
+    /// Dopri5's longest step (s) [default: no limit].
+    #[arg(long, value_name = "SECONDS")]
+    pub h_max: Option<f64>,
+}
+
+impl IntegratorArgs {
+    /// The Dopri5 settings when --integrator dopri5 (checked), `None` for
+    /// RK4; a tolerance flag given with RK4 is a usage error.
+    pub fn dopri5(&self) -> Result<Option<engine::Dopri5Settings>, Failure> {
+        if self.integrator == Integrator::Rk4 {
+            for (flag, v) in [
+                ("--rtol", self.rtol),
+                ("--atol", self.atol),
+                ("--h-max", self.h_max),
+            ] {
+                if v.is_some() {
+                    return Err(usage(format!(
+                        "{flag}: a tolerance of the adaptive integrator; add --integrator dopri5 (the fixed-step RK4 takes --dt)"
+                    )));
+                }
+            }
+            return Ok(None);
+        }
+        let d = engine::Dopri5Settings::default();
+        let s = engine::Dopri5Settings {
+            rtol: self.rtol.unwrap_or(d.rtol),
+            atol: self.atol.unwrap_or(d.atol),
+            h_max: self.h_max,
+        };
+        s.validate().map_err(|e| match e {
+            engine::EngineError::Settings(m) => usage(format!("--rtol/--atol/--h-max: {m}")),
+            other => other.into(),
+        })?;
+        Ok(Some(s))
+    }
 }
 
 fn settings(program: &Program, a: &RunArgs) -> Result<RunSettings, Failure> {
@@ -159,8 +222,14 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
                 "--display-unit: a machine-unit run is in volts and machine time τ; drop --display-unit or --machine-units".into(),
             ));
         }
+        if a.integrator.integrator != Integrator::Rk4 {
+            return Err(usage(
+                "--integrator dopri5: a machine-unit run is the fixed-step machine; drop --machine-units/--overload-check or --integrator".into(),
+            ));
+        }
         return machine_units(a);
     }
+    let adaptive = a.integrator.dopri5()?;
     let mut outputs = outputs(a)?;
     let program = load(&a.diagram)?;
     let values = seda::pots::values(&program, &a.pots.sources(), &[])?;
@@ -269,7 +338,13 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         );
     }
     let start = Instant::now();
-    let mut trace = engine::simulate(&mut machine, &x0, &run)?;
+    let (mut trace, stats) = match &adaptive {
+        None => (engine::simulate(&mut machine, &x0, &run)?, None),
+        Some(opts) => {
+            let (t, s) = engine::simulate_dopri5(&mut machine, &x0, &run, opts)?;
+            (t, Some(s))
+        }
+    };
     let wall = start.elapsed().as_secs_f64();
     if let Some(sigma) = a.noise {
         trace.add_noise(sigma, a.seed);
@@ -299,13 +374,23 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     if let Some(plot) = &a.plot {
         let labels = RunLabels {
             title: a.title.clone().unwrap_or_else(|| program.name.clone()),
-            subtitle: format!(
-                "{} · RK4, dt = {} s, {} steps{}",
-                a.diagram.display(),
-                run.dt,
-                trace.steps,
-                a.pots.sources().describe()
-            ),
+            subtitle: match &adaptive {
+                None => format!(
+                    "{} · RK4, dt = {} s, {} steps{}",
+                    a.diagram.display(),
+                    run.dt,
+                    trace.steps,
+                    a.pots.sources().describe()
+                ),
+                Some(o) => format!(
+                    "{} · Dopri5, rtol = {:e}, atol = {:e}, {} steps{}",
+                    a.diagram.display(),
+                    o.rtol,
+                    o.atol,
+                    trace.steps,
+                    a.pots.sources().describe()
+                ),
+            },
             solution: &a.label,
             overlay: &a.overlay_label,
         };
@@ -313,7 +398,10 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         outputs.stage(plot, svg.as_bytes())?;
     }
     outputs.commit()?;
-    let summary = seda::run::RunSummary::new(&a.diagram, &program.name, &run, &trace, wall);
+    let mut summary = seda::run::RunSummary::new(&a.diagram, &program.name, &run, &trace, wall);
+    if let (Some(opts), Some(stats)) = (&adaptive, stats) {
+        summary = summary.dopri5(opts, stats);
+    }
     if a.json {
         super::print_document(
             seda::json::schema::RUN,

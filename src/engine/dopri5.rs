@@ -138,6 +138,18 @@ pub enum SwitchDirection {
     Slip,
 }
 
+impl std::fmt::Display for SwitchDirection {
+    /// `rising`, `falling`, `stick`, `slip` (as in the JSON).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SwitchDirection::Rising => "rising",
+            SwitchDirection::Falling => "falling",
+            SwitchDirection::Stick => "stick",
+            SwitchDirection::Slip => "slip",
+        })
+    }
+}
+
 /// One located switching event.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SwitchEvent {
