@@ -31,6 +31,8 @@ mod cli_safety;
 mod concealed;
 /// Missing physics found where it is concealed, nothing where nothing is.
 mod diagnose;
+/// The adaptive Dopri5 integrator with switching events against closed forms.
+mod dopri5;
 /// The complex exponential integral against mpmath (`tests/data/e1_mpmath.csv`).
 mod e1;
 /// The engine against closed forms, an independent integrator and Hallberg.
