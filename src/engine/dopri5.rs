@@ -69,8 +69,9 @@ pub struct Dopri5Settings {
 /// drowns in rounding (double precision has ε ≈ 2.2·10⁻¹⁶).
 pub const MIN_RTOL: f64 = 1e-13;
 
-/// Most Dopri5 steps (accepted and rejected) one run takes: 10⁷.
-pub const MAX_ADAPTIVE_STEPS: usize = 10_000_000;
+/// Most Dopri5 steps (accepted and rejected) one run takes: 2·10⁶ (some
+/// seconds; Hallberg's complete diagram takes ~400 per 6 s at rtol 10⁻⁸).
+pub const MAX_ADAPTIVE_STEPS: usize = 2_000_000;
 
 /// Most switching events one run locates: 10⁶ (more is chattering).
 pub const MAX_EVENTS: usize = 1_000_000;
@@ -494,6 +495,8 @@ struct Track {
     events: bool,
     /// The guards that turned negative at the step's end.
     fired: Vec<usize>,
+    /// The guards at the previous step's end (or the segment's start).
+    g_prev: Vec<f64>,
     limit: f64,
 }
 
@@ -549,7 +552,17 @@ impl ode_solvers::System<f64, DVector<f64>> for Ode<'_, '_, '_> {
                     return true;
                 }
             }
-            tr.fired = (0..c.sw.len()).filter(|&j| c.guard(j) < 0.0).collect();
+            // a guard fires when it turns negative, or is negative and
+            // still falling (a branch taken at a graze that the state has
+            // not yet caught up with is left alone while it recovers)
+            let g: Vec<f64> = (0..c.sw.len()).map(|j| c.guard(j)).collect();
+            tr.fired = (0..g.len())
+                .filter(|&j| {
+                    let p = tr.g_prev.get(j).copied().unwrap_or(0.0);
+                    g[j] < 0.0 && (p >= 0.0 || g[j] < p)
+                })
+                .collect();
+            tr.g_prev = g;
             if !tr.fired.is_empty() {
                 return true;
             }
@@ -574,6 +587,8 @@ struct Segment {
 struct Counters {
     steps: usize,
     rejected: usize,
+    /// The run's end (s), for messages.
+    t_end: f64,
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -588,10 +603,19 @@ fn segment(
     limit: f64,
     events: bool,
 ) -> Result<Segment, EngineError> {
+    let g_prev = if events {
+        let c = &mut *core.borrow_mut();
+        let mut d = vec![0.0; y0.len()];
+        c.eval(t0, y0, &mut d)?;
+        (0..c.sw.len()).map(|j| c.guard(j)).collect()
+    } else {
+        Vec::new()
+    };
     let track = RefCell::new(Track {
         chunk: if events { CHUNK } else { usize::MAX },
         events,
         limit,
+        g_prev,
         ..Track::default()
     });
     let ode = Ode {
@@ -600,7 +624,12 @@ fn segment(
     };
     let span = t1 - t0;
     let h_max = opts.h_max.unwrap_or(span).min(span);
-    let h0 = h.min(h_max).max(span * 1e-12);
+    // the guess (the previous step, or run.dt at the start), within h_max
+    let h0 = if h.is_finite() && h > 0.0 {
+        h.min(h_max)
+    } else {
+        1e-3 * h_max
+    };
     let mut solver = Dopri5::from_param(
         ode,
         t0,
@@ -650,7 +679,8 @@ fn segment(
     counters.rejected += stats.rejected_steps as usize;
     if counters.steps + counters.rejected > MAX_ADAPTIVE_STEPS {
         return Err(EngineError::Settings(format!(
-            "the adaptive run needs more than {MAX_ADAPTIVE_STEPS:.0e} steps (at t = {t0:.6} s of {t1} s): loosen rtol/atol, or shorten t_end"
+            "the adaptive run needs more than {MAX_ADAPTIVE_STEPS:.0e} steps (at t = {t0:.6} s of t_end = {} s): loosen rtol/atol, or shorten t_end",
+            counters.t_end
         )));
     }
     let tr = track.into_inner();
@@ -759,6 +789,7 @@ fn drive(
     let mut counters = Counters {
         steps: 0,
         rejected: 0,
+        t_end,
     };
     let sample_time = |k: usize| times[k].min(t_end);
     let mut next = 0usize;
@@ -786,6 +817,7 @@ fn drive(
     };
     let mut t0 = 0.0;
     let mut h = run.dt.min(t_end);
+    let mut stalled = 0usize;
     while t0 < t_end && next < times.len() {
         let seg = segment(
             &core,
@@ -904,6 +936,16 @@ fn drive(
                     time: t_star,
                     reason: format!(
                         "more than {MAX_EVENTS:.0e} switching events (block `{}` chatters)",
+                        c.sw[j].id
+                    ),
+                });
+            }
+            stalled = if t_star <= t0 { stalled + 1 } else { 0 };
+            if stalled > 100 {
+                return Err(EngineError::StepControl {
+                    time: t_star,
+                    reason: format!(
+                        "the switching block `{}` switches back and forth without the time advancing (chattering)",
                         c.sw[j].id
                     ),
                 });
