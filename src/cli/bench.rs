@@ -41,7 +41,7 @@ pub struct BenchArgs {
     full_rate: bool,
     /// Time the diagram's own run (t_end, sample) with this integrator against the fixed-step
     /// RK4 at the diagram's dt instead, side by side (dopri5; rk4 is the default benchmark).
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, hide_possible_values = true)]
     integrator: Option<super::run::Integrator>,
     /// With --integrator dopri5: its relative tolerance per step (dimensionless).
     #[arg(long, default_value_t = 1e-8)]

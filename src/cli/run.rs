@@ -89,7 +89,7 @@ pub enum Integrator {
 pub struct IntegratorArgs {
     /// Integrator: rk4 (fixed step --dt) or dopri5 (adaptive, error per step below
     /// rtol·|x| + atol; --dt is then only its first step's guess).
-    #[arg(long, value_enum, default_value_t = Integrator::Rk4)]
+    #[arg(long, value_enum, default_value_t = Integrator::Rk4, hide_possible_values = true)]
     pub integrator: Integrator,
     /// Dopri5's relative tolerance per step, dimensionless (1e-13 … <1) [default: 1e-8].
     #[arg(long, value_name = "RTOL")]
