@@ -393,3 +393,42 @@ fn bad_tolerances_exit_2() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_body_on_a_moving_belt_sticks_to_it_and_slips_where_the_spring_wins() {
+    // x'' = −x − μ sign(x' − v_b), μ = 1, v_b = 0.2, from rest: x = 1 − cos t
+    // until x' = v_b at t_s = asin 0.2; it rides the belt (the switching
+    // input x' − v_b is a summer, not a state) until the spring's x = μ at
+    // t_s + cos(t_s)/v_b, and slips back.
+    let p = compile_str(
+        r#"
+run: {t_end: 8, dt: 0.001, sample: 0.01}
+pots: {mu: 1.0, vb: 0.2}
+blocks:
+  - {id: belt, kind: constant, value: vb}
+  - {id: v, kind: integrator, input: a}
+  - {id: x, kind: integrator, input: v}
+  - {id: rel, kind: summer, inputs: [v, -belt]}
+  - {id: f, kind: function, fn: sign, input: rel}
+  - {id: a, kind: summer, inputs: [-x, mf]}
+  - {id: mf, kind: pot, input: -f, pot: mu}
+recorder: [{signal: x, unit: m}, {signal: v, unit: m/s}]
+"#,
+    )
+    .unwrap();
+    let (tr, st) = dopri5(&p, 1e-10, None);
+    let ts = 0.2f64.asin();
+    let tslip = ts + ts.cos() / 0.2;
+    use SwitchDirection::*;
+    assert!(st.events.len() >= 2, "{:?}", st.events);
+    assert_eq!(st.events[0].direction, Stick);
+    assert_eq!(st.events[1].direction, Slip);
+    assert!((st.events[0].time - ts).abs() < 1e-8, "{:?}", st.events);
+    assert!((st.events[1].time - tslip).abs() < 1e-6, "{:?}", st.events);
+    let v = tr.channel("v").unwrap();
+    for (i, &t) in tr.t.iter().enumerate() {
+        if t > ts + 0.01 && t < tslip - 0.01 {
+            assert!((v[i] - 0.2).abs() < 1e-8, "v = {} at {t}", v[i]);
+        }
+    }
+}
