@@ -432,3 +432,16 @@ recorder: [{signal: x, unit: m}, {signal: v, unit: m/s}]
         }
     }
 }
+
+#[test]
+fn a_dopri5_run_leaves_the_machine_as_it_was() {
+    // the switching blocks hold their branch only during the adaptive run
+    let p = diagram("coulomb_oscillator.yaml");
+    let mut m = Machine::new(&p, p.pot_values(&[])).unwrap();
+    let x0 = m.initial_state();
+    let before = simulate(&mut m, &x0, &p.run).unwrap();
+    simulate_dopri5(&mut m, &x0, &p.run, &Dopri5Settings::default()).unwrap();
+    let after = simulate(&mut m, &x0, &p.run).unwrap();
+    assert_eq!(before, after);
+    assert_eq!(m.sig.len(), p.n_slots);
+}
