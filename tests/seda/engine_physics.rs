@@ -38,27 +38,6 @@ fn linear_diagram_matches_the_analytic_damped_solution() {
 }
 
 #[test]
-fn rk4_global_error_falls_sixteen_fold_when_dt_halves() {
-    let p = diagram("damped_oscillator.yaml");
-    let err = |dt: f64| {
-        let tr = run(&p, &[], settings(4.0, dt, 0.5));
-        let x = *tr.channel("x").unwrap().last().unwrap();
-        (x - damped(1.0, -0.5, -25.0, 0.1, 4.0)).abs()
-    };
-    let (e1, e2, e3) = (err(0.02), err(0.01), err(0.005));
-    let r1 = e1 / e2;
-    let r2 = e2 / e3;
-    assert!(
-        (13.0..19.0).contains(&r1),
-        "ratio {r1} (errors {e1:e}, {e2:e})"
-    );
-    assert!(
-        (13.0..19.0).contains(&r2),
-        "ratio {r2} (errors {e2:e}, {e3:e})"
-    );
-}
-
-#[test]
 fn undamped_oscillator_conserves_energy() {
     let p = diagram("damped_oscillator.yaml");
     let tr = run(&p, &[("n", 0.0)], settings(100.0, 1e-3, 0.1));

@@ -16,6 +16,10 @@
 mod common;
 mod svg;
 
+/// The RK4 engine's measured order against closed forms: damped and
+/// Coulomb-damped oscillators, the pendulum, Hallberg's complete diagram
+/// (docs/validation.md, "Integrator accuracy against closed forms").
+mod accuracy;
 /// The table, record-playback and limiter blocks against known solutions;
 /// scaling with every coefficient settable.
 mod blocks;
