@@ -602,3 +602,88 @@ fn hallberg_complete_converges_at_fourth_order() {
         }
     }
 }
+
+/// The adaptive reference with events (`engine::simulate_dopri5`) on the
+/// Coulomb oscillator: every reversal located at kπ/ω, every turning point
+/// at the closed form's amplitude x0 − 2kd, the sticking found at the first
+/// rest with |x| ≤ d (at 11π/ω) and held there, v = 0 exactly, no chatter
+/// and no creep, to the end (20 s). At the default tolerances (rtol 1e-8,
+/// atol 1e-10) within 1e-7 (measured 2.0e-9 m, 1.3e-9 s), at rtol 1e-10,
+/// atol 1e-12 within 1e-9 (2.0e-11 m, 5e-12 s).
+#[test]
+fn coulomb_dopri5_with_events_reproduces_the_piecewise_closed_form() {
+    use seda::engine::{Dopri5Settings, SwitchDirection, simulate_dopri5_at};
+    let p = coulomb();
+    let (radii, rest) = coulomb_closed_form();
+    let n = radii.len();
+    // the turning points and, after the stick, a few times at rest
+    let mut times: Vec<f64> = (0..=n).map(|k| k as f64 * HALF).collect();
+    times.extend([8.0, 12.0, 20.0]);
+    let run = settings(20.0, 0.005, 0.005);
+    for (rtol, atol, tol) in [(1e-8, 1e-10, 1e-7), (1e-10, 1e-12, 1e-9)] {
+        let opts = Dopri5Settings {
+            rtol,
+            atol,
+            h_max: None,
+        };
+        let mut m = Machine::new(&p, pots(&p, &[])).unwrap();
+        let x0 = m.initial_state();
+        let (tr, stats) = simulate_dopri5_at(&mut m, &x0, &run, &times, &opts).unwrap();
+        let (x, v) = (tr.channel("x").unwrap(), tr.channel("v").unwrap());
+        let mut worst_x: f64 = 0.0;
+        for k in 0..=n {
+            let a = if k < n {
+                CX0 - 2.0 * k as f64 * CD
+            } else {
+                rest.abs()
+            };
+            let exact = if k % 2 == 0 { a } else { -a };
+            worst_x = worst_x.max((x[k] - exact).abs());
+            assert!(
+                (x[k] - exact).abs() < tol,
+                "rtol {rtol}, turn {k}: x = {} vs {exact}",
+                x[k]
+            );
+            assert!(
+                v[k].abs() < 10.0 * tol,
+                "rtol {rtol}, turn {k}: v = {}",
+                v[k]
+            );
+        }
+        for k in n + 1..times.len() {
+            assert!(
+                (x[k] - rest).abs() < tol,
+                "rtol {rtol}, t = {}: x = {} vs {rest}",
+                times[k],
+                x[k]
+            );
+            assert_eq!(v[k], 0.0, "rtol {rtol}, t = {}: held at rest", times[k]);
+        }
+        // the events: n − 1 reversals at kπ/ω, then the stick at nπ/ω
+        let ev = &stats.events;
+        let mut worst_t: f64 = 0.0;
+        let mut reversals = 0;
+        for e in ev {
+            match e.direction {
+                SwitchDirection::Rising | SwitchDirection::Falling => {
+                    reversals += 1;
+                    let err = (e.time - reversals as f64 * HALF).abs();
+                    worst_t = worst_t.max(err);
+                    assert!(err < tol, "rtol {rtol}: reversal {reversals} at {}", e.time);
+                }
+                SwitchDirection::Stick => {
+                    let err = (e.time - n as f64 * HALF).abs();
+                    worst_t = worst_t.max(err);
+                    assert!(err < tol, "rtol {rtol}: stick at {}", e.time);
+                }
+                SwitchDirection::Slip => panic!("rtol {rtol}: it slips again: {ev:?}"),
+            }
+        }
+        assert_eq!(reversals, n - 1, "rtol {rtol}: {ev:?}");
+        assert_eq!(ev.len(), n, "rtol {rtol}: {ev:?}");
+        eprintln!(
+            "dopri5 coulomb rtol {rtol:e}: {} steps ({} rejected), {} evaluations; worst turning point {worst_x:.1e} m, event time {worst_t:.1e} s",
+            stats.steps, stats.rejected, stats.evaluations
+        );
+    }
+}
