@@ -20,6 +20,8 @@ use std::collections::BTreeMap;
 pub mod schema {
     /// `seda check --json`.
     pub const CHECK: &str = "seda.check/1";
+    /// `seda check --accuracy --json`.
+    pub const ACCURACY: &str = "seda.accuracy/1";
     /// `seda run --json`.
     pub const RUN: &str = "seda.run/1";
     /// `seda fit --json`.

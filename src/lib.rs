@@ -9,7 +9,8 @@
 //! [`plot`] (pen-recorder SVG) and the report types ([`run`],
 //! [`fit::summary`], [`diagnose::summary`]). Beside it: [`strip`] (strip
 //! theory for the hydrodynamic coefficients), [`scale`] (the analog
-//! machine's amplitude and time scaling), [`pots`] (pot values from
+//! machine's amplitude and time scaling), [`accuracy`] (is the step small
+//! enough: the fixed step's error measured), [`pots`] (pot values from
 //! outside a diagram), [`output`] (one output transaction per command),
 //! [`error`] (error kinds and exit codes), [`source`] (positions and
 //! diagnostics), [`mod@bench`] and [`demo`]. The CLI (`src/main.rs`,
@@ -103,6 +104,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod accuracy;
 pub mod bench;
 pub mod demo;
 pub mod diagnose;

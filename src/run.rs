@@ -30,6 +30,11 @@ pub struct RunSummary {
     pub t_end: f64,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
+    /// Richardson's estimate of the run's own step error (one more run at
+    /// dt/2, order 4 assumed; [`crate::accuracy::quick`]), per channel in
+    /// the channel's (displayed) unit; `None` when not asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<crate::accuracy::RunAccuracy>,
 }
 
 impl RunSummary {
@@ -47,6 +52,7 @@ impl RunSummary {
             steps_per_s: trace.steps as f64 / wall.max(1e-12),
             t_end: run.t_end,
             wall_time_s: wall,
+            accuracy: None,
         }
     }
 }
@@ -64,6 +70,8 @@ impl RunSummary {
             ("channels[].max", "channels[].unit"),
             ("channels[].final_value", "channels[].unit"),
             ("channels[].period", "s"),
+            ("accuracy.channels[].error", "channels.CHANNEL"),
+            ("accuracy.channels[].relative", "1"),
         ]);
         for c in &self.channels {
             u.insert(format!("channels.{}", c.name), c.unit.clone());

@@ -271,6 +271,19 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
     let start = Instant::now();
     let mut trace = engine::simulate(&mut machine, &x0, &run)?;
     let wall = start.elapsed().as_secs_f64();
+    // the step's own error, of the noiseless run in the diagram's units
+    let mut accuracy = if a.json {
+        Some(
+            seda::accuracy::quick(&program, &machine.pots, &x0, &run, &trace).map_err(
+                |e| match e {
+                    seda::accuracy::AccuracyError::Engine(e) => e.into(),
+                    other => Failure::classified(other),
+                },
+            )?,
+        )
+    } else {
+        None
+    };
     if let Some(sigma) = a.noise {
         trace.add_noise(sigma, a.seed);
     }
@@ -313,7 +326,15 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         outputs.stage(plot, svg.as_bytes())?;
     }
     outputs.commit()?;
-    let summary = seda::run::RunSummary::new(&a.diagram, &program.name, &run, &trace, wall);
+    if let Some(acc) = &mut accuracy {
+        for &(c, f) in &converted {
+            if let Some(ch) = acc.channels.get_mut(c) {
+                ch.error *= f.abs();
+            }
+        }
+    }
+    let mut summary = seda::run::RunSummary::new(&a.diagram, &program.name, &run, &trace, wall);
+    summary.accuracy = accuracy;
     if a.json {
         super::print_document(
             seda::json::schema::RUN,
