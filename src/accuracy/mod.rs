@@ -35,7 +35,9 @@
 mod report;
 
 use crate::engine::program::{Op, RecordedChannel};
-use crate::engine::{EngineError, Machine, Program, RunSettings, Trace, simulate};
+use crate::engine::{
+    Dopri5Settings, EngineError, Machine, Program, RunSettings, Trace, simulate, simulate_dopri5,
+};
 use crate::model::Function;
 use serde::Serialize;
 use std::time::Instant;
@@ -63,13 +65,29 @@ pub struct AccuracyOptions {
     /// Tolerated error of every channel, as a fraction of its range (max −
     /// min over the run); `1e-4` by default.
     pub tol: f64,
+    /// The adaptive reference the run at dt is compared with (Dopri5 with
+    /// switching events, [`crate::engine::simulate_dopri5`]); `None`: no
+    /// reference run. By default rtol = 10⁻¹⁰, atol = 10⁻¹² (states'
+    /// units).
+    pub reference: Option<Dopri5Settings>,
 }
 
 impl Default for AccuracyOptions {
     fn default() -> Self {
-        AccuracyOptions { tol: 1e-4 }
+        AccuracyOptions {
+            tol: 1e-4,
+            reference: Some(REFERENCE),
+        }
     }
 }
+
+/// The default reference: Dopri5 at rtol = 10⁻¹⁰, atol = 10⁻¹² (in the
+/// states' units), no step limit.
+pub const REFERENCE: Dopri5Settings = Dopri5Settings {
+    rtol: 1e-10,
+    atol: 1e-12,
+    h_max: None,
+};
 
 /// Why the check could not be made.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -299,12 +317,14 @@ pub struct Reference {
     pub integrator: String,
     /// Its relative tolerance (1).
     pub rtol: f64,
-    /// Its absolute tolerance (state units).
+    /// Its absolute tolerance (each state's own unit).
     pub atol: f64,
     /// Accepted steps.
     pub accepted: usize,
     /// Rejected steps.
     pub rejected: usize,
+    /// Switching events it located (and stepped to, not over).
+    pub events: usize,
 }
 
 impl AccuracyReport {
@@ -556,6 +576,40 @@ pub fn check(
         ));
     }
 
+    let reference = match &opts.reference {
+        None => None,
+        Some(settings) => {
+            settings.validate()?;
+            let mut mr = Machine::new(program, pots.to_vec())?;
+            match simulate_dopri5(&mut mr, x0, run, settings) {
+                Ok((tr, stats)) if tr.t.len() == t1.t.len() => {
+                    for (c, ch) in channels.iter_mut().enumerate() {
+                        let d = max_diff(&t1.values[c], &tr.values[c]);
+                        ch.vs_reference = Some(d);
+                        ch.vs_reference_relative = (ch.range > 0.0).then(|| d / ch.range);
+                    }
+                    Some(Reference {
+                        integrator: "dopri5".into(),
+                        rtol: settings.rtol,
+                        atol: settings.atol,
+                        accepted: stats.steps,
+                        rejected: stats.rejected,
+                        events: stats.event_count,
+                    })
+                }
+                Ok(_) => {
+                    warnings.push(
+                        "the Dopri5 reference recorded other sample times; not compared".into(),
+                    );
+                    None
+                }
+                Err(e) => {
+                    warnings.push(format!("the Dopri5 reference run failed: {e}"));
+                    None
+                }
+            }
+        }
+    };
     let stiffness = stiffness(&mut m, &probes, &t1, run.dt);
     let switching: Vec<Switching> = probes
         .switches
@@ -646,7 +700,7 @@ pub fn check(
         limiting,
         suggested_dt,
         step_too_large,
-        reference: None,
+        reference,
         warnings,
         wall_time_s: clock.elapsed().as_secs_f64(),
     })

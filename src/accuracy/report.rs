@@ -66,8 +66,8 @@ impl fmt::Display for AccuracyReport {
         if let Some(r) = &self.reference {
             writeln!(
                 f,
-                "  reference: {} at rtol {:e}, atol {:e} ({} steps accepted, {} rejected)",
-                r.integrator, r.rtol, r.atol, r.accepted, r.rejected
+                "  reference: {} at rtol {:e}, atol {:e} ({} steps accepted, {} rejected, {} switching events stepped to)",
+                r.integrator, r.rtol, r.atol, r.accepted, r.rejected, r.events
             )?;
         }
         writeln!(f, "  limited by: {}", self.limiting.reason)?;

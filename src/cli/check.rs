@@ -26,6 +26,12 @@ pub struct CheckArgs {
     /// With --accuracy: the RK4 step to check (s), instead of the diagram's run.dt.
     #[arg(long, requires = "accuracy", allow_hyphen_values = true, value_name = "S")]
     dt: Option<f64>,
+    /// With --accuracy: relative tolerance per step of the adaptive Dopri5 reference the run is compared with (atol 1e-12 in the states' units).
+    #[arg(long, default_value_t = 1e-10, requires = "accuracy", allow_hyphen_values = true, value_name = "REL")]
+    rtol: f64,
+    /// With --accuracy: no Dopri5 reference run (Richardson only).
+    #[arg(long, requires = "accuracy")]
+    no_reference: bool,
 }
 
 pub fn check(a: &CheckArgs) -> Result<(), Failure> {
@@ -75,7 +81,20 @@ fn accuracy(a: &CheckArgs) -> Result<(), Failure> {
             run.sample = dt;
         }
     }
-    let opts = seda::accuracy::AccuracyOptions { tol: a.tol };
+    if !(a.rtol.is_finite() && a.rtol >= seda::engine::MIN_RTOL && a.rtol < 1.0) {
+        return Err(usage(format!(
+            "--rtol {}: give the reference's relative tolerance per step, from {:e} to below 1 (e.g. 1e-10)",
+            a.rtol,
+            seda::engine::MIN_RTOL
+        )));
+    }
+    let opts = seda::accuracy::AccuracyOptions {
+        tol: a.tol,
+        reference: (!a.no_reference).then_some(seda::engine::Dopri5Settings {
+            rtol: a.rtol,
+            ..seda::accuracy::REFERENCE
+        }),
+    };
     let report = seda::accuracy::check(&program, &values, &x0, &run, &opts).map_err(|e| match e {
         seda::accuracy::AccuracyError::Engine(e) => e.into(),
         other => Failure::classified(other),
