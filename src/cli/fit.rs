@@ -133,8 +133,13 @@ pub fn fit(a: &FitArgs) -> Result<(), Failure> {
             b.tick();
         }
     };
-    let report =
+    let mut report =
         seda::fit::fit(&program, start, &records, &options, &mut progress).map_err(fit_failure)?;
+    // what the step costs in the answer: the optimum re-evaluated at dt/2
+    report.step_halving = seda::fit::step_halving(&program, &report, &records)?;
+    if let Some(w) = report.step_halving.as_ref().and_then(|h| h.warning.clone()) {
+        report.warnings.push(w);
+    }
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

@@ -335,6 +335,10 @@ pub struct DiagnoseReport {
     /// The fit of the diagram as given.
     #[serde(skip)]
     pub baseline_report: Option<FitReport>,
+    /// How far the final model's tuned pots move when the fits' RK4 step
+    /// is halved ([`crate::fit::halving`]); `None` when it could not be
+    /// computed.
+    pub step_halving: Option<crate::fit::StepHalving>,
 }
 
 /// Samples per channel below which diagnosis is not attempted: the
@@ -1275,6 +1279,19 @@ pub fn diagnose_with(
         ));
     }
     warnings.extend(reciprocity(&patched, &dofs, &current));
+    // what the fits' step costs in the final model's pots
+    let step_halving = match crate::fit::step_halving(&current.program, &current.report, records) {
+        Ok(h) => h,
+        Err(e) => {
+            warnings.push(format!(
+                "the final model could not be re-evaluated at half the step: {e}"
+            ));
+            None
+        }
+    };
+    if let Some(w) = step_halving.as_ref().and_then(|h| h.warning.clone()) {
+        warnings.push(w);
+    }
     let final_fit = current.summary();
     let noise = baseline_fit
         .rms
@@ -1335,8 +1352,10 @@ pub fn diagnose_with(
         final_initial,
         final_report: Some(FitReport {
             pot_values: patched_values.unwrap_or(current.report.pot_values.clone()),
+            step_halving: step_halving.clone(),
             ..current.report
         }),
+        step_halving,
         baseline_report,
     })
 }

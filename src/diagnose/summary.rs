@@ -107,6 +107,10 @@ pub struct DiagnoseSummary {
     pub on_bound: Vec<super::OnBound>,
     /// Cautions (reciprocity, terms not demanded, pots on bounds).
     pub warnings: Vec<String>,
+    /// How far the final model's tuned pots move when the fits' RK4 step
+    /// is halved (shift in the pot's unit and against its standard
+    /// error); `null` when not computed.
+    pub step_halving: Option<crate::fit::StepHalving>,
     /// Wall time (s).
     pub wall_time_s: f64,
     /// How the records were decimated for the fits, and their RK4 step.
@@ -139,6 +143,13 @@ impl DiagnoseSummary {
             ("*.bic", "1"),
             ("*.chi2", "1"),
             ("wall_time_s", "s"),
+            ("step_halving.dt", "s"),
+            ("step_halving.half_dt", "s"),
+            ("step_halving.pots[].value", "pots.NAME (the element's name)"),
+            ("step_halving.pots[].shift", "pots.NAME (the element's name)"),
+            ("step_halving.pots[].stderr", "pots.NAME (the element's name)"),
+            ("step_halving.pots[].relative", "1"),
+            ("step_halving.pots[].shift_over_stderr", "1"),
         ] {
             u.insert(k.to_string(), v.to_string());
         }
@@ -192,6 +203,7 @@ impl DiagnoseSummary {
             baseline_terms: r.baseline_terms.clone(),
             on_bound: r.on_bound.clone(),
             warnings: r.warnings.clone(),
+            step_halving: r.step_halving.clone(),
             wall_time_s: r.wall_time_s,
             decimation: r.decimation.clone(),
             diagram_name: name.to_string(),
@@ -384,6 +396,11 @@ impl fmt::Display for DiagnoseSummary {
                         "not demanded by the records"
                     }
                 )?;
+            }
+        }
+        if let Some(h) = &r.step_halving {
+            for line in h.lines() {
+                writeln!(out, "{line}")?;
             }
         }
         for w in &r.warnings {

@@ -34,10 +34,13 @@
 //! trace of each record.
 
 pub mod decay;
+pub mod halving;
 pub mod initial;
 pub mod lm;
 pub mod robust;
 pub mod summary;
+
+pub use halving::{FitBasis, PotShift, StepHalving, step_halving};
 
 use crate::engine::program::COEF_PLUS_ONE;
 use crate::engine::{
@@ -389,6 +392,13 @@ pub struct FitReport {
     /// Every pot of the diagram after the fit (by pot index).
     #[serde(skip)]
     pub pot_values: Vec<f64>,
+    /// How far the pots move when the step is halved ([`step_halving`]);
+    /// `None` until it is computed (`seda fit` and `seda diagnose` do).
+    pub step_halving: Option<StepHalving>,
+    /// What [`step_halving`] re-evaluates the optimum from (the Jacobian
+    /// of the standard errors, the parameters, the record setup).
+    #[serde(skip)]
+    pub basis: Option<std::sync::Arc<FitBasis>>,
 }
 
 impl FitReport {
@@ -1087,6 +1097,8 @@ pub fn fit(
             chi2_reduced.sqrt()
         ));
     }
+    // the samples the Jacobian's rows cover (the last stage's)
+    let o_used = problem.used.clone();
     // Per-channel RMS at the optimum.
     problem.used = records.iter().map(|r| r.channels[0].t.len()).collect();
     let pred = problem.predict(&u)?;
@@ -1131,6 +1143,17 @@ pub fn fit(
     }
     let pot_values = problem.pots_at(&u);
     let nt = tuned.len();
+    let basis = std::sync::Arc::new(FitBasis {
+        jacobian,
+        u: u.clone(),
+        scale: scale.clone(),
+        tuned: tuned.clone(),
+        ic_params: ic_params.clone(),
+        setups: problem.setups.clone(),
+        base: start.clone(),
+        dt,
+        used: o_used,
+    });
     Ok(FitReport {
         pots: (0..nt)
             .map(|j| FittedPot {
@@ -1155,6 +1178,8 @@ pub fn fit(
         warnings,
         whiteness,
         pot_values,
+        step_halving: None,
+        basis: Some(basis),
     })
 }
 

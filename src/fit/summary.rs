@@ -82,6 +82,10 @@ pub struct FitSummary {
     pub whiteness: super::robust::Whiteness,
     /// Cautions.
     pub warnings: Vec<String>,
+    /// How far the tuned pots move when the RK4 step is halved (shift in
+    /// each pot's unit, and against its standard error;
+    /// [`super::halving`]); `null` when not computed.
+    pub step_halving: Option<super::StepHalving>,
     /// Wall time of the fit (s).
     pub wall_time_s: f64,
     /// The diagram's name (for the table).
@@ -118,6 +122,13 @@ impl FitSummary {
             ("chi2_reduced", "1"),
             ("correlation", "1"),
             ("wall_time_s", "s"),
+            ("step_halving.dt", "s"),
+            ("step_halving.half_dt", "s"),
+            ("step_halving.pots[].value", "pots.NAME (the element's name)"),
+            ("step_halving.pots[].shift", "pots.NAME (the element's name)"),
+            ("step_halving.pots[].stderr", "pots.NAME (the element's name)"),
+            ("step_halving.pots[].relative", "1"),
+            ("step_halving.pots[].shift_over_stderr", "1"),
         ] {
             u.insert(k.to_string(), v.to_string());
         }
@@ -185,6 +196,7 @@ impl FitSummary {
             residual_white: report.whiteness.white,
             whiteness: report.whiteness.clone(),
             warnings: report.warnings.clone(),
+            step_halving: report.step_halving.clone(),
             wall_time_s: report.wall_time_s,
             diagram_name: program.name.clone(),
             records: records.to_vec(),
@@ -396,6 +408,11 @@ impl fmt::Display for FitSummary {
                 f,
                 "  the residual is not white (lag-1 autocorrelation up to {worst:.3}, beyond 3/√n: the model misses something, or the noise is coloured): use the larger of the nominal and the robust standard errors"
             )?;
+        }
+        if let Some(h) = &r.step_halving {
+            for line in h.lines() {
+                writeln!(f, "  {line}")?;
+            }
         }
         write!(f, "  χ²_red = {:.4} ({})", r.chi2_reduced, r.reason)
     }
