@@ -799,6 +799,8 @@ fn crossings(v: &[f64], level: f64) -> usize {
 /// The largest step ≤ `dt` that divides `sample` in a round number of
 /// steps (1, 2, 4, 5, 8 × 10ᵏ); `sample` itself when `dt` ≥ `sample`.
 pub fn divides_sample(dt: f64, sample: f64) -> f64 {
+    // sample / n to 12 significant digits (0.00015, not 0.00015000000000000001)
+    let tidy = |v: f64| format!("{v:.11e}").parse::<f64>().unwrap_or(v);
     if dt >= sample {
         return sample;
     }
@@ -808,7 +810,7 @@ pub fn divides_sample(dt: f64, sample: f64) -> f64 {
         for m in [1.0, 2.0, 2.5, 4.0, 5.0, 8.0] {
             let n = m * decade;
             if n.fract() == 0.0 && n >= need * (1.0 - 1e-12) {
-                return sample / n;
+                return tidy(sample / n);
             }
         }
         decade *= 10.0;
@@ -1125,8 +1127,9 @@ mod tests {
 
     #[test]
     fn divides_the_sample_interval() {
-        assert_eq!(divides_sample(0.0013, 0.005), 0.005 / 4.0);
-        assert_eq!(divides_sample(0.003, 0.005), 0.005 / 2.0);
+        assert_eq!(divides_sample(0.0013, 0.005), 0.00125);
+        assert_eq!(divides_sample(0.003, 0.005), 0.0025);
+        assert_eq!(divides_sample(1.7e-4, 0.003), 0.00015);
         assert_eq!(divides_sample(0.02, 0.005), 0.005);
         assert_eq!(divides_sample(0.001, 0.01), 0.001);
         assert!((divides_sample(0.00035, 0.01) - 0.00025).abs() < 1e-15);

@@ -39,6 +39,9 @@ pub struct BenchArgs {
     /// With --diagnose: fit every sample at the diagram's RK4 step (no decimation).
     #[arg(long, requires = "diagnose")]
     full_rate: bool,
+    /// Time `seda check --accuracy` of the diagram over its own run instead (Richardson runs at dt, dt/2, dt/4, the Jacobians and the Dopri5 reference; best of --repeats; floor 0.2 s for hallberg_complete.yaml).
+    #[arg(long)]
+    accuracy: bool,
     /// Print the timings as JSON on stdout instead of text.
     #[arg(long)]
     json: bool,
@@ -63,6 +66,9 @@ pub fn bench(a: &BenchArgs) -> Result<(), Failure> {
     }
     if a.diagnose {
         return bench_diagnose(a);
+    }
+    if a.accuracy {
+        return bench_accuracy(a);
     }
     let program = load(&a.diagram)?;
     if a.fit {
@@ -148,6 +154,69 @@ fn bench_diagnose(a: &BenchArgs) -> Result<(), Failure> {
         );
     } else {
         out!("{r}");
+    }
+    Ok(())
+}
+
+/// `seda bench --accuracy --json`.
+#[derive(serde::Serialize)]
+struct AccuracyBench {
+    diagram: String,
+    dt: f64,
+    t_end: f64,
+    best_wall_time_s: f64,
+    floor_s: f64,
+    within_floor: bool,
+    suggested_dt: Option<f64>,
+}
+
+/// The floor of `seda bench --accuracy` (s): issue 17's speed goal.
+const ACCURACY_FLOOR_S: f64 = 0.2;
+
+/// `seda bench --accuracy`: the step-size check of the diagram over its
+/// own run, best of `--repeats`.
+fn bench_accuracy(a: &BenchArgs) -> Result<(), Failure> {
+    let program = load(&a.diagram)?;
+    let values = seda::pots::values(&program, &a.pots.sources(), &[])?;
+    let x0 = Machine::new(&program, values.clone())?.initial_state();
+    let opts = seda::accuracy::AccuracyOptions::default();
+    let mut best = f64::INFINITY;
+    let mut report = None;
+    for _ in 0..a.repeats {
+        let clock = Instant::now();
+        let r = seda::accuracy::check(&program, &values, &x0, &program.run, &opts)
+            .map_err(Failure::classified)?;
+        best = best.min(clock.elapsed().as_secs_f64());
+        report = Some(r);
+    }
+    let r = AccuracyBench {
+        diagram: a.diagram.display().to_string(),
+        dt: program.run.dt,
+        t_end: program.run.t_end,
+        best_wall_time_s: best,
+        floor_s: ACCURACY_FLOOR_S,
+        within_floor: best < ACCURACY_FLOOR_S,
+        suggested_dt: report.and_then(|r| r.suggested_dt),
+    };
+    if a.json {
+        super::print_document(
+            seda::json::schema::BENCH,
+            seda::json::units([("*_s", "s"), ("dt", "s"), ("t_end", "s"), ("suggested_dt", "s")]),
+            &r,
+            &[],
+            false,
+        );
+    } else {
+        out!(
+            "{}: step-size check (RK4 at dt = {} s, dt/2, dt/4 over t_end = {} s, Jacobians, Dopri5 reference) in {:.4} s (best of {}; floor {} s: {})",
+            r.diagram,
+            r.dt,
+            r.t_end,
+            r.best_wall_time_s,
+            a.repeats,
+            ACCURACY_FLOOR_S,
+            if r.within_floor { "met" } else { "NOT met" }
+        );
     }
     Ok(())
 }

@@ -16,6 +16,8 @@
 mod common;
 mod svg;
 
+/// The step-size check and the step halving of fits against known answers.
+mod accuracy;
 /// The table, record-playback and limiter blocks against known solutions;
 /// scaling with every coefficient settable.
 mod blocks;
