@@ -502,7 +502,13 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
-        .fold(0.0, |m: f64, d| if d.is_nan() || m.is_nan() { f64::NAN } else { m.max(d) })
+        .fold(0.0, |m: f64, d| {
+            if d.is_nan() || m.is_nan() {
+                f64::NAN
+            } else {
+                m.max(d)
+            }
+        })
 }
 
 /// (min, max) of a column.
@@ -619,7 +625,9 @@ pub fn check(
             let v: Vec<f64> = t1.values[*col].iter().map(|x| sgn * x).collect();
             let switches = match limits {
                 None => crossings(&v, 0.0),
-                Some((lo, hi)) => crossings(&v, m.k[*lo as usize]) + crossings(&v, m.k[*hi as usize]),
+                Some((lo, hi)) => {
+                    crossings(&v, m.k[*lo as usize]) + crossings(&v, m.k[*hi as usize])
+                }
             };
             (switches > 0).then(|| Switching {
                 block: block.clone(),
@@ -632,13 +640,12 @@ pub fn check(
     let mut forcing: Vec<Forcing> = Vec::new();
     for (col, block, kind) in &probes.trig {
         let v = &t1.values[*col];
-        let omega = t1
-            .t
-            .windows(2)
-            .zip(v.windows(2))
-            .filter(|(t, _)| t[1] > t[0])
-            .map(|(t, v)| ((v[1] - v[0]) / (t[1] - t[0])).abs())
-            .fold(0.0, f64::max);
+        let omega =
+            t1.t.windows(2)
+                .zip(v.windows(2))
+                .filter(|(t, _)| t[1] > t[0])
+                .map(|(t, v)| ((v[1] - v[0]) / (t[1] - t[0])).abs())
+                .fold(0.0, f64::max);
         if omega > 0.0 {
             forcing.push(Forcing {
                 block: block.clone(),
@@ -683,8 +690,7 @@ pub fn check(
     let step_too_large = suggested_dt.is_some_and(|s| run.dt > s * (1.0 + 1e-9));
     if channels.iter().all(|c| c.max_dt.is_none()) {
         warnings.push(
-            "no channel's error is above rounding: the step sets no limit the check can see"
-                .into(),
+            "no channel's error is above rounding: the step sets no limit the check can see".into(),
         );
     }
     Ok(AccuracyReport {
@@ -889,7 +895,10 @@ fn stiffness(m: &mut Machine, probes: &Probes, t1: &Trace, dt: f64) -> Option<St
             continue;
         }
         let eig = jac.clone().complex_eigenvalues();
-        if let Some(l) = eig.iter().copied().max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        if let Some(l) = eig
+            .iter()
+            .copied()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
             && best.as_ref().is_none_or(|b| l.norm() > b.0)
         {
             best = Some((l.norm(), jac, l, t));
@@ -950,7 +959,11 @@ fn participation(jac: &nalgebra::DMatrix<f64>, lambda: nalgebra::Complex<f64>) -
     let a = jac.map(|x| Complex::new(x, 0.0));
     let right = vector(a.clone())?;
     let left = vector(a.transpose())?;
-    let p: Vec<f64> = right.iter().zip(left.iter()).map(|(v, w)| (v * w).norm()).collect();
+    let p: Vec<f64> = right
+        .iter()
+        .zip(left.iter())
+        .map(|(v, w)| (v * w).norm())
+        .collect();
     let sum: f64 = p.iter().sum();
     (sum.is_finite() && sum > 0.0).then(|| p.iter().map(|x| x / sum).collect())
 }
@@ -995,7 +1008,11 @@ fn limiting(
                 s.kind,
                 s.switches,
                 s.input,
-                if s.kind == "limiter" { "a limit" } else { "zero" },
+                if s.kind == "limiter" {
+                    "a limit"
+                } else {
+                    "zero"
+                },
                 worst.name
             ),
         };
@@ -1153,15 +1170,45 @@ mod tests {
     #[test]
     fn constant_and_rounding_channels() {
         let mut w = Vec::new();
-        let c = channel_accuracy("c", "m", [&[1.0, 1.0], &[1.0, 1.0], &[1.0, 1.0]], 0.0, 0.0, 0.01, 100, 1e-4, &mut w);
+        let c = channel_accuracy(
+            "c",
+            "m",
+            [&[1.0, 1.0], &[1.0, 1.0], &[1.0, 1.0]],
+            0.0,
+            0.0,
+            0.01,
+            100,
+            1e-4,
+            &mut w,
+        );
         assert_eq!(c.estimate, Estimate::Constant);
         assert_eq!(c.relative, None);
         assert_eq!(c.max_dt, None);
-        let r = channel_accuracy("r", "m", [&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0]], 1e-17, 0.0, 0.01, 100, 1e-4, &mut w);
+        let r = channel_accuracy(
+            "r",
+            "m",
+            [&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0]],
+            1e-17,
+            0.0,
+            0.01,
+            100,
+            1e-4,
+            &mut w,
+        );
         assert_eq!(r.estimate, Estimate::BelowRounding);
         assert_eq!(r.max_dt, None);
         // order 4 exactly: error 16/15 d1, and max_dt from it
-        let q = channel_accuracy("q", "m", [&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0]], 1.6e-3, 1e-4, 0.01, 100, 1e-4, &mut w);
+        let q = channel_accuracy(
+            "q",
+            "m",
+            [&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0]],
+            1.6e-3,
+            1e-4,
+            0.01,
+            100,
+            1e-4,
+            &mut w,
+        );
         assert_eq!(q.estimate, Estimate::Richardson);
         assert!((q.order.unwrap() - 4.0).abs() < 1e-12);
         assert!((q.error - 1.6e-3 * 16.0 / 15.0).abs() < 1e-15);

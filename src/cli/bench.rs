@@ -201,7 +201,12 @@ fn bench_accuracy(a: &BenchArgs) -> Result<(), Failure> {
     if a.json {
         super::print_document(
             seda::json::schema::BENCH,
-            seda::json::units([("*_s", "s"), ("dt", "s"), ("t_end", "s"), ("suggested_dt", "s")]),
+            seda::json::units([
+                ("*_s", "s"),
+                ("dt", "s"),
+                ("t_end", "s"),
+                ("suggested_dt", "s"),
+            ]),
             &r,
             &[],
             false,

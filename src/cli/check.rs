@@ -21,13 +21,30 @@ pub struct CheckArgs {
     #[arg(long)]
     accuracy: bool,
     /// With --accuracy: tolerated error of every channel, a fraction of its range (max − min over the run), in (0, 1).
-    #[arg(long, default_value_t = 1e-4, requires = "accuracy", allow_hyphen_values = true, value_name = "REL")]
+    #[arg(
+        long,
+        default_value_t = 1e-4,
+        requires = "accuracy",
+        allow_hyphen_values = true,
+        value_name = "REL"
+    )]
     tol: f64,
     /// With --accuracy: the RK4 step to check (s), instead of the diagram's run.dt.
-    #[arg(long, requires = "accuracy", allow_hyphen_values = true, value_name = "S")]
+    #[arg(
+        long,
+        requires = "accuracy",
+        allow_hyphen_values = true,
+        value_name = "S"
+    )]
     dt: Option<f64>,
     /// With --accuracy: relative tolerance per step of the adaptive Dopri5 reference the run is compared with (atol 1e-12 in the states' units).
-    #[arg(long, default_value_t = 1e-10, requires = "accuracy", allow_hyphen_values = true, value_name = "REL")]
+    #[arg(
+        long,
+        default_value_t = 1e-10,
+        requires = "accuracy",
+        allow_hyphen_values = true,
+        value_name = "REL"
+    )]
     rtol: f64,
     /// With --accuracy: no Dopri5 reference run (Richardson only).
     #[arg(long, requires = "accuracy")]
@@ -95,12 +112,19 @@ fn accuracy(a: &CheckArgs) -> Result<(), Failure> {
             ..seda::accuracy::REFERENCE
         }),
     };
-    let report = seda::accuracy::check(&program, &values, &x0, &run, &opts).map_err(|e| match e {
-        seda::accuracy::AccuracyError::Engine(e) => e.into(),
-        other => Failure::classified(other),
-    })?;
+    let report =
+        seda::accuracy::check(&program, &values, &x0, &run, &opts).map_err(|e| match e {
+            seda::accuracy::AccuracyError::Engine(e) => e.into(),
+            other => Failure::classified(other),
+        })?;
     if a.json {
-        super::print_document(seda::json::schema::ACCURACY, report.units(), &report, &[], false);
+        super::print_document(
+            seda::json::schema::ACCURACY,
+            report.units(),
+            &report,
+            &[],
+            false,
+        );
         if report.step_too_large
             && let Some(s) = report.suggested_dt
         {

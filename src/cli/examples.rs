@@ -9,7 +9,8 @@ pub const CHECK: &str = "\
 Examples (from the repository root):
   seda check diagrams/hallberg_complete.yaml
   seda check diagrams/hallberg_complete.yaml --pots diagrams/pots/test2.yaml
-  seda check diagrams/roll_decay.yaml --set omega0=2.5 --set beta=0";
+  seda check diagrams/roll_decay.yaml --set omega0=2.5 --set beta=0
+  seda check tests/data/concealed/truth.yaml --accuracy --dt 0.005 --tol 1e-4";
 
 pub const RUN: &str = "\
 --out writes the trace (CSV: t [s], then one column per recorder channel).

@@ -16,7 +16,7 @@
 //! biased by about −Δp · 2ᵖ/(2ᵖ − 1) (p the order: 4 for a smooth model,
 //! 1 where a `sign` switches inside steps, so −16/15 Δp to −2 Δp).
 
-use super::{FitReport, Problem, RecordSetup, IcParam};
+use super::{FitReport, IcParam, Problem, RecordSetup};
 use crate::engine::Program;
 use crate::record::Trimmed;
 use serde::Serialize;
@@ -146,10 +146,8 @@ pub fn step_halving(
     if j.nrows() != r_dt.len() || r_half.len() != r_dt.len() {
         return Ok(None);
     }
-    let dr = nalgebra::DVector::from_iterator(
-        r_dt.len(),
-        r_half.iter().zip(&r_dt).map(|(h, d)| h - d),
-    );
+    let dr =
+        nalgebra::DVector::from_iterator(r_dt.len(), r_half.iter().zip(&r_dt).map(|(h, d)| h - d));
     let Some(inv) = (j.transpose() * j).try_inverse() else {
         return Ok(None);
     };

@@ -46,15 +46,16 @@ fn richardson_matches_the_damped_oscillators_true_error_and_order_4() {
         let x_init = m.initial_state();
         let tr = simulate(&mut m, &x_init, &run).unwrap();
         let x = tr.channel("x").unwrap();
-        let truth = tr
-            .t
-            .iter()
-            .zip(x)
-            .map(|(t, v)| {
-                let e = x0 * (-zeta * w0 * t).exp() * ((wd * t).cos() + zeta * w0 / wd * (wd * t).sin());
-                (v - e).abs()
-            })
-            .fold(0.0, f64::max);
+        let truth =
+            tr.t.iter()
+                .zip(x)
+                .map(|(t, v)| {
+                    let e = x0
+                        * (-zeta * w0 * t).exp()
+                        * ((wd * t).cos() + zeta * w0 / wd * (wd * t).sin());
+                    (v - e).abs()
+                })
+                .fold(0.0, f64::max);
         let c = &r.channels[0];
         assert_eq!(c.name, "x");
         assert_eq!(c.estimate, Estimate::Richardson);
@@ -75,7 +76,10 @@ fn richardson_matches_the_damped_oscillators_true_error_and_order_4() {
     let r = checked(&p, 0.05, 0.05, 1e-4);
     assert!(r.step_too_large);
     let s = r.suggested_dt.unwrap();
-    assert!(s < 0.05 && (0.05 / s - (0.05 / s).round()).abs() < 1e-9, "{s}");
+    assert!(
+        s < 0.05 && (0.05 / s - (0.05 / s).round()).abs() < 1e-9,
+        "{s}"
+    );
 }
 
 #[test]
@@ -83,7 +87,12 @@ fn a_sign_block_is_the_limit_with_order_near_1() {
     // the concealed friction: fc_z sign(z') in heave
     let p = load("tests/data/concealed/truth.yaml");
     let r = checked(&p, 0.005, 0.005, 1e-4);
-    assert_eq!(r.limiting.kind, LimitKind::Switching, "{}", r.limiting.reason);
+    assert_eq!(
+        r.limiting.kind,
+        LimitKind::Switching,
+        "{}",
+        r.limiting.reason
+    );
     assert_eq!(r.limiting.blocks, ["zd_sign"]);
     assert_eq!(r.switching[0].input, "zd");
     assert!(r.switching[0].switches >= 4);
@@ -97,7 +106,11 @@ fn a_sign_block_is_the_limit_with_order_near_1() {
     // and the Dopri5 reference, which steps to each switch, agrees with
     // Richardson's first-order estimate within 20 %
     let vs = z.vs_reference.unwrap();
-    assert!((vs / z.error - 1.0).abs() < 0.2, "{vs:e} against {:e}", z.error);
+    assert!(
+        (vs / z.error - 1.0).abs() < 0.2,
+        "{vs:e} against {:e}",
+        z.error
+    );
 }
 
 #[test]
@@ -107,7 +120,10 @@ fn a_stiff_lag_is_named_and_the_suggested_step_meets_the_tolerance() {
     let r = checked(&p, p.run.dt, p.run.sample, tol);
     assert_eq!(r.limiting.kind, LimitKind::StiffLoop);
     let s = r.stiffness.as_ref().unwrap();
-    assert!((s.lambda_re + 800.0).abs() < 1.0 && s.lambda_im.abs() < 1e-6, "{s:?}");
+    assert!(
+        (s.lambda_re + 800.0).abs() < 1.0 && s.lambda_im.abs() < 1e-6,
+        "{s:?}"
+    );
     assert!((s.lambda_dt - 2.4).abs() < 0.01);
     assert_eq!(s.integrators[0].integrator, "y");
     assert!(s.integrators[0].factor > 0.99);
@@ -132,7 +148,12 @@ fn a_stiff_lag_is_named_and_the_suggested_step_meets_the_tolerance() {
             .zip(&fine.values[c])
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
-        assert!(err < tol * ch.range, "{}: {err:e} of {:e}", ch.name, ch.range);
+        assert!(
+            err < tol * ch.range,
+            "{}: {err:e} of {:e}",
+            ch.name,
+            ch.range
+        );
     }
 }
 
@@ -157,7 +178,10 @@ fn a_constant_channel_and_errors_below_rounding_are_said_so() {
         ..p.run
     };
     let e = check(&p, &values, &[0.0], &run, &AccuracyOptions::default()).unwrap_err();
-    assert!(matches!(e, seda::accuracy::AccuracyError::TooShort { steps: 5, .. }), "{e}");
+    assert!(
+        matches!(e, seda::accuracy::AccuracyError::TooShort { steps: 5, .. }),
+        "{e}"
+    );
 }
 
 /// A record of a diagram's run, with noise, through CSV.
@@ -210,7 +234,9 @@ fn friction_shift(dt: f64) -> (f64, f64, f64) {
         })
         .collect();
     let options = FitOptions {
-        tune: ["a_z", "n_z", "fc_z", "a_t", "n_t"].map(String::from).to_vec(),
+        tune: ["a_z", "n_z", "fc_z", "a_t", "n_t"]
+            .map(String::from)
+            .to_vec(),
         dt: Some(dt),
         ..FitOptions::default()
     };
@@ -230,10 +256,16 @@ fn the_dry_friction_fit_reports_its_first_order_step_bias() {
     let (_, s1, _) = friction_shift(0.001);
     assert!((v5 + 0.4).abs() < 0.01, "{v5}");
     let rel = s5 / v5.abs();
-    assert!((1e-3..5e-3).contains(&rel), "shift {s5:e} ({rel:e} of the value)");
+    assert!(
+        (1e-3..5e-3).contains(&rel),
+        "shift {s5:e} ({rel:e} of the value)"
+    );
     assert!(r5 > 0.1 && r5 < 1.0, "{r5} σ");
     let ratio = s5 / s1;
-    assert!((2.5..10.0).contains(&ratio), "shift ratio 5 ms / 1 ms = {ratio}");
+    assert!(
+        (2.5..10.0).contains(&ratio),
+        "shift ratio 5 ms / 1 ms = {ratio}"
+    );
 }
 
 #[test]
@@ -247,7 +279,10 @@ fn check_accuracy_from_the_command_line() {
     assert!(j["channels"][0]["order"].as_f64().unwrap() > 3.7);
     let (code, out, _) = seda(&["check", d, "--accuracy", "--dt", "0.05"]);
     assert_eq!(code, 0, "a step too large is a finding, not a failure");
-    assert!(out.contains("WARNING: the step dt = 0.05 s is too large"), "{out}");
+    assert!(
+        out.contains("WARNING: the step dt = 0.05 s is too large"),
+        "{out}"
+    );
     let (code, out, _) = seda(&["check", d, "--accuracy"]);
     assert_eq!(code, 0);
     assert!(out.contains("dt = 0.001 s is fine"), "{out}");
@@ -256,7 +291,10 @@ fn check_accuracy_from_the_command_line() {
     let a = &r["accuracy"]["channels"][0];
     assert_eq!(a["channel"], "x");
     let rel = a["relative"].as_f64().unwrap();
-    assert!((rel / j["channels"][0]["relative"].as_f64().unwrap() - 1.0).abs() < 0.05, "{rel}");
+    assert!(
+        (rel / j["channels"][0]["relative"].as_f64().unwrap() - 1.0).abs() < 0.05,
+        "{rel}"
+    );
 }
 
 #[test]
