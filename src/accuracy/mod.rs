@@ -371,12 +371,27 @@ struct Probes {
     n_channels: usize,
     /// Column of each state.
     states: Vec<usize>,
-    /// (column of the input, block, kind, lo/hi coefficient indices, negate)
-    switches: Vec<(usize, String, String, Option<(u32, u32)>, bool, String)>,
+    switches: Vec<SwitchProbe>,
     /// (column of the argument, block, kind) of sin/cos of time.
     trig: Vec<(usize, String, String)>,
     /// (block, table index) of played-back records.
     playback: Vec<(String, u32)>,
+}
+
+/// A switching block's probe.
+struct SwitchProbe {
+    /// Column of its input in the probed trace.
+    col: usize,
+    /// The block.
+    block: String,
+    /// `sign`, `abs` or `limiter`.
+    kind: String,
+    /// A limiter's lo/hi coefficient indices.
+    limits: Option<(u32, u32)>,
+    /// Whether the input is taken with a sign reverser.
+    negate: bool,
+    /// The block feeding it.
+    input: String,
 }
 
 /// Every operation of the program, loop bodies included.
@@ -447,14 +462,14 @@ impl Probes {
                     negate,
                 } if !timed[input as usize] => {
                     let col = add(&mut p, input, "switch");
-                    switches.push((
+                    switches.push(SwitchProbe {
                         col,
-                        program.slot_name(out),
-                        f.name().to_string(),
-                        None,
+                        block: program.slot_name(out),
+                        kind: f.name().to_string(),
+                        limits: None,
                         negate,
-                        program.slot_name(input),
-                    ));
+                        input: program.slot_name(input),
+                    });
                 }
                 Op::Limit {
                     out,
@@ -464,14 +479,14 @@ impl Probes {
                     negate,
                 } if !timed[input as usize] => {
                     let col = add(&mut p, input, "switch");
-                    switches.push((
+                    switches.push(SwitchProbe {
                         col,
-                        program.slot_name(out),
-                        "limiter".into(),
-                        Some((lo, hi)),
+                        block: program.slot_name(out),
+                        kind: "limiter".into(),
+                        limits: Some((lo, hi)),
                         negate,
-                        program.slot_name(input),
-                    ));
+                        input: program.slot_name(input),
+                    });
                 }
                 Op::Func {
                     out,
@@ -620,19 +635,17 @@ pub fn check(
     let switching: Vec<Switching> = probes
         .switches
         .iter()
-        .filter_map(|(col, block, kind, limits, negate, input)| {
-            let sgn = if *negate { -1.0 } else { 1.0 };
-            let v: Vec<f64> = t1.values[*col].iter().map(|x| sgn * x).collect();
-            let switches = match limits {
+        .filter_map(|sp| {
+            let sgn = if sp.negate { -1.0 } else { 1.0 };
+            let v: Vec<f64> = t1.values[sp.col].iter().map(|x| sgn * x).collect();
+            let switches = match sp.limits {
                 None => crossings(&v, 0.0),
-                Some((lo, hi)) => {
-                    crossings(&v, m.k[*lo as usize]) + crossings(&v, m.k[*hi as usize])
-                }
+                Some((lo, hi)) => crossings(&v, m.k[lo as usize]) + crossings(&v, m.k[hi as usize]),
             };
             (switches > 0).then(|| Switching {
-                block: block.clone(),
-                kind: kind.clone(),
-                input: input.clone(),
+                block: sp.block.clone(),
+                kind: sp.kind.clone(),
+                input: sp.input.clone(),
                 switches,
             })
         })
