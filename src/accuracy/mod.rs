@@ -292,7 +292,9 @@ pub struct AccuracyReport {
     pub stiffness: Option<Stiffness>,
     /// Switching blocks whose input crosses its switch in the run.
     pub switching: Vec<Switching>,
-    /// Time-only sources (sin/cos of time, played-back records).
+    /// Time-only sources (sin/cos of time, played-back records); empty
+    /// when the derivatives do not depend on time (every forcing amplitude
+    /// zero).
     pub forcing: Vec<Forcing>,
     /// What limits the accuracy.
     pub limiting: Limiting,
@@ -687,6 +689,11 @@ pub fn check(
         }
     }
     forcing.sort_by(|a, b| b.per_step.total_cmp(&a.per_step));
+    // sources whose amplitude is zero (a pot F = 0) force nothing: when
+    // the derivatives do not depend on time at all, none is listed
+    if !forcing.is_empty() && !time_matters(&mut m, &probes, &t1, run) {
+        forcing.clear();
+    }
     let limiting = limiting(&channels, &stiffness, &switching, &forcing, run.dt);
 
     // the suggestion: the smallest per-channel limit, held below stability
@@ -837,6 +844,30 @@ pub fn divides_sample(dt: f64, sample: f64) -> f64 {
             return dt;
         }
     }
+}
+
+/// Whether the derivatives depend on time at fixed state anywhere among
+/// [`JACOBIAN_POINTS`] samples of the run (central differences in t).
+fn time_matters(m: &mut Machine, probes: &Probes, t1: &Trace, run: &RunSettings) -> bool {
+    let n = probes.states.len();
+    let k = t1.t.len();
+    if n == 0 || k == 0 {
+        return false;
+    }
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    let delta = 1e-3 * run.dt;
+    (0..JACOBIAN_POINTS).any(|q| {
+        let i = q * (k - 1) / (JACOBIAN_POINTS - 1).max(1);
+        let t = t1.t[i].max(delta);
+        let x: Vec<f64> = probes.states.iter().map(|&c| t1.values[c][i]).collect();
+        if m.derivatives(t + delta, &x, &mut a).is_err()
+            || m.derivatives(t - delta, &x, &mut b).is_err()
+        {
+            return true;
+        }
+        let size = a.iter().chain(&b).map(|v| v.abs()).fold(0.0, f64::max);
+        a.iter().zip(&b).any(|(p, q)| (p - q).abs() > 1e-12 * size)
+    })
 }
 
 /// The stiffest mode of the central-difference Jacobian at

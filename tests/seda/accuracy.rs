@@ -312,3 +312,19 @@ fn bad_tolerances_exit_2() {
     let (code, _, err) = seda(&["check", d, "--tol", "1e-3"]);
     assert_eq!(code, 2, "--tol without --accuracy: {err}");
 }
+
+#[test]
+fn fast_forcing_is_named_when_it_outpaces_the_dynamics() {
+    // x'' = −x + F sin(ω t), ω = 50 rad/s: ω dt = 0.5 at dt = 10 ms, while
+    // the oscillator's |λ| dt is 0.01
+    let src = "name: forced\nrun: {t_end: 4.0, dt: 0.01, sample: 0.01}\npots:\n  w: {value: 50.0}\n  F: {value: 1.0}\n  k: {value: -1.0}\nblocks:\n  - {id: time, kind: time}\n  - {id: wt, kind: pot, input: time, pot: w}\n  - {id: s, kind: function, fn: sin, input: wt}\n  - {id: f, kind: pot, input: s, pot: F}\n  - {id: r, kind: pot, input: x, pot: k}\n  - {id: a, kind: summer, inputs: [r, f]}\n  - {id: v, kind: integrator, input: a}\n  - {id: x, kind: integrator, input: v}\nrecorder:\n  - {signal: x, name: x, unit: m}\n";
+    let p = compile_str(src).unwrap();
+    let r = checked(&p, 0.01, 0.01, 1e-4);
+    assert_eq!(r.limiting.kind, LimitKind::Forcing, "{}", r.limiting.reason);
+    assert_eq!(r.limiting.blocks, ["s"]);
+    let f = &r.forcing[0];
+    assert!((f.omega.unwrap() - 50.0).abs() < 1e-6 && (f.per_step - 0.5).abs() < 1e-8);
+    // with F = 0 nothing forces: no source listed
+    let quiet = compile_str(&src.replace("F: {value: 1.0}", "F: {value: 0.0}")).unwrap();
+    assert!(checked(&quiet, 0.01, 0.01, 1e-4).forcing.is_empty());
+}
