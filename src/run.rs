@@ -30,6 +30,12 @@ pub struct RunSummary {
     pub t_end: f64,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
+    /// Richardson's estimate of the run's own step error (one more run at
+    /// dt/2, order 4 assumed; [`crate::accuracy::quick`]), per channel in
+    /// the channel's (displayed) unit; `None` when not asked for, and for
+    /// an adaptive (Dopri5) run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<crate::accuracy::RunAccuracy>,
     /// The integrator and what it did.
     pub integrator: IntegratorReport,
 }
@@ -86,6 +92,7 @@ impl RunSummary {
             steps_per_s: trace.steps as f64 / wall.max(1e-12),
             t_end: run.t_end,
             wall_time_s: wall,
+            accuracy: None,
             integrator: IntegratorReport::Rk4 { dt: run.dt },
         }
     }
@@ -104,6 +111,8 @@ impl RunSummary {
             ("channels[].max", "channels[].unit"),
             ("channels[].final_value", "channels[].unit"),
             ("channels[].period", "s"),
+            ("accuracy.channels[].error", "channels.CHANNEL"),
+            ("accuracy.channels[].relative", "1"),
             ("integrator.dt", "s"),
             ("integrator.h_max", "s"),
             ("integrator.atol", "the states' units"),

@@ -346,6 +346,20 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         }
     };
     let wall = start.elapsed().as_secs_f64();
+    // the fixed step's own error, of the noiseless run in the diagram's
+    // units (not for an adaptive run: it has no fixed step)
+    let mut accuracy = if a.json && adaptive.is_none() {
+        Some(
+            seda::accuracy::quick(&program, &machine.pots, &x0, &run, &trace).map_err(
+                |e| match e {
+                    seda::accuracy::AccuracyError::Engine(e) => e.into(),
+                    other => Failure::classified(other),
+                },
+            )?,
+        )
+    } else {
+        None
+    };
     if let Some(sigma) = a.noise {
         trace.add_noise(sigma, a.seed);
     }
@@ -398,7 +412,15 @@ pub fn run(a: &RunArgs) -> Result<(), Failure> {
         outputs.stage(plot, svg.as_bytes())?;
     }
     outputs.commit()?;
+    if let Some(acc) = &mut accuracy {
+        for &(c, f) in &converted {
+            if let Some(ch) = acc.channels.get_mut(c) {
+                ch.error *= f.abs();
+            }
+        }
+    }
     let mut summary = seda::run::RunSummary::new(&a.diagram, &program.name, &run, &trace, wall);
+    summary.accuracy = accuracy;
     if let (Some(opts), Some(stats)) = (&adaptive, stats) {
         summary = summary.dopri5(opts, stats);
     }

@@ -20,6 +20,9 @@ mod svg;
 /// Coulomb-damped oscillators, the pendulum, Hallberg's complete diagram
 /// (docs/validation.md, "Integrator accuracy against closed forms").
 mod accuracy;
+/// The step-size check (`seda check --accuracy`) and the step halving of
+/// fits against known answers.
+mod step_check;
 /// The table, record-playback and limiter blocks against known solutions;
 /// scaling with every coefficient settable.
 mod blocks;
