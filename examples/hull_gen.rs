@@ -261,6 +261,7 @@ fn canada_hull(p: &Shape) -> Hull {
         kyy: 0.9,
         speed: 0.0,
         stations,
+        roll: Default::default(),
         warnings: vec![],
     }
 }

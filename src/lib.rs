@@ -117,6 +117,7 @@ pub mod output;
 pub mod plot;
 pub mod pots;
 pub mod record;
+pub mod roll;
 pub mod run;
 pub mod scale;
 pub mod source;

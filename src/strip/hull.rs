@@ -164,9 +164,56 @@ pub struct Hull {
     pub speed: f64,
     /// Stations, aft to forward (x increasing).
     pub stations: Vec<HullStation>,
+    /// What roll needs beyond the rest (the hull file's optional `roll:`
+    /// block and the stations' `bilge_radius`): empty by default.
+    pub roll: RollProperties,
     /// Findings about the file that do not stop its use (poor close fits,
     /// a hull that would not float at its draught with its mass, …).
     pub warnings: Vec<crate::source::Diagnostic>,
+}
+
+/// The roll properties of a [`Hull`] (hull file `roll:`, all optional;
+/// `diagrams/hulls/README.md`). SI: m, m².
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
+pub struct RollProperties {
+    /// Roll radius of gyration about the CG, k_xx (m): for the roll
+    /// inertia and the natural roll frequency.
+    pub kxx: Option<f64>,
+    /// A pair of bilge keels (one each side), if fitted.
+    pub bilge_keels: Option<BilgeKeels>,
+    /// Bilge radius R per station (m), in the order of `stations`; `None`
+    /// where the file gives none (Ikeda's R from the area coefficient,
+    /// seed 001 eq. 2.32, is used there).
+    pub bilge_radius: Vec<Option<f64>>,
+    /// Lateral appendages (skeg, rudder), if given.
+    pub appendages: Vec<Appendage>,
+}
+
+/// A pair of bilge keels (seed 001 §2.2.5.1), m.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct BilgeKeels {
+    /// Length along the hull (m).
+    pub length: f64,
+    /// Breadth (height normal to the hull) b_BK (m).
+    pub breadth: f64,
+    /// x of the keels' middle, from the AP (m).
+    pub x_mid: f64,
+    /// Girth position: distance along the section contour from the keel
+    /// centre line to the bilge keel's root (m), if given. Ikeda's method
+    /// places the keels at the middle of the bilge arc; a given girth is
+    /// checked against that (see `crate::roll`).
+    pub girth: Option<f64>,
+}
+
+/// A lateral appendage as its lateral (profile) area.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Appendage {
+    /// `skeg` or `rudder`.
+    pub kind: String,
+    /// Lateral area (m²).
+    pub area: f64,
+    /// x of its centre from the AP (m).
+    pub x: f64,
 }
 
 /// One station of a [`Hull`].

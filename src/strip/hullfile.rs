@@ -709,6 +709,7 @@ fn read_hull(ctx: &mut Ctx, root: &SNode) -> Option<Hull> {
         kyy,
         speed,
         stations,
+        roll: Default::default(),
         warnings: Vec::new(),
     };
     // mass properties that come from the hull: first with the CG at the

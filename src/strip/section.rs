@@ -467,8 +467,11 @@ impl Mapping {
 }
 
 /// a1, a3 of the Lewis form with B/2T = h and area coefficient σ (the
-/// standard closed form; `None` where the square root is imaginary).
-fn lewis_coefficients(h: f64, sigma: f64) -> Option<(f64, f64)> {
+/// standard closed form; `None` where the square root is imaginary). The
+/// form may loop (see [`Mapping::is_regular`]); [`Mapping::lewis`] refuses
+/// those, Ikeda's roll-damping formulas (`crate::roll`) use the
+/// coefficients themselves.
+pub fn lewis_coefficients(h: f64, sigma: f64) -> Option<(f64, f64)> {
     let r = (h - 1.0) / (h + 1.0);
     let c1 = (3.0 + 4.0 * sigma / PI) + (1.0 - 4.0 * sigma / PI) * r * r;
     let disc = 9.0 - 2.0 * c1;
