@@ -440,7 +440,14 @@ pub fn bilge_keel_section(
 /// V_R = √(V² + u²), L_BK = π ρ α V_R² b_BK²/2 (one keel),
 /// B44BKL = 2 L_BK l1/(φa ω). 0 at V = 0 (the zero-speed flow round the
 /// keels is the normal-force component). Returns (B44BKL, α).
-pub fn bilge_keel_lift(rho: f64, speed: f64, l1: f64, b_bk: f64, omega: f64, phi_a: f64) -> (f64, f64) {
+pub fn bilge_keel_lift(
+    rho: f64,
+    speed: f64,
+    l1: f64,
+    b_bk: f64,
+    omega: f64,
+    phi_a: f64,
+) -> (f64, f64) {
     if speed <= 0.0 {
         return (0.0, 0.0);
     }
@@ -504,7 +511,9 @@ mod tests {
             for psi in [0.0, 0.3, 0.8, 1.2, 1.5] {
                 let dx = (1.0 + a1) * f64::cos(psi) - 3.0 * a3 * f64::cos(3.0 * psi);
                 let dy = -(1.0 - a1) * f64::sin(psi) - 3.0 * a3 * f64::sin(3.0 * psi);
-                let h: f64 = 1.0 + a1 * a1 + 9.0 * a3 * a3
+                let h: f64 = 1.0
+                    + a1 * a1
+                    + 9.0 * a3 * a3
                     + 2.0 * a1 * (1.0 - 3.0 * a3) * f64::cos(2.0 * psi)
                     - 6.0 * a3 * f64::cos(4.0 * psi);
                 assert!((dx * dx + dy * dy - h).abs() < 1e-12, "{a1} {a3} {psi}");

@@ -380,9 +380,8 @@ fn prepare(hull: &Hull, c: &RollCondition) -> Result<Prepared, RollError> {
                 "a very flat sharp-cornered section (H0 = {h0:.3}, σ = {sigma:.3}): the barge formula eq. 2.22 replaces eq. 2.19"
             )));
         }
-        let (_, n44) = wave::section_roll(map, omega, rho, g, og).map_err(|source| {
-            RollError::Section { x: st.x, source }
-        })?;
+        let (_, n44) = wave::section_roll(map, omega, rho, g, og)
+            .map_err(|source| RollError::Section { x: st.x, source })?;
         wave.push(n44);
         secs.push(Some(Prep {
             sec,
@@ -519,8 +518,7 @@ impl Prepared {
         let friction = components::friction_zero_speed(&fi).b44f0
             * components::friction_speed_factor(omega, self.lpp, self.speed);
         let c = Components {
-            wave: self.wave0
-                * components::wave_speed_factor(omega, fi.draught, self.speed, self.g),
+            wave: self.wave0 * components::wave_speed_factor(omega, fi.draught, self.speed, self.g),
             lift: self.lift,
             friction,
             eddy: eddy0 * components::eddy_speed_factor(omega, self.lpp, self.speed),

@@ -34,7 +34,7 @@ use serde_saphyr::{Location, Spanned};
 use std::fmt;
 use std::path::Path;
 
-pub use super::hull::{Hull, HullStation};
+pub use super::hull::{Appendage, BilgeKeels, Hull, HullStation, RollProperties};
 
 /// Default water density (kg/m³): fresh water, as in a towing tank.
 pub const DEFAULT_DENSITY: f64 = 1000.0;
@@ -73,9 +73,13 @@ const TOP_KEYS: &[&str] = &[
     "close_fit_terms",
     "offsets",
     "coefficients",
+    "roll",
 ];
-const OFFSET_KEYS: &[&str] = &["x", "station", "points"];
-const COEFF_KEYS: &[&str] = &["x", "station", "half_breadth", "a"];
+const OFFSET_KEYS: &[&str] = &["x", "station", "points", "bilge_radius"];
+const COEFF_KEYS: &[&str] = &["x", "station", "half_breadth", "a", "bilge_radius"];
+const ROLL_KEYS: &[&str] = &["kxx", "kxx_over_beam", "bilge_keels", "appendages"];
+const KEEL_KEYS: &[&str] = &["length", "breadth", "x_mid", "girth"];
+const APPENDAGE_KEYS: &[&str] = &["kind", "area", "x"];
 const SPEED_KEYS: &[&str] = &["v", "fn"];
 const FORMAT_DOC: &str = "diagrams/hulls/README.md";
 
@@ -324,6 +328,8 @@ struct StationInput {
     at: StationAt,
     loc: Location,
     section: SectionInput,
+    /// `bilge_radius` (m), for roll damping.
+    bilge_radius: Option<f64>,
 }
 
 /// Read, validate and build a hull file.
@@ -587,6 +593,10 @@ fn read_hull(ctx: &mut Ctx, root: &SNode) -> Option<Hull> {
         }
     };
     let stations_in = stations_in?;
+    let roll_in = match f.get("roll") {
+        Some(n) => read_roll(ctx, n),
+        None => Some(RollInput::default()),
+    };
 
     // station positions
     let mut xs = Vec::with_capacity(stations_in.len());
@@ -658,7 +668,7 @@ fn read_hull(ctx: &mut Ctx, root: &SNode) -> Option<Hull> {
     else {
         return None;
     };
-    let (Some(speed), Some(terms)) = (speed, terms) else {
+    let (Some(speed), Some(terms), Some(roll_in)) = (speed, terms, roll_in) else {
         return None;
     };
     if ctx.diags.has_errors() {
@@ -712,6 +722,7 @@ fn read_hull(ctx: &mut Ctx, root: &SNode) -> Option<Hull> {
         roll: Default::default(),
         warnings: Vec::new(),
     };
+    hull.roll = finish_roll(ctx, roll_in, &stations_in, &hull, &xs)?;
     // mass properties that come from the hull: first with the CG at the
     // mid-station, to find ∇ and the LCB
     let (lcg_value, lcg_loc) = match lcg {
@@ -796,6 +807,248 @@ fn read_hull(ctx: &mut Ctx, root: &SNode) -> Option<Hull> {
         );
     }
     Some(hull)
+}
+
+/// The `roll:` block as read, before the positions are checked against
+/// the stations.
+#[derive(Default)]
+struct RollInput {
+    kxx: Option<f64>,
+    kxx_over_beam: Option<(f64, Location)>,
+    keels: Option<(BilgeKeels, Location)>,
+    appendages: Vec<(Appendage, Location)>,
+}
+
+fn read_roll(ctx: &mut Ctx, n: &SNode) -> Option<RollInput> {
+    let f = ctx.fields(n, ROLL_KEYS, "`roll`")?;
+    let mut out = RollInput::default();
+    let mut ok = true;
+    match (f.get("kxx"), f.get("kxx_over_beam")) {
+        (Some(_), Some(_)) => {
+            ctx.error(
+                &f.key_loc("kxx_over_beam"),
+                "both `kxx` and `kxx_over_beam` are given in `roll`",
+                "give one: `kxx: <m>` or `kxx_over_beam: <ratio>` (0.35–0.45 is usual)",
+            );
+            ok = false;
+        }
+        (Some(v), None) => match ctx.positive(v, "roll.kxx", "m", false) {
+            Some(k) => out.kxx = Some(k),
+            None => ok = false,
+        },
+        (None, Some(v)) => match ctx.positive(v, "roll.kxx_over_beam", "a ratio", false) {
+            Some(k) => out.kxx_over_beam = Some((k, v.referenced)),
+            None => ok = false,
+        },
+        (None, None) => {}
+    }
+    if let Some(k) = f.get("bilge_keels") {
+        match ctx.fields(k, KEEL_KEYS, "`roll.bilge_keels`") {
+            Some(kf) => {
+                let need = |ctx: &mut Ctx, key: &str, what: &str| -> Option<f64> {
+                    match kf.get(key) {
+                        Some(v) => ctx.positive(v, what, "m", false),
+                        None => {
+                            ctx.error(
+                                &kf.loc,
+                                format!("missing `{key}` in `roll.bilge_keels`"),
+                                format!("add `{key}: <m>`; the keels need length, breadth and x_mid; see {FORMAT_DOC}"),
+                            );
+                            None
+                        }
+                    }
+                };
+                let length = need(ctx, "length", "roll.bilge_keels.length");
+                let breadth = need(ctx, "breadth", "roll.bilge_keels.breadth");
+                let x_mid = match kf.get("x_mid") {
+                    Some(v) => ctx.number(v, "roll.bilge_keels.x_mid", "m from the AP"),
+                    None => {
+                        ctx.error(
+                            &kf.loc,
+                            "missing `x_mid` in `roll.bilge_keels`",
+                            "add `x_mid: <m from the AP>`, the middle of the keels",
+                        );
+                        None
+                    }
+                };
+                let girth = match kf.get("girth") {
+                    Some(v) => match ctx.positive(v, "roll.bilge_keels.girth", "m", false) {
+                        Some(g) => Some(Some(g)),
+                        None => None,
+                    },
+                    None => Some(None),
+                };
+                match (length, breadth, x_mid, girth) {
+                    (Some(length), Some(breadth), Some(x_mid), Some(girth)) => {
+                        out.keels = Some((
+                            BilgeKeels {
+                                length,
+                                breadth,
+                                x_mid,
+                                girth,
+                            },
+                            k.referenced,
+                        ))
+                    }
+                    _ => ok = false,
+                }
+            }
+            None => ok = false,
+        }
+    }
+    if let Some(a) = f.get("appendages") {
+        let Node::Seq(items) = &a.value else {
+            ctx.error(
+                &a.referenced,
+                format!("`roll.appendages` must be a list, found {}", a.value.kind()),
+                "write each appendage as `- {kind: skeg, area: <m²>, x: <m from the AP>}`",
+            );
+            return None;
+        };
+        for item in items {
+            let Some(af) = ctx.fields(item, APPENDAGE_KEYS, "an appendage") else {
+                ok = false;
+                continue;
+            };
+            let kind = match af.get("kind").map(|k| &k.value) {
+                Some(Node::Str(s)) if s.trim() == "skeg" || s.trim() == "rudder" => {
+                    Some(s.trim().to_string())
+                }
+                Some(_) => {
+                    ctx.error(
+                        &af.key_loc("kind"),
+                        "an appendage's `kind` must be `skeg` or `rudder`",
+                        "write `kind: skeg` or `kind: rudder`",
+                    );
+                    None
+                }
+                None => {
+                    ctx.error(
+                        &af.loc,
+                        "the appendage has no `kind`",
+                        "add `kind: skeg` or `kind: rudder`",
+                    );
+                    None
+                }
+            };
+            let area = match af.get("area") {
+                Some(v) => ctx.positive(v, "appendage area", "m²", false),
+                None => {
+                    ctx.error(
+                        &af.loc,
+                        "the appendage has no `area`",
+                        "add `area: <m²>`, its lateral area",
+                    );
+                    None
+                }
+            };
+            let x = match af.get("x") {
+                Some(v) => ctx.number(v, "appendage x", "m from the AP"),
+                None => {
+                    ctx.error(
+                        &af.loc,
+                        "the appendage has no `x`",
+                        "add `x: <m from the AP>`, its centre",
+                    );
+                    None
+                }
+            };
+            match (kind, area, x) {
+                (Some(kind), Some(area), Some(x)) => out
+                    .appendages
+                    .push((Appendage { kind, area, x }, item.referenced)),
+                _ => ok = false,
+            }
+        }
+    }
+    ok.then_some(out)
+}
+
+/// Check the `roll:` positions against the stations and build the hull's
+/// [`RollProperties`].
+fn finish_roll(
+    ctx: &mut Ctx,
+    r: RollInput,
+    stations_in: &[StationInput],
+    hull: &Hull,
+    xs: &[f64],
+) -> Option<RollProperties> {
+    let (first, last) = (xs[0], xs[xs.len() - 1]);
+    let mut ok = true;
+    let beam = 2.0
+        * hull
+            .stations
+            .iter()
+            .map(|s| s.half_breadth)
+            .fold(0.0, f64::max);
+    let kxx = match r.kxx_over_beam {
+        Some((k, _)) => Some(k * beam),
+        None => r.kxx,
+    };
+    if let Some((k, loc)) = &r.keels {
+        let (a, b) = (k.x_mid - 0.5 * k.length, k.x_mid + 0.5 * k.length);
+        if k.x_mid < first || k.x_mid > last {
+            ctx.error(
+                loc,
+                format!(
+                    "bilge keels' x_mid {} m lies outside the hull (stations from x = {first} to {last} m)",
+                    k.x_mid
+                ),
+                "give x_mid in m from the aft perpendicular, forward positive",
+            );
+            ok = false;
+        } else if a < first || b > last {
+            ctx.warn(
+                loc,
+                format!("the bilge keels run from x = {a} to {b} m, beyond the stations ({first} to {last} m)"),
+                "check length and x_mid; only the part over the stations counts",
+            );
+        }
+        if k.breadth > 0.5 * hull.draught {
+            ctx.warn(
+                loc,
+                format!("bilge-keel breadth {} m is more than half the draught", k.breadth),
+                "breadth is the keel's height normal to the hull (m), usually a few per cent of the beam",
+            );
+        }
+    }
+    for (a, loc) in &r.appendages {
+        if a.x < first || a.x > last {
+            ctx.error(
+                loc,
+                format!(
+                    "the {} at x = {} m lies outside the hull ({first} to {last} m)",
+                    a.kind, a.x
+                ),
+                "give x in m from the aft perpendicular, forward positive",
+            );
+            ok = false;
+        }
+    }
+    let mut bilge_radius = Vec::with_capacity(stations_in.len());
+    for (s, st) in stations_in.iter().zip(&hull.stations) {
+        if let Some(rad) = s.bilge_radius {
+            let d = hull.draught - st.contour.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            if rad > d.min(st.half_breadth) {
+                ctx.error(
+                    &s.loc,
+                    format!(
+                        "bilge_radius {rad} m is larger than the section's draught ({d:.4} m) or half-breadth ({:.4} m)",
+                        st.half_breadth
+                    ),
+                    "the bilge radius is the radius of the turn of the bilge (m); 0 for a sharp corner",
+                );
+                ok = false;
+            }
+        }
+        bilge_radius.push(s.bilge_radius);
+    }
+    ok.then_some(RollProperties {
+        kxx,
+        bilge_keels: r.keels.map(|k| k.0),
+        bilge_radius,
+        appendages: r.appendages.into_iter().map(|a| a.0).collect(),
+    })
 }
 
 fn read_speed(ctx: &mut Ctx, n: &SNode, lpp: Option<f64>, g: Option<f64>) -> Option<f64> {
@@ -886,11 +1139,19 @@ fn read_stations(
         } else {
             read_coefficients(ctx, &f)
         };
-        match (at, section) {
-            (Some(at), Some(section)) => out.push(StationInput {
+        let bilge_radius = match f.get("bilge_radius") {
+            Some(n) => match ctx.positive(n, "bilge_radius", "m", true) {
+                Some(r) => Some(Some(r)),
+                None => None,
+            },
+            None => Some(None),
+        };
+        match (at, section, bilge_radius) {
+            (Some(at), Some(section), Some(bilge_radius)) => out.push(StationInput {
                 at,
                 loc: item.referenced,
                 section,
+                bilge_radius,
             }),
             _ => ok = false,
         }

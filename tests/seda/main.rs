@@ -51,6 +51,9 @@ mod pictures;
 /// Records as laboratories write them: CSV dialects, units, time columns,
 /// `.mat` files, positioned errors, per-record options.
 mod records;
+/// Roll damping by components (Ikeda, seed 001 §2) and the hull file's
+/// roll fields.
+mod roll;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// `seda strip` and `seda section` end to end.
