@@ -413,6 +413,30 @@ fn prepare(hull: &Hull, c: &RollCondition) -> Result<Prepared, RollError> {
     }
     let lift = components::lift(rho, speed, hull.lpp, h.beam, t, mid, og);
     let keels = hull.roll.bilge_keels;
+    if let Some(k) = keels
+        && let Some(girth) = k.girth
+    {
+        // Ikeda's keels sit at the middle of the bilge arc: girth from the
+        // centre line B/2 − R + πR/4 = d (H0 − 0.215 R/d)
+        let near = secs
+            .iter()
+            .zip(&xs)
+            .filter_map(|(s, x)| s.as_ref().map(|s| (s, (x - k.x_mid).abs())))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((p, _)) = near {
+            let s = &p.sec;
+            let assumed =
+                0.5 * s.beam - s.bilge_radius + 0.25 * std::f64::consts::PI * s.bilge_radius;
+            if (girth / assumed - 1.0).abs() > 0.1 {
+                warnings.push(RollWarning {
+                    x: Some(k.x_mid),
+                    message: format!(
+                        "bilge keels at girth {girth} m, but Ikeda's method places them at the middle of the bilge arc ({assumed:.4} m from the centre line): the levers of eq. 2.31 are the method's, not the keels' actual ones"
+                    ),
+                });
+            }
+        }
+    }
     if let Some(k) = keels {
         let (a, b) = (k.x_mid - 0.5 * k.length, k.x_mid + 0.5 * k.length);
         if a < xs[0] || b > xs[xs.len() - 1] {

@@ -872,10 +872,9 @@ fn read_roll(ctx: &mut Ctx, n: &SNode) -> Option<RollInput> {
                     }
                 };
                 let girth = match kf.get("girth") {
-                    Some(v) => match ctx.positive(v, "roll.bilge_keels.girth", "m", false) {
-                        Some(g) => Some(Some(g)),
-                        None => None,
-                    },
+                    Some(v) => ctx
+                        .positive(v, "roll.bilge_keels.girth", "m", false)
+                        .map(Some),
                     None => Some(None),
                 };
                 match (length, breadth, x_mid, girth) {
@@ -1140,10 +1139,7 @@ fn read_stations(
             read_coefficients(ctx, &f)
         };
         let bilge_radius = match f.get("bilge_radius") {
-            Some(n) => match ctx.positive(n, "bilge_radius", "m", true) {
-                Some(r) => Some(Some(r)),
-                None => None,
-            },
+            Some(n) => ctx.positive(n, "bilge_radius", "m", true).map(Some),
             None => Some(None),
         };
         match (at, section, bilge_radius) {

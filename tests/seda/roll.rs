@@ -388,3 +388,32 @@ fn a_hull_without_kxx_is_told_what_is_missing() {
         ));
     }
 }
+
+#[test]
+fn the_shipped_hulls_give_finite_components_with_their_warnings() {
+    for name in ["wigley1", "canada", "davidson_a"] {
+        let hull =
+            seda::strip::hullfile::load_hull(&root().join(format!("diagrams/hulls/{name}.yaml")))
+                .unwrap();
+        let omega = 2.0 * (hull.g / hull.draught).sqrt() * 0.5;
+        let cond = RollCondition::new(&hull, 10f64.to_radians(), omega);
+        let r = damping(&hull, &cond).unwrap();
+        let c = r.components;
+        for v in [c.wave, c.friction, c.eddy, c.lift] {
+            assert!(v.is_finite() && v >= 0.0, "{name}: {c:?}");
+        }
+        assert!(
+            c.eddy > 0.0 && c.wave > 0.0 && c.friction > 0.0,
+            "{name}: {c:?}"
+        );
+        assert!(r.b44_hat > 0.0 && r.b44_hat < 1.0, "{name}: {}", r.b44_hat);
+        // the Wigley hull's fine ends are outside Ikeda's σ range: said
+        if name == "wigley1" {
+            assert!(
+                r.warnings.iter().any(|w| w.message.contains("σ")),
+                "{:?}",
+                r.warnings
+            );
+        }
+    }
+}
