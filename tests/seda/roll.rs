@@ -407,13 +407,15 @@ fn the_shipped_hulls_give_finite_components_with_their_warnings() {
             "{name}: {c:?}"
         );
         assert!(r.b44_hat > 0.0 && r.b44_hat < 1.0, "{name}: {}", r.b44_hat);
-        // the Wigley hull's fine ends are outside Ikeda's σ range: said
+        // the Wigley hull's slender ends are outside Ikeda's H0 range, and
+        // its KG leaves GM < 0: both said
         if name == "wigley1" {
             assert!(
-                r.warnings.iter().any(|w| w.message.contains("σ")),
-                "{:?}",
                 r.warnings
+                    .iter()
+                    .any(|w| w.message.contains("H0 = B/2d = 0.152"))
             );
+            assert!(r.bertin_n.is_none() && r.warnings.iter().any(|w| w.message.contains("GM")));
         }
     }
 }
