@@ -66,6 +66,11 @@ Examples (from the repository root):
   seda section --lewis --beam 0.3 --draft 0.12 --area-coefficient 0.85 --sweep 1:15:0.5 --plot section.svg
   seda section --lewis --beam 0.3 --draft 0.12 --area-coefficient 0.85 --omega 8 --sway-roll --json";
 
+pub const ROLL: &str = "\
+Examples (from the repository root):
+  seda roll diagrams/hulls/canada.yaml --omega 3 --amplitude 5:15:5
+  seda roll diagrams/hulls/canada.yaml --omega 3 --amplitude 10 --speed 1 --json";
+
 pub const BENCH: &str = "\
 Examples (from the repository root):
   seda bench --steps 100000 --repeats 1

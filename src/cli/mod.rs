@@ -33,6 +33,7 @@ mod draw;
 mod examples;
 mod fit;
 mod manual;
+mod roll;
 mod run;
 mod scale;
 mod section;
@@ -82,6 +83,9 @@ enum Command {
     /// 2-D heave added mass and damping of one section (Ursell–Tasai multipoles).
     #[command(after_help = examples::SECTION)]
     Section(section::SectionArgs),
+    /// Roll damping by components (Ikeda's method): wave, lift, friction, eddy, bilge keels; B̂44, N, B1, B2.
+    #[command(after_help = examples::ROLL)]
+    Roll(roll::RollArgs),
     /// Time the compiled engine against hand-written Rust of the same equations.
     #[command(after_help = examples::BENCH)]
     Bench(bench::BenchArgs),
@@ -300,6 +304,7 @@ pub fn main() -> ExitCode {
         Command::Draw(a) => draw::draw(&a),
         Command::Strip(a) => strip::strip(&a),
         Command::Section(a) => section::section(&a),
+        Command::Roll(a) => roll::roll(&a),
         Command::Bench(a) => bench::bench(&a),
         Command::Demo(a) => demo::demo(&a),
         Command::Completions(a) => manual::completions(&a),

@@ -419,3 +419,25 @@ fn the_shipped_hulls_give_finite_components_with_their_warnings() {
         }
     }
 }
+
+#[test]
+fn seda_roll_prints_the_components_per_amplitude() {
+    let hull = root().join("diagrams/hulls/canada.yaml");
+    let h = hull.to_str().unwrap();
+    let v =
+        crate::common::seda_json(&["roll", h, "--omega", "3", "--amplitude", "5:15:5", "--json"]);
+    let list = v.as_array().unwrap();
+    assert_eq!(list.len(), 3);
+    // degrees on input, radians in the report
+    let phi = list[1]["condition"]["amplitude_rad"].as_f64().unwrap();
+    assert!((phi - 10f64.to_radians()).abs() < 1e-12);
+    // the eddy part grows ∝ φa, the wave part does not depend on it
+    let eddy = |i: usize| list[i]["components"]["eddy"].as_f64().unwrap();
+    let wave = |i: usize| list[i]["components"]["wave"].as_f64().unwrap();
+    assert!((eddy(2) / eddy(0) - 3.0).abs() < 1e-9);
+    assert_eq!(wave(0), wave(2));
+    // bad amplitudes exit 2
+    let (code, _, err) = crate::common::seda(&["roll", h, "--omega", "3", "--amplitude", "5:1:1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--amplitude"), "{err}");
+}
