@@ -57,6 +57,9 @@ mod pictures;
 /// Records as laboratories write them: CSV dialects, units, time columns,
 /// `.mat` files, positioned errors, per-record options.
 mod records;
+/// Roll damping by components (Ikeda, seed 001 §2) and the hull file's
+/// roll fields.
+mod roll;
 /// Analog scaling and the wiring picture.
 mod scale;
 /// The step-size check (`seda check --accuracy`) and the step halving of
