@@ -7,16 +7,18 @@ use clap::Args;
 use seda::error::Classify;
 use seda::output::OutputSet;
 use seda::strip::report::{self as rep, FitMark, KP};
+use seda::strip::lateral::LateralModel;
 use seda::strip::theory::{Heading, StripModel};
 use std::path::PathBuf;
 
 pub const STRIP_HELP: &str = "Frequency-domain strip theory (Gerritsma–Beukelman version I, with transom terms; \
-Ursell–Tasai multipoles for the sections) for heave and pitch in regular head or following waves.\n\n\
+Ursell–Tasai multipoles for the sections) for heave and pitch (and, with --lateral, sway, roll and yaw) in regular waves of any heading.\n\n\
 Conventions: SI units. Equations Σ_j (M_ij + A_ij) x_j'' + B_ij x_j' + C_ij x_j = F_i about the CG, \
 x_3 = heave (m, up), x_5 = pitch (rad, bow down positive), x forward. A in kg, kg m, kg m²; B in N s/m, N s, \
 N m s; C in N/m, N/rad, N m/rad. The θ-proportional speed terms are carried in A35, A55 as −V B/ω_e²; \
-C55 is the waterplane term ρg∫2y_w x² dx. Waves ζ = ζ_a cos(ω_e t + s k x), s = +1 head, −1 following; \
-ω_e = ω + s k V. F3 (N), F5 (N m, bow down) per metre of wave amplitude with phases (deg) relative to the \
+C55 = ρg(∫2y_w x² dx + ∇(KB − KG)), KG from the hull file. Heading μ: the direction the waves travel, \
+from the ship's x axis towards y (port): 180° head, 90° beam seas from starboard, 0° following; \
+ζ = ζ_a cos(ω_e t − k x cos μ − k y sin μ), ω_e = ω − k V cos μ. F3 (N), F5 (N m, bow down) per metre of wave amplitude with phases (deg) relative to the \
 wave crest at the CG. rao_heave = |z|/ζ_a, rao_pitch = |θ|/(k ζ_a).\n\n\
 --emit-pots writes the pots of a Hallberg diagram in kp–m–s with every term on the right-hand side \
 (a_z = (m + A33)/g0, n_z = −B33/g0, b_z = −C33/g0, p_z = −C35/g0, …; g0 = 9.80665 N/kp).";
@@ -34,9 +36,12 @@ pub struct StripArgs {
     /// Read --omega/--sweep as encounter frequencies ω_e.
     #[arg(long)]
     encounter: bool,
-    /// Wave direction: head or following.
-    #[arg(long, default_value = "head")]
+    /// Wave heading: head (180), following (0), μ in degrees (the direction the waves travel from the bow towards port: 90 = beam seas from starboard), or a sweep FROM:TO:STEP in degrees (text output only).
+    #[arg(long, default_value = "head", value_name = "HEADING")]
     heading: String,
+    /// Also sway, roll and yaw (lateral strip theory): A22 … A66, B's, C44 = ρg∇GM_T, exciting forces, the coupled RAOs.
+    #[arg(long)]
+    lateral: bool,
     /// Forward speed (m/s), overriding the hull file's.
     #[arg(long)]
     speed: Option<f64>,
@@ -134,16 +139,27 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
     {
         return Err(usage(format!("--unit-system `{u}`: give si or kp")));
     }
-    let heading = match a.heading.as_str() {
-        "head" => Heading::Head,
-        "following" => Heading::Following,
-        h => {
+    let headings = parse_headings(&a.heading)?;
+    if headings.len() > 1 {
+        if let Some(flag) = [
+            (a.json, "--json"),
+            (a.plot.is_some(), "--plot"),
+            (a.emit_pots.is_some(), "--emit-pots"),
+            (a.wamit.is_some(), "--wamit"),
+        ]
+        .iter()
+        .find_map(|(on, f)| on.then_some(*f))
+        {
             return Err(usage(format!(
-                "--heading `{h}`: head or following (heave and pitch only; oblique seas need sway, roll and yaw)"
+                "--heading {}: {} headings; {flag} takes one heading (give --heading DEG)",
+                a.heading,
+                headings.len()
             )));
         }
-    };
-    let mut omegas = frequencies(&a.omega, &a.sweep)?;
+    }
+    let heading = headings[0];
+    let wave_omegas = frequencies(&a.omega, &a.sweep)?;
+    let mut omegas = wave_omegas.clone();
     if a.emit_pots.is_some() && omegas.len() != 1 {
         return Err(usage(format!(
             "--emit-pots needs one frequency (--omega W), not {}",
@@ -171,7 +187,7 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
                 None => {
                     return Err(usage(format!(
                         "no {} wave has encounter frequency {we} rad/s at V = {:.3} m/s",
-                        heading.name(),
+                        heading.label(),
                         hull.speed
                     )));
                 }
@@ -180,6 +196,27 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
         omegas = w;
     }
     let hydro = hull.hydrostatics();
+    if headings.len() > 1 {
+        let lateral = a.lateral.then(|| LateralModel::from_hull(&hull));
+        let mut text = String::new();
+        for h in &headings {
+            let om = if a.encounter {
+                to_wave(&model, &wave_omegas, *h, hull.speed)?
+            } else {
+                wave_omegas.clone()
+            };
+            let results = model.sweep(&om, *h).map_err(Failure::classified)?;
+            text.push_str(&format!("heading μ = {}°\n", h.degrees()));
+            text.push_str(&rep::text_table(&hull, &hydro, *h, &results, factor_of(a)?, None));
+            if let Some(lm) = &lateral {
+                let lr = lateral_sweep(lm, &om, h.degrees())?;
+                text.push_str(&seda::strip::lateral::lateral_table(lm, &lr));
+            }
+            text.push('\n');
+        }
+        out!("{}", text);
+        return Ok(());
+    }
     let results = model.sweep(&omegas, heading).map_err(Failure::classified)?;
     let nonlinear = if a.nonlinear || a.emit_pots.is_some() {
         let opts = seda::strip::nonlinear::NonlinearOptions::for_hull(&hull);
@@ -300,8 +337,15 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
     if let Some(plot) = &a.plot {
         eprintln!("coefficients → {}", plot.display());
     }
+    let lateral = if a.lateral {
+        let lm = LateralModel::from_hull(&hull);
+        let lr = lateral_sweep(&lm, &omegas, heading.degrees())?;
+        Some((lm, lr))
+    } else {
+        None
+    };
     if a.json {
-        let j = rep::sweep_json(
+        let mut j = rep::sweep_json(
             &hull,
             &a.hull.display().to_string(),
             heading,
@@ -310,6 +354,15 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
             nonlinear.as_ref(),
             &results,
         );
+        if let (Some((_, lr)), Some(o)) = (&lateral, j.as_object_mut()) {
+            o.insert(
+                "lateral".into(),
+                serde_json::json!({
+                    "conventions": seda::strip::lateral::LATERAL_CONVENTIONS,
+                    "frequencies": lr.iter().map(seda::strip::lateral::lateral_json).collect::<Vec<_>>(),
+                }),
+            );
+        }
         super::print_document(
             seda::json::schema::STRIP,
             rep::sweep_units(),
@@ -322,8 +375,91 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
             "{}",
             rep::text_table(&hull, &hydro, heading, &results, factor, nonlinear.as_ref())
         );
+        if let Some((lm, lr)) = &lateral {
+            out!("{}", seda::strip::lateral::lateral_table(lm, lr));
+        }
     }
     Ok(())
+}
+
+/// The headings of `--heading`: head, following, μ in degrees, or
+/// FROM:TO:STEP in degrees (inclusive).
+fn parse_headings(s: &str) -> Result<Vec<Heading>, Failure> {
+    let bad = || {
+        usage(format!(
+            "--heading `{s}`: head, following, a heading μ in degrees (180 head seas, 90 beam seas from starboard, 0 following), or FROM:TO:STEP in degrees"
+        ))
+    };
+    match s {
+        "head" => return Ok(vec![Heading::Head]),
+        "following" => return Ok(vec![Heading::Following]),
+        _ => {}
+    }
+    let num = |t: &str| -> Result<f64, Failure> {
+        t.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && v.abs() <= 360.0)
+            .ok_or_else(bad)
+    };
+    let parts: Vec<&str> = s.split(':').collect();
+    match parts.as_slice() {
+        [one] => Ok(vec![Heading::from_degrees(num(one)?)]),
+        [from, to, step] => {
+            let (from, to, step) = (num(from)?, num(to)?, num(step)?);
+            if !(step > 0.0) || to < from {
+                return Err(bad());
+            }
+            let n = ((to - from) / step + 1e-9).floor() as usize;
+            if n > 360 {
+                return Err(bad());
+            }
+            Ok((0..=n)
+                .map(|i| Heading::from_degrees(from + step * i as f64))
+                .collect())
+        }
+        _ => Err(bad()),
+    }
+}
+
+/// Wave frequencies of the encounter frequencies `we` in `heading`.
+fn to_wave(
+    model: &StripModel,
+    we: &[f64],
+    heading: Heading,
+    speed: f64,
+) -> Result<Vec<f64>, Failure> {
+    we.iter()
+        .map(|w| {
+            model.wave_frequency(*w, heading).ok_or_else(|| {
+                usage(format!(
+                    "no {} wave has encounter frequency {w} rad/s at V = {speed:.3} m/s",
+                    heading.label()
+                ))
+            })
+        })
+        .collect()
+}
+
+/// The unit factor of `--unit-system` (SI 1, kp 1/g0) without a diagram.
+fn factor_of(a: &StripArgs) -> Result<f64, Failure> {
+    match a.units.as_deref() {
+        None | Some("si") => Ok(1.0),
+        Some("kp") => Ok(KP),
+        Some(u) => Err(usage(format!("--units `{u}`: si or kp"))),
+    }
+}
+
+/// The lateral results at every wave frequency, heading μ (deg).
+fn lateral_sweep(
+    model: &LateralModel,
+    omegas: &[f64],
+    mu: f64,
+) -> Result<Vec<seda::strip::lateral::LateralResult>, Failure> {
+    omegas
+        .iter()
+        .map(|w| model.at(*w, mu).map_err(Failure::classified))
+        .collect()
 }
 
 /// Coefficients of a Hallberg-diagram fit (`seda fit --json`) as strip

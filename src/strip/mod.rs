@@ -27,6 +27,9 @@
 //! * [`report`]: the non-dimensional forms (Beukelman eq. 13) and the
 //!   conversion to Hallberg's right-hand-side pots in kp (eq. 8, 10, 16,
 //!   33, and eq. 32 from [`nonlinear`]).
+//! * [`lateral`]: sway, roll and yaw (the antisymmetric sections of
+//!   [`multipole`] integrated along the hull by the same version I
+//!   formulation), any heading, the coupled sway–roll–yaw response.
 //! * [`hull`]: hydrostatics and the linear restoring coefficients about
 //!   the CG (Hallberg eq. 33); [`nonlinear`]: Hallberg App. 6, eq. 30–32.
 //!
@@ -44,6 +47,7 @@
 pub mod e1;
 pub mod hull;
 pub mod hullfile;
+pub mod lateral;
 pub mod multipole;
 pub mod nonlinear;
 pub mod report;

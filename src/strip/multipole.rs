@@ -265,6 +265,12 @@ pub struct SwayRollCoefficients {
     pub energy_error: f64,
     /// RMS residual of the body conditions relative to the section size.
     pub residual: f64,
+    /// m24 and N24 as the roll potential gives them (the sway force of
+    /// the roll potential), before reciprocity replaces them by m42, N42:
+    /// the check on the roll potential's convergence (see
+    /// [`SwayRollSolver`]). Relative difference from m42, N42 is of the
+    /// order of 1e-3 at the default size.
+    pub coupling_from_roll: [f64; 2],
 }
 
 /// Low-frequency (rigid free surface) sway added mass of a mapped
@@ -286,6 +292,26 @@ pub fn sway_added_mass_zero_frequency(map: &Mapping, rho: f64) -> f64 {
 /// and, since the stream function of an antisymmetric flow is even, a free
 /// constant in the body condition: ψ = U z + c (sway), ψ = −Ω r²/2 + c
 /// (roll about O). F_y = −2∫_{keel}^{WL} p dz, M = 2∫_{keel}^{WL} p d(r²/2).
+///
+/// # Reciprocity (m24 = m42, N24 = N42)
+/// The sway body condition ψ = U z is, on the unit circle, a finite sum
+/// of the basis' sin (2m+1)θ, and the sway potential converges
+/// geometrically with the number of multipoles. The roll condition
+/// ψ = −Ω r²/2 + c is a sum of cos 2nθ: it meets the free surface with
+/// a θ² that the odd-harmonic basis represents only algebraically (the
+/// weak singularity of the roll flow at the waterline), so that the roll
+/// potential's series converges like N⁻² — at 16 multipoles the sway
+/// force of the roll potential (m24, N24) was up to 1.6 % and 8 % off on a Lewis
+/// form of B/T 2.5, σ 0.9, while the roll moment of the sway potential
+/// (m42, N42) is converged to 1e-5. Green's second identity gives
+/// m24 = m42 and N24 = N42 exactly (both potentials satisfy the same
+/// free-surface and radiation conditions), so the solver returns m42, N42
+/// for both, and reports the roll potential's own values in
+/// [`SwayRollCoefficients::coupling_from_roll`] as a convergence check.
+/// m44, N44 come from the roll potential; [`SwayRollSolver::for_mapping`]
+/// uses 60 + 2n multipoles and 120 + 3n points, where they are within
+/// 0.5 % of the converged values (N44 near its zero at ξ ≈ 1 within 1 %
+/// of its size).
 #[derive(Debug, Clone)]
 pub struct SwayRollSolver {
     size: f64,
@@ -354,10 +380,13 @@ impl SwayRollSolver {
         }
     }
 
-    /// A solver with point and multipole counts suited to the mapping.
+    /// A solver with point and multipole counts suited to the mapping:
+    /// 60 + 2n multipoles and 120 + 3n Gauss points for n mapping
+    /// coefficients (more than heave's, for the roll potential; see the
+    /// type's documentation).
     pub fn for_mapping(map: &Mapping) -> Self {
-        let (multipoles, points) = solver_size(map);
-        Self::new(map, multipoles, points)
+        let n = map.a.len();
+        Self::new(map, 60 + 2 * n, 120 + 3 * n)
     }
 
     /// Sway and roll added mass and damping at ω; errors as
@@ -444,6 +473,11 @@ impl SwayRollSolver {
                 energy = energy.max((damping[mode][mode] - far).abs() / own.norm());
             }
         }
+        // reciprocity: the roll moment of the sway potential is the
+        // converged coupling (see the type's documentation)
+        let coupling_from_roll = [added_mass[0][1], damping[0][1]];
+        added_mass[0][1] = added_mass[1][0];
+        damping[0][1] = damping[1][0];
         let finite = added_mass
             .iter()
             .chain(&damping)
@@ -464,6 +498,7 @@ impl SwayRollSolver {
             wave_ratio,
             energy_error: energy,
             residual,
+            coupling_from_roll,
         })
     }
 }
@@ -785,6 +820,72 @@ mod tests {
                 assert!((n[0][1] - n[1][0]).abs() < 0.01 * n[0][1].abs(), "{n:?}");
                 let rank = (n[0][1] * n[1][0]) / (n[0][0] * n[1][1]);
                 assert!((rank - 1.0).abs() < 0.01, "N24 N42 / N22 N44 = {rank}");
+            }
+        }
+    }
+
+    /// Reciprocity: m24 = m42 and N24 = N42 on Lewis forms of B/T 1 to 4;
+    /// the roll potential's own coupling converges to the sway potential's
+    /// as the multipoles grow (like N⁻²), and the sway potential's m42, N42
+    /// do not change between a coarse and a fine discretisation (the
+    /// independent second solution).
+    #[test]
+    fn sway_roll_reciprocity() {
+        let (rho, g): (f64, f64) = (1000.0, 9.81);
+        for (b, t, sigma) in [
+            (2.5, 1.0, 0.9),
+            (1.0, 1.0, 0.7),
+            (4.0, 1.0, 0.95),
+            (2.0, 1.0, 0.6),
+        ] {
+            let map = Mapping::lewis(b, t, sigma).unwrap();
+            let coarse = SwayRollSolver::new(&map, 16, 26);
+            let fine = SwayRollSolver::new(&map, 200, 400);
+            let default = SwayRollSolver::for_mapping(&map);
+            for xi in [0.2, 1.0, 2.0] {
+                let om = (xi * g / (0.5 * b)).sqrt();
+                let (c, f, d) = (
+                    coarse.solve(om, rho, g).unwrap(),
+                    fine.solve(om, rho, g).unwrap(),
+                    default.solve(om, rho, g).unwrap(),
+                );
+                for r in [&c, &f, &d] {
+                    assert_eq!(r.added_mass[0][1], r.added_mass[1][0]);
+                    assert_eq!(r.damping[0][1], r.damping[1][0]);
+                }
+                let scale_m = d.added_mass[1][0].abs() + 1e-3 * d.added_mass[0][0];
+                let scale_n = d.damping[1][0].abs() + 1e-3 * d.damping[0][0];
+                // the sway potential's coupling: coarse = fine to 2e-4
+                assert!(
+                    (c.added_mass[1][0] - f.added_mass[1][0]).abs() < 2e-4 * scale_m,
+                    "{b} {sigma} ξ {xi}: m42 {} {}",
+                    c.added_mass[1][0],
+                    f.added_mass[1][0]
+                );
+                assert!(
+                    (c.damping[1][0] - f.damping[1][0]).abs() < 2e-4 * scale_n,
+                    "{b} {sigma} ξ {xi}: N42 {} {}",
+                    c.damping[1][0],
+                    f.damping[1][0]
+                );
+                // the roll potential's coupling converges to it
+                let err = |r: &SwayRollCoefficients| {
+                    (
+                        (r.coupling_from_roll[0] - f.added_mass[1][0]).abs() / scale_m,
+                        (r.coupling_from_roll[1] - f.damping[1][0]).abs() / scale_n,
+                    )
+                };
+                let (ec, ef, ed) = (err(&c), err(&f), err(&d));
+                assert!(ef.0 < 5e-4 && ef.1 < 1e-3, "{b} {sigma} ξ {xi}: fine {ef:?}");
+                assert!(ed.0 < 5e-3 && ed.1 < 1e-2, "{b} {sigma} ξ {xi}: default {ed:?}");
+                assert!(ec.0 + ec.1 >= ed.0 + ed.1, "{ec:?} {ed:?}");
+                // m44 at the default size within 0.5 % of the fine one
+                assert!(
+                    (d.added_mass[1][1] / f.added_mass[1][1] - 1.0).abs() < 5e-3,
+                    "{b} {sigma} ξ {xi}: m44 {} {}",
+                    d.added_mass[1][1],
+                    f.added_mass[1][1]
+                );
             }
         }
     }

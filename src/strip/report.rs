@@ -175,7 +175,7 @@ pub fn hydrostatics_json(hull: &Hull, h: &HullHydrostatics) -> Value {
         "C55_waterplane": h.c55_waterplane,
         "C55_with_kb_minus_kg": h.c55,
         "C55_heave_free_rho_g_vol_gml": h.c55_heave_free,
-        "note": "C55 in the equations is the waterplane term ρg∫2y_w x² dx about the CG (Beukelman; Hallberg App. 6); C55_with_kb_minus_kg adds ρg∇(KB − KG)",
+        "note": "C55 in the equations is C55_with_kb_minus_kg = ρg(∫2y_w x² dx + ∇(KB − KG)) about the CG, KG from the hull file; C55_waterplane is Beukelman's and Hallberg's (App. 6) term alone",
     })
 }
 
@@ -304,7 +304,7 @@ pub fn pot_settings(
             "n_z" | "n_z1" => Some(set(-c.b33 / force_unit, "kp s/m", format!("−B33/{g0}: strip-theory wave damping at {w}"))),
             "n_t" | "n_t1" => Some(set(-c.b55 / force_unit, "kp m s", format!("−B55/{g0}: strip-theory wave damping at {w}"))),
             "b_z" => Some(set(-c.c33 / force_unit, "kp/m", format!("−C33/{g0} = −ρg A_wp (eq. 33)"))),
-            "b_t" => Some(set(-c.c55 / force_unit, "kp m/rad", format!("−C55/{g0} = −ρg ∫2y_w x² dx about the CG (waterplane term; eq. 33)"))),
+            "b_t" => Some(set(-c.c55 / force_unit, "kp m/rad", format!("−C55/{g0} = −ρg (∫2y_w x² dx + ∇(KB − KG)) about the CG (eq. 33 with the KB − KG term)"))),
             "p_z" => Some(set(-c.c35 / force_unit, "kp/rad", format!("−C35/{g0} = ρg ∫2y_w x dx about the CG (eq. 33)"))),
             "p_t" => Some(set(-c.c53 / force_unit, "kp", format!("−C53/{g0} = ρg ∫2y_w x dx about the CG (eq. 33)"))),
             "q_z1" => Some(set(-c.b35 / force_unit, "kp s", format!("−B35/{g0}: hydrodynamic coupling, pitch velocity in heave, at {w}"))),
@@ -370,7 +370,7 @@ pub fn pot_file(
         hull.name,
         hull.stations.len(),
         hull.speed,
-        heading.name(),
+        heading.label(),
         r.omega,
         r.omega_e
     )];
@@ -454,6 +454,7 @@ pub fn sweep_json(
         "speed_m_s": hull.speed,
         "froude_number": hull.froude_number(),
         "heading": heading.name(),
+        "heading_deg": heading.degrees(),
         "mass_kg": model.mass,
         "iyy_kg_m2": model.inertia,
         "hydrostatics": hydrostatics_json(hull, hydro),
@@ -534,7 +535,7 @@ pub fn text_table(
         hull.mass,
         hull.speed,
         hull.froude_number(),
-        heading.name()
+        heading.label()
     ));
     s.push_str(&format!(
         "hydrostatics: ∇ {:.5} m³ (ρ∇ {:.2} kg), LCB {:.4} m, KB {:.4} m, A_wp {:.4} m², LCF {:.4} m from AP ({:+.4} m from the CG), I_L {:.4} m⁴, BM_L {:.3} m, GM_L {:.3} m, C_B {:.3}, C_wp {:.3}\n",
@@ -586,8 +587,8 @@ pub fn text_table(
         ));
     }
     s.push_str(&format!(
-        "restoring: C33 {:.5e} {}, C35 = C53 {:.5e} {}, C55 {:.5e} {} (waterplane; with ρg∇(KB−KG): {:.5e})\n",
-        h.c33 / f, u("N/m"), h.c35 / f, u("N/rad"), h.c55_waterplane / f, u("N m/rad"), h.c55 / f
+        "restoring: C33 {:.5e} {}, C35 = C53 {:.5e} {}, C55 {:.5e} {} (waterplane {:.5e} + ρg∇(KB−KG), KG {:.3} m from the hull file)\n",
+        h.c33 / f, u("N/m"), h.c35 / f, u("N/rad"), h.c55 / f, u("N m/rad"), h.c55_waterplane / f, hull.kg
     ));
     let mut seen: Vec<&String> = Vec::new();
     for r in results {
@@ -828,7 +829,7 @@ pub fn coefficient_plot_svg(
         "Gerritsma–Beukelman version I, Ursell–Tasai sections; V = {:.3} m/s (Fn {:.3}), {} waves; non-dimensional as Beukelman eq. 13.{}",
         hull.speed,
         hull.froude_number(),
-        heading.name(),
+        heading.label(),
         match (weak.first(), weak.last()) {
             (Some(a), Some(b)) => {
                 format!(" Validity warnings at ω_e√(L/g) = {a:.2}…{b:.2} (see --json)")

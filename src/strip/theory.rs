@@ -58,8 +58,14 @@
 //! are written, as Gerritsma and Beukelman do, as −(·/ω_e²) θ̈, so that C
 //! stays the hydrostatic restoring; for a closed body ([·] = 0) and
 //! V = 0 all versions coincide. C₅₅ is the waterplane's ρg∫2y_w x² dx
-//! (Beukelman, Hallberg eq. 33); the ρg∇(KB − KG) term of ρg∇GM_L is
-//! left out, as there, and is reported with the hydrostatics.
+//! (Beukelman, Hallberg eq. 33) plus ρg∇(KB − KG)
+//! ([`StripModel::c55_buoyancy`]): the moment of the buoyancy about the
+//! CG as its line of action moves when the hull pitches, negative when G
+//! lies above B (KB, KG heights above the base line, m; pitch bow down
+//! positive). A hull file always has `kg` (it is required), so
+//! [`StripModel::from_hull`] includes the term; a model built by
+//! [`StripModel::new`] has it 0 (the CG at the centre of buoyancy, as
+//! Beukelman's and Hallberg's C₅₅) until the field is set.
 //!
 //! The wave force and moment (Beukelman eq. 6–7) follow from the same
 //! strip force with the wave terms: per unit wave amplitude
@@ -156,29 +162,73 @@ impl Classify for StripError {
     }
 }
 
-/// Wave direction relative to the ship.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Wave direction relative to the ship: μ, the direction the waves
+/// travel, measured from the ship's x axis (forward) towards y (port):
+/// μ = 180° head seas, 90° beam seas from starboard (travelling to port),
+/// 0° following seas. In the moving axes
+/// ζ = ζ_a cos(ω_e t − k x cos μ − k y sin μ), ω_e = ω − k V cos μ.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Heading {
-    /// Waves from ahead, travelling aft (Beukelman's experiments).
+    /// Waves from ahead, travelling aft (Beukelman's experiments), μ = 180°.
     Head,
-    /// Waves from astern.
+    /// Waves from astern, μ = 0°.
     Following,
+    /// Any other heading μ (deg).
+    Oblique(f64),
 }
 
 impl Heading {
-    /// s in ζ = ζ_a cos(ω_e t + s k x).
+    /// The heading of μ degrees: [`Heading::Head`] for 180 (and −180),
+    /// [`Heading::Following`] for 0, [`Heading::Oblique`] otherwise.
+    pub fn from_degrees(mu: f64) -> Heading {
+        if mu == 180.0 || mu == -180.0 {
+            Heading::Head
+        } else if mu == 0.0 {
+            Heading::Following
+        } else {
+            Heading::Oblique(mu)
+        }
+    }
+    /// μ in degrees (180 head seas).
+    pub fn degrees(self) -> f64 {
+        match self {
+            Heading::Head => 180.0,
+            Heading::Following => 0.0,
+            Heading::Oblique(mu) => mu,
+        }
+    }
+    /// s = −cos μ in ζ = ζ_a cos(ω_e t + s k x − k y sin μ): +1 head, −1
+    /// following (exactly).
     pub fn sign(self) -> f64 {
         match self {
             Heading::Head => 1.0,
             Heading::Following => -1.0,
+            Heading::Oblique(mu) => -mu.to_radians().cos(),
+        }
+    }
+    /// sin μ: 0 (exactly) in head and following seas, 1 in beam seas from
+    /// starboard.
+    pub fn sin(self) -> f64 {
+        match self {
+            Heading::Head | Heading::Following => 0.0,
+            Heading::Oblique(mu) => mu.to_radians().sin(),
+        }
+    }
+    /// The heading as the reports print it: `head`, `following`, or
+    /// `oblique (μ = 45°)`.
+    pub fn label(self) -> String {
+        match self {
+            Heading::Oblique(mu) => format!("oblique (μ = {mu}°)"),
+            h => h.name().to_string(),
         }
     }
     /// The heading's name as `seda strip --heading` takes it and the
-    /// reports print it: `head` or `following`.
+    /// reports print it: `head`, `following` or `oblique`.
     pub fn name(self) -> &'static str {
         match self {
             Heading::Head => "head",
             Heading::Following => "following",
+            Heading::Oblique(_) => "oblique",
         }
     }
 }
@@ -219,6 +269,10 @@ pub struct StripModel {
     pub speed: f64,
     /// Length between perpendiculars (m), for the non-dimensional forms.
     pub lpp: f64,
+    /// ρg∇(KB − KG) (N m/rad), added to the waterplane term of C₅₅:
+    /// [`StripModel::from_hull`] sets it from the hull's hydrostatics and
+    /// KG; [`StripModel::new`] sets 0.
+    pub c55_buoyancy: f64,
 }
 
 /// The twelve coefficients of the heave–pitch equations at one encounter
@@ -259,9 +313,9 @@ pub struct Coefficients {
     pub a55: f64,
     /// Pitch damping B₅₅ = ∫N′x² dx − V[m′x²] (N m s).
     pub b55: f64,
-    /// Pitch restoring C₅₅ = ρg∫2y_w x² dx about the CG (N m/rad), the
-    /// waterplane term only (no ρg∇(KB − KG)), as Beukelman and Hallberg
-    /// eq. 33.
+    /// Pitch restoring C₅₅ = ρg∫2y_w x² dx + ρg∇(KB − KG) about the CG
+    /// (N m/rad): the waterplane term (Beukelman, Hallberg eq. 33) plus
+    /// [`StripModel::c55_buoyancy`].
     pub c55: f64,
 }
 
@@ -347,11 +401,12 @@ impl StripModel {
             g,
             speed,
             lpp,
+            c55_buoyancy: 0.0,
         }
     }
 
-    /// Encounter frequency ω_e = ω + s ω² V / g (rad/s) of waves of
-    /// frequency ω (rad/s), s = [`Heading::sign`]; in following waves it
+    /// Encounter frequency ω_e = ω + s ω² V / g = ω − kV cos μ (rad/s) of
+    /// waves of frequency ω (rad/s), s = [`Heading::sign`]; in following waves it
     /// is negative for ω > g/V (the ship overtakes waves slower than it)
     /// and zero at ω = g/V.
     pub fn encounter(&self, omega: f64, heading: Heading) -> f64 {
@@ -481,7 +536,7 @@ impl StripModel {
             c53: -c1,
             a55: m2 - speed_term(b53),
             b55: n2 - v * end(2),
-            c55: c2,
+            c55: c2 + self.c55_buoyancy,
         }
     }
 
@@ -504,7 +559,11 @@ impl StripModel {
         let rg2 = 2.0 * self.rho * self.g;
         let ns = self.strips.len();
         let x: Vec<f64> = self.strips.iter().map(|s| s.x).collect();
-        // Smith factors; sections where the effective depth fails
+        // Smith factors; sections where the effective depth fails. In
+        // oblique seas each is multiplied by the waterline mean of the
+        // cross-wave factor, sin(k y_w sin μ)/(k y_w sin μ) (exactly 1 in
+        // head and following seas).
+        let sin_mu = heading.sin();
         let mut failed = Vec::new();
         let smith: Vec<f64> = self
             .smith
@@ -513,11 +572,13 @@ impl StripModel {
             .map(|(i, st)| match st {
                 Some(table) => {
                     let f = table.factor(k);
+                    let ky = k * self.strips[i].half_breadth * sin_mu;
+                    let cross = if ky == 0.0 { 1.0 } else { ky.sin() / ky };
                     if f <= 0.0 {
                         failed.push(i);
                         0.0
                     } else {
-                        f
+                        f * cross
                     }
                 }
                 None => 1.0,
@@ -743,7 +804,8 @@ pub fn derivative(x: &[f64], f: &[f64]) -> Vec<f64> {
 }
 
 impl StripModel {
-    /// The strip model of a hull: stations at x − LCG, I_yy = m k_yy².
+    /// The strip model of a hull: stations at x − LCG, I_yy = m k_yy²,
+    /// and C₅₅'s ρg∇(KB − KG) from the hull's hydrostatics and KG.
     pub fn from_hull(hull: &super::hull::Hull) -> StripModel {
         let strips = hull
             .stations
@@ -754,7 +816,7 @@ impl StripModel {
                 mapping: s.mapping.clone(),
             })
             .collect();
-        StripModel::new(
+        let mut model = StripModel::new(
             strips,
             hull.mass,
             hull.mass * hull.kyy * hull.kyy,
@@ -762,7 +824,10 @@ impl StripModel {
             hull.g,
             hull.speed,
             hull.lpp,
-        )
+        );
+        let h = hull.hydrostatics();
+        model.c55_buoyancy = hull.rho * hull.g * h.volume * (h.kb - hull.kg);
+        model
     }
 }
 

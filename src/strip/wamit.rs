@@ -66,6 +66,7 @@ pub fn beta(heading: Heading) -> f64 {
     match heading {
         Heading::Head => 180.0,
         Heading::Following => 0.0,
+        Heading::Oblique(mu) => mu,
     }
 }
 

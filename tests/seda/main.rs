@@ -57,6 +57,7 @@ mod scale;
 mod strip_cli;
 /// Hull files and hydrostatics.
 mod strip_hull;
+mod strip_lateral;
 /// Sections against published values.
 mod strip_section;
 /// Robust standard errors against the scatter of estimates; `seda run` of

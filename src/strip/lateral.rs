@@ -1,0 +1,651 @@
+//! Lateral strip theory: sway, roll and yaw of a ship at forward speed in
+//! regular waves of any heading, from the antisymmetric 2-D solutions of
+//! [`super::multipole::SwayRollSolver`] (Ursell–Tasai), integrated along
+//! the hull with the same strip formulation as the vertical plane of
+//! [`super::theory`]: Gerritsma–Beukelman "version I" (the sectional force
+//! is the rate of change of the added mass's momentum, D/Dt = ∂/∂t − V∂/∂x,
+//! plus the wave damping), transom end terms kept, the displacement-
+//! proportional speed terms written as −(·/ω_e²)·acceleration so that C
+//! stays the hydrostatic restoring.
+//!
+//! # Conventions (SI)
+//! Seakeeping axes moving with the ship, origin at the waterline above the
+//! CG's longitudinal position: x forward (from the CG, m), y to port, z up.
+//! Modes, in the order of every array here: sway η₂ of the CG (m, to
+//! port), roll η₄ about the longitudinal axis through the CG (rad,
+//! right-handed about x: port side up, starboard down), yaw η₆ (rad,
+//! right-handed about z: bow to port). The equations are
+//!
+//! ```text
+//! Σ_j (M_ij + A_ij) η̈_j + B_ij η̇_j + C_ij η_j = F_i ,   i, j ∈ {2, 4, 6}
+//! ```
+//! with M₂₂ = m, M₄₄ = I_xx = m k_xx², M₆₆ = I_zz = m k_zz² (products of
+//! inertia taken 0), C₄₄ = ρg∇GM_T (GM_T = KB + BM_T − KG,
+//! BM_T = ∫(2/3)y_w³dx / ∇), every other C 0. Index ij is the force
+//! (moment) in mode i due to motion in mode j.
+//!
+//! # The strip integrals
+//! The 2-D coefficients of [`super::multipole`] are about O, the section's
+//! waterline at the centre plane; about the CG, at height z_G = KG − T
+//! above the waterline, a roll φ moves O sideways by z_G φ and a sway
+//! force F₂ adds z_G F₂ to the roll moment, so with T = [[1, z_G], [0, 1]]
+//! the sectional matrices are a = Tᵀ m T, n = Tᵀ N T:
+//! a₂₂ = m₂₂, a₂₄ = m₂₄ + z_G m₂₂, a₄₂ = m₄₂ + z_G m₂₂,
+//! a₄₄ = m₄₄ + z_G(m₂₄ + m₄₂) + z_G² m₂₂.
+//!
+//! A strip at x sways by η₂ + xη₆ and rolls by η₄: its (sway, roll)
+//! displacement is P(x)·η with P = [[1, 0, x], [0, 1, 0]], and its
+//! velocity relative to the water, in the moving frame, is
+//! u = D/Dt(Pη) = P η̇ + V Q η, Q = [[0, 0, −1], [0, 0, 0]] (= −∂P/∂x).
+//! The sectional force f = −D/Dt(a u) − n u integrated as F = ∫Pᵀ f dx,
+//! with the ∂a/∂x terms integrated by parts ([·] = value at the forward
+//! end minus that at the aft end), gives
+//!
+//! ```text
+//! A = ∫PᵀaP dx − C_V/ω_e²
+//! B = ∫PᵀnP dx + V∫(PᵀaQ − QᵀaP) dx − V[PᵀaP]
+//! C_V = V∫PᵀnQ dx − V²([PᵀaQ] + ∫QᵀaQ dx)
+//! ```
+//! (the same three lines, with P = [1, −x], Q = [0, 1] for heave and pitch,
+//! reproduce the table of [`super::theory`] exactly; a module test checks
+//! it). Written out for the lateral modes (a, n the sectional matrices
+//! about the CG, indices 2 = sway, 4 = roll of the section):
+//!
+//! ```text
+//! A22 = ∫a22   A24 = ∫a24   A42 = ∫a42   A44 = ∫a44
+//! A26 = ∫a22 x + V B22/ω_e²   A46 = ∫a42 x + V B42/ω_e²   A66 = ∫a22 x² + V B62/ω_e²
+//! A62 = ∫a22 x   A64 = ∫a24 x
+//! B22 = ∫n22 − V[a22]   B24 = ∫n24 − V[a24]   B42 = ∫n42 − V[a42]   B44 = ∫n44 − V[a44]
+//! B26 = ∫n22 x − V∫a22 − V[a22 x]   B62 = ∫n22 x + V∫a22 − V[a22 x]
+//! B46 = ∫n42 x − V∫a42 − V[a42 x]   B64 = ∫n24 x + V∫a24 − V[a24 x]
+//! B66 = ∫n22 x² − V[a22 x²]
+//! ```
+//! At V = 0, A and B are symmetric (A26 = A62, A46 = A64, …) because
+//! the sectional matrices are (reciprocity, [`super::multipole`]).
+//!
+//! # Waves
+//! A wave of frequency ω and heading μ (the direction the waves travel,
+//! measured from the ship's x axis towards y: μ = 180° head seas, 90°
+//! beam seas from starboard, 0° following seas) has, in the moving axes,
+//! ζ = ζ_a cos(ω_e t − kx cos μ − ky sin μ), ω_e = ω − kV cos μ, k = ω²/g;
+//! phases are relative to the crest at the CG. Its lateral particle
+//! displacement at depth is ξ_y = −i sin μ e^{kz} ζ (complex, time factor
+//! e^{iω_e t}), its lateral acceleration −ω²ξ_y. The sectional exciting
+//! force follows the relative-motion approach of the vertical plane: the
+//! water's lateral displacement at the section, ξ* = −i sin μ F_d ζ with
+//! F_d = (1/S)∫∫e^{kz}dA (from the Smith integral of
+//! [`super::section::Mapping::smith_table`]: F_d = 2y_w(1 − e^{−kT*})/(kS)),
+//! enters as u above with the wave's own time derivative (iω):
+//!
+//! ```text
+//! f = a·e₂ (−ω² ξ*) + (n − V ∂a/∂x)·e₂ (iω ξ*) + f_FK,
+//! f_FK,2 = ρS(−ω² ξ*),  f_FK,4 = ρg(2y_w³/3)(−ik sin μ) e^{−kT*} − (z_B − z_G) f_FK,2
+//! ```
+//! (Froude–Krylov: the lateral pressure gradient over the section, and the
+//! wave slope's moment on the waterline with the sway force's lever about
+//! the CG; in long waves it is the hydrostatic roll moment of the tilted
+//! surface, ρg(2y_w³/3 + S(z_B − z_G))·∂ζ/∂y). Every sectional wave force
+//! (and, in [`super::theory`], the vertical one) is multiplied by the
+//! waterline-mean of the cross-wave factor, j = sin(k y_w sin μ)/(k y_w sin μ)
+//! (1 in head and following seas); the longitudinal factor e^{−ikx cos μ}
+//! is integrated by Filon's rule. F₂ = ∫f₂, F₄ = ∫f₄, F₆ = ∫x f₂.
+//! Limits of the approach: the relative-motion diffraction is crude for
+//! short waves (λ < 0.3 L) and for k y_w sin μ > 1, where j is a poor
+//! summary of the wave across a wide section; roll damping is wave damping
+//! only (no viscous part: see the roll/Ikeda work), so the roll RAO at
+//! resonance is too large.
+
+use super::multipole::{SwayRollCoefficients, SwayRollSolver};
+use super::section::{Mapping, SmithTable};
+use super::theory::{StripError, derivative, filon};
+use nalgebra::{Complex, Matrix3, Vector3};
+
+type C64 = Complex<f64>;
+
+/// One strip of the hull for the lateral plane.
+#[derive(Debug, Clone)]
+pub struct LateralStrip {
+    /// Position forward of the CG (m).
+    pub x: f64,
+    /// Half-breadth at the waterline (m).
+    pub half_breadth: f64,
+    /// Sectional area below the waterline, both sides (m²).
+    pub area: f64,
+    /// Height of the section's centroid above the waterline (m, ≤ 0).
+    pub zb: f64,
+    /// The mapped section; None for a degenerate end section.
+    pub mapping: Option<Mapping>,
+}
+
+/// The hull as lateral strip theory sees it (SI; see the module's
+/// conventions).
+#[derive(Debug, Clone)]
+pub struct LateralModel {
+    /// The strips, aft to forward.
+    pub strips: Vec<LateralStrip>,
+    solvers: Vec<Option<SwayRollSolver>>,
+    smith: Vec<Option<SmithTable>>,
+    /// Mass m (kg).
+    pub mass: f64,
+    /// Roll moment of inertia about the CG, I_xx (kg m²).
+    pub ixx: f64,
+    /// Yaw moment of inertia about the CG, I_zz (kg m²).
+    pub izz: f64,
+    /// Height of the CG above the waterline, z_G = KG − T (m).
+    pub zg: f64,
+    /// Roll restoring C₄₄ = ρg∇GM_T (N m/rad).
+    pub c44: f64,
+    /// Water density (kg/m³).
+    pub rho: f64,
+    /// Gravity (m/s²).
+    pub g: f64,
+    /// Forward speed (m/s).
+    pub speed: f64,
+}
+
+/// Radiation and restoring coefficients of sway, roll and yaw at one
+/// encounter frequency: index 0 = sway (2), 1 = roll (4), 2 = yaw (6);
+/// `a[i][j]` is A_ij of the module's equations (A in kg, kg m, kg m²;
+/// B in N s/m, N s, N m s; C in N/m, N, N m/rad).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LateralCoefficients {
+    /// Added mass A_ij.
+    pub a: [[f64; 3]; 3],
+    /// Damping B_ij.
+    pub b: [[f64; 3]; 3],
+    /// Restoring C_ij (only C₄₄ = ρg∇GM_T is non-zero).
+    pub c: [[f64; 3]; 3],
+}
+
+/// Lateral results at one wave frequency and heading.
+#[derive(Debug, Clone)]
+pub struct LateralResult {
+    /// Wave frequency ω (rad/s).
+    pub omega: f64,
+    /// Heading μ (deg; 180 head seas).
+    pub heading_deg: f64,
+    /// Encounter frequency ω_e = ω − kV cos μ (rad/s).
+    pub omega_e: f64,
+    /// Wave number k (rad/m).
+    pub k: f64,
+    /// The coefficients at |ω_e|.
+    pub coefficients: LateralCoefficients,
+    /// Exciting force F₂ (N), moments F₄, F₆ (N m) per metre of wave
+    /// amplitude, complex, phases relative to the crest at the CG.
+    pub force: [C64; 3],
+    /// The Froude–Krylov part of `force`.
+    pub froude_krylov: [C64; 3],
+    /// Sway (m), roll (rad), yaw (rad) per metre of wave amplitude.
+    pub motion: [C64; 3],
+    /// Largest check error of the 2-D solutions.
+    pub section_check: f64,
+}
+
+/// The generic strip integrals of the module documentation for sectional
+/// matrices `a`, `n` (r × r, one per station at `x`), the mode matrices
+/// P(x) (r × d) and Q (r × d), speed V and encounter frequency ω_e:
+/// returns (A, B) (d × d), with −C_V/ω_e² in A. Used for the lateral
+/// plane and, in a test, to reproduce the vertical plane.
+pub fn strip_integrals(
+    x: &[f64],
+    a: &[nalgebra::DMatrix<f64>],
+    n: &[nalgebra::DMatrix<f64>],
+    p: &dyn Fn(f64) -> nalgebra::DMatrix<f64>,
+    q: &nalgebra::DMatrix<f64>,
+    v: f64,
+    omega_e: f64,
+) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
+    let d = q.ncols();
+    let ns = x.len();
+    let integ = |f: &dyn Fn(usize) -> nalgebra::DMatrix<f64>| {
+        let vals: Vec<nalgebra::DMatrix<f64>> = (0..ns).map(f).collect();
+        nalgebra::DMatrix::from_fn(d, d, |i, j| {
+            let col: Vec<f64> = vals.iter().map(|m| m[(i, j)]).collect();
+            super::hull::integrate(x, &col)
+        })
+    };
+    let ends = |f: &dyn Fn(usize) -> nalgebra::DMatrix<f64>| f(ns - 1) - f(0);
+    let pap = |i: usize| p(x[i]).transpose() * &a[i] * p(x[i]);
+    let pnp = |i: usize| p(x[i]).transpose() * &n[i] * p(x[i]);
+    let paq = |i: usize| p(x[i]).transpose() * &a[i] * q;
+    let qap = |i: usize| q.transpose() * &a[i] * p(x[i]);
+    let pnq = |i: usize| p(x[i]).transpose() * &n[i] * q;
+    let qaq = |i: usize| q.transpose() * &a[i] * q;
+    let mut am = integ(&pap);
+    let mut bm = integ(&pnp);
+    if v != 0.0 {
+        bm += (integ(&paq) - integ(&qap)) * v - ends(&pap) * v;
+        let cv = integ(&pnq) * v - (ends(&paq) + integ(&qaq)) * (v * v);
+        am -= cv / (omega_e * omega_e);
+    }
+    (am, bm)
+}
+
+impl LateralModel {
+    /// A lateral model; strips aft to forward. `zg` is the CG's height
+    /// above the waterline, `c44` = ρg∇GM_T.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        strips: Vec<LateralStrip>,
+        mass: f64,
+        ixx: f64,
+        izz: f64,
+        zg: f64,
+        c44: f64,
+        rho: f64,
+        g: f64,
+        speed: f64,
+    ) -> LateralModel {
+        let solvers = strips
+            .iter()
+            .map(|s| s.mapping.as_ref().map(SwayRollSolver::for_mapping))
+            .collect();
+        let smith = strips
+            .iter()
+            .map(|s| s.mapping.as_ref().map(Mapping::smith_table))
+            .collect();
+        LateralModel {
+            strips,
+            solvers,
+            smith,
+            mass,
+            ixx,
+            izz,
+            zg,
+            c44,
+            rho,
+            g,
+            speed,
+        }
+    }
+
+    /// The lateral model of a hull: stations at x − LCG, the sections'
+    /// areas and centroids from the offsets at the design draught,
+    /// z_G = KG − T, C₄₄ = ρg∇GM_T with BM_T = ∫(2/3)y_w³dx/∇. The hull
+    /// file has no roll or yaw gyradius: k_xx = 0.35 B and k_zz = k_yy
+    /// (the pitch gyradius) are assumed; set [`LateralModel::ixx`],
+    /// [`LateralModel::izz`] to change them.
+    pub fn from_hull(hull: &super::hull::Hull) -> LateralModel {
+        let t = hull.draught;
+        let strips: Vec<LateralStrip> = hull
+            .stations
+            .iter()
+            .map(|s| {
+                let im = super::hull::immersion(&s.contour, t);
+                LateralStrip {
+                    x: s.x - hull.lcg,
+                    half_breadth: s.half_breadth,
+                    area: im.area,
+                    zb: im.zc - t,
+                    mapping: s.mapping.clone(),
+                }
+            })
+            .collect();
+        let h = hull.hydrostatics();
+        let x: Vec<f64> = strips.iter().map(|s| s.x).collect();
+        let it: Vec<f64> = strips
+            .iter()
+            .map(|s| 2.0 / 3.0 * s.half_breadth.powi(3))
+            .collect();
+        let bmt = if h.volume > 0.0 {
+            super::hull::integrate(&x, &it) / h.volume
+        } else {
+            0.0
+        };
+        let gmt = h.kb + bmt - hull.kg;
+        let kxx = 0.35 * h.beam;
+        LateralModel::new(
+            strips,
+            hull.mass,
+            hull.mass * kxx * kxx,
+            hull.mass * hull.kyy * hull.kyy,
+            hull.kg - t,
+            hull.rho * hull.g * h.volume * gmt,
+            hull.rho,
+            hull.g,
+            hull.speed,
+        )
+    }
+
+    /// Sway–roll coefficients of every strip at |ω_e| (about O).
+    pub fn sections(&self, omega_e: f64) -> Result<Vec<Option<SwayRollCoefficients>>, StripError> {
+        self.solvers
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                s.as_ref()
+                    .map(|s| s.solve(omega_e.abs(), self.rho, self.g))
+                    .transpose()
+                    .map_err(|source| StripError::Section {
+                        strip: i,
+                        x: self.strips[i].x,
+                        omega_e,
+                        source,
+                    })
+            })
+            .collect()
+    }
+
+    /// The sectional 2×2 matrices about the CG (a = Tᵀ m T, n = Tᵀ N T).
+    fn about_cg(&self, m: &[[f64; 2]; 2]) -> nalgebra::DMatrix<f64> {
+        let t = nalgebra::DMatrix::from_row_slice(2, 2, &[1.0, self.zg, 0.0, 1.0]);
+        let mo = nalgebra::DMatrix::from_row_slice(2, 2, &[m[0][0], m[0][1], m[1][0], m[1][1]]);
+        t.transpose() * mo * t
+    }
+
+    /// Radiation and restoring coefficients from the sections' solutions
+    /// at encounter frequency ω_e.
+    pub fn coefficients(
+        &self,
+        sections: &[Option<SwayRollCoefficients>],
+        omega_e: f64,
+    ) -> LateralCoefficients {
+        let x: Vec<f64> = self.strips.iter().map(|s| s.x).collect();
+        let zero = [[0.0; 2]; 2];
+        let a: Vec<_> = sections
+            .iter()
+            .map(|s| self.about_cg(&s.map_or(zero, |s| s.added_mass)))
+            .collect();
+        let n: Vec<_> = sections
+            .iter()
+            .map(|s| self.about_cg(&s.map_or(zero, |s| s.damping)))
+            .collect();
+        let p = |x: f64| nalgebra::DMatrix::from_row_slice(2, 3, &[1.0, 0.0, x, 0.0, 1.0, 0.0]);
+        let q = nalgebra::DMatrix::from_row_slice(2, 3, &[0.0, 0.0, -1.0, 0.0, 0.0, 0.0]);
+        let (am, bm) = strip_integrals(&x, &a, &n, &p, &q, self.speed, omega_e);
+        let mut out = LateralCoefficients::default();
+        for i in 0..3 {
+            for j in 0..3 {
+                out.a[i][j] = am[(i, j)];
+                out.b[i][j] = bm[(i, j)];
+            }
+        }
+        out.c[1][1] = self.c44;
+        out
+    }
+
+    /// The exciting forces (F₂, F₄, F₆) per metre of wave amplitude and
+    /// their Froude–Krylov part, for waves of frequency ω and heading μ
+    /// (rad), from the sections' solutions at ω_e (module documentation).
+    pub fn excitation(
+        &self,
+        sections: &[Option<SwayRollCoefficients>],
+        omega: f64,
+        mu: f64,
+    ) -> ([C64; 3], [C64; 3]) {
+        let k = omega * omega / self.g;
+        let (sm, cm) = (mu.sin(), mu.cos());
+        let kappa = -k * cm;
+        let ns = self.strips.len();
+        let x: Vec<f64> = self.strips.iter().map(|s| s.x).collect();
+        let iw = C64::new(0.0, omega);
+        let rho = self.rho;
+        // per strip: ξ* (water lateral displacement, slowly varying part),
+        // the a, n columns about the CG, Froude–Krylov
+        let mut xi = vec![C64::new(0.0, 0.0); ns];
+        let mut a2 = vec![[0.0; 2]; ns];
+        let mut n2 = vec![[0.0; 2]; ns];
+        let mut fk = vec![[C64::new(0.0, 0.0); 2]; ns];
+        for i in 0..ns {
+            let s = &self.strips[i];
+            let (Some(sec), Some(table)) = (sections[i], self.smith[i].as_ref()) else {
+                continue;
+            };
+            let smith = table.factor(k).max(0.0);
+            let yw = s.half_breadth;
+            let ky = k * yw * sm;
+            let cross = if ky == 0.0 { 1.0 } else { ky.sin() / ky };
+            let depth = if k * s.area > 1e-12 {
+                2.0 * yw * (1.0 - smith) / (k * s.area)
+            } else {
+                1.0
+            };
+            xi[i] = C64::new(0.0, -sm * depth * cross);
+            let am = self.about_cg(&sec.added_mass);
+            let nm = self.about_cg(&sec.damping);
+            a2[i] = [am[(0, 0)], am[(1, 0)]];
+            n2[i] = [nm[(0, 0)], nm[(1, 0)]];
+            let f2 = xi[i] * (-omega * omega * rho * s.area);
+            let f4 = C64::new(0.0, -k * sm) * (rho * self.g * 2.0 / 3.0 * yw.powi(3) * smith * cross)
+                - f2 * (s.zb - self.zg);
+            fk[i] = [f2, f4];
+        }
+        let wave = |f: &[C64]| filon(&x, f, kappa);
+        let last = ns - 1;
+        let h = |i: usize| C64::from_polar(1.0, kappa * x[i]);
+        // g = iω ξ*: the wave's lateral velocity; dg/dx for the by-parts term
+        let gv: Vec<C64> = xi.iter().map(|z| iw * z).collect();
+        let gre: Vec<f64> = gv.iter().map(|z| z.re).collect();
+        let gim: Vec<f64> = gv.iter().map(|z| z.im).collect();
+        let (dre, dim) = (derivative(&x, &gre), derivative(&x, &gim));
+        let gx: Vec<C64> = (0..ns).map(|i| C64::new(dre[i], dim[i])).collect();
+        let mut force = [C64::new(0.0, 0.0); 3];
+        let mut froude = [C64::new(0.0, 0.0); 3];
+        for row in 0..2 {
+            // slowly varying sectional force without the ∂a/∂x term
+            let f: Vec<C64> = (0..ns)
+                .map(|i| {
+                    fk[i][row] + xi[i] * (-omega * omega * a2[i][row]) + gv[i] * n2[i][row]
+                })
+                .collect();
+            let ffk: Vec<C64> = (0..ns).map(|i| fk[i][row]).collect();
+            // −V ∫ a_x g h dx = −V([a g h] − ∫ a (g_x + iκ g) h dx)
+            let agx: Vec<C64> = (0..ns)
+                .map(|i| (gx[i] + C64::new(0.0, kappa) * gv[i]) * a2[i][row])
+                .collect();
+            let bp = -self.speed
+                * (h(last) * gv[last] * a2[last][row] - h(0) * gv[0] * a2[0][row] - wave(&agx));
+            let mode = if row == 0 { 0 } else { 1 };
+            force[mode] = wave(&f) + bp;
+            froude[mode] = wave(&ffk);
+            if row == 0 {
+                // yaw: ∫ x f₂; −V ∫ x a_x g h = −V([x a g h] − ∫ a (g + x g_x + iκ x g) h)
+                let xf: Vec<C64> = f.iter().zip(&x).map(|(f, x)| f * *x).collect();
+                let xfk: Vec<C64> = ffk.iter().zip(&x).map(|(f, x)| f * *x).collect();
+                let axg: Vec<C64> = (0..ns)
+                    .map(|i| {
+                        (gv[i] + x[i] * gx[i] + C64::new(0.0, kappa * x[i]) * gv[i]) * a2[i][0]
+                    })
+                    .collect();
+                let bp6 = -self.speed
+                    * (h(last) * gv[last] * (a2[last][0] * x[last])
+                        - h(0) * gv[0] * (a2[0][0] * x[0])
+                        - wave(&axg));
+                force[2] = wave(&xf) + bp6;
+                froude[2] = wave(&xfk);
+            }
+        }
+        (force, froude)
+    }
+
+    /// Everything at wave frequency ω (rad/s) and heading μ (deg, 180 head
+    /// seas): coefficients at ω_e = ω − kV cos μ, exciting forces, and the
+    /// coupled sway–roll–yaw response [C − ω_e²(M + A) + iω_e B] η = F.
+    pub fn at(&self, omega: f64, heading_deg: f64) -> Result<LateralResult, StripError> {
+        for (name, value) in [
+            ("ω", omega),
+            ("ρ", self.rho),
+            ("g", self.g),
+            ("mass", self.mass),
+            ("roll inertia", self.ixx),
+            ("yaw inertia", self.izz),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(StripError::BadInput {
+                    name,
+                    value,
+                    zero_allowed: false,
+                });
+            }
+        }
+        if !heading_deg.is_finite() {
+            return Err(StripError::BadInput {
+                name: "heading",
+                value: heading_deg,
+                zero_allowed: true,
+            });
+        }
+        if self.strips.len() < 2 {
+            return Err(StripError::TooFewStrips(self.strips.len()));
+        }
+        let mu = heading_deg.to_radians();
+        let k = omega * omega / self.g;
+        let omega_e = omega - k * self.speed * mu.cos();
+        if omega_e.abs() < 1e-9 {
+            return Err(StripError::ZeroEncounter { omega });
+        }
+        let sections = self.sections(omega_e)?;
+        let check = sections
+            .iter()
+            .flatten()
+            .map(|s| s.energy_error.max(s.residual))
+            .fold(0.0, f64::max);
+        let coefficients = self.coefficients(&sections, omega_e);
+        let (force, froude_krylov) = self.excitation(&sections, omega, mu);
+        let motion = self.respond(&coefficients, omega_e, force);
+        let c = &coefficients;
+        let finite = c
+            .a
+            .iter()
+            .chain(&c.b)
+            .flatten()
+            .copied()
+            .chain(force.iter().flat_map(|z| [z.re, z.im]))
+            .all(f64::is_finite);
+        if !finite {
+            return Err(StripError::NotFinite { omega, omega_e });
+        }
+        Ok(LateralResult {
+            omega,
+            heading_deg,
+            omega_e,
+            k,
+            coefficients,
+            force,
+            froude_krylov,
+            motion,
+            section_check: check,
+        })
+    }
+
+    /// The coupled 3×3 response at ω_e; NaN where the system is singular
+    /// (e.g. no exciting force and no restoring in sway and yaw at ω_e → 0).
+    pub fn respond(&self, c: &LateralCoefficients, omega_e: f64, f: [C64; 3]) -> [C64; 3] {
+        let w2 = omega_e * omega_e;
+        let mass = [self.mass, self.ixx, self.izz];
+        let mat = Matrix3::from_fn(|i, j| {
+            let m = if i == j { mass[i] } else { 0.0 };
+            C64::new(c.c[i][j] - w2 * (m + c.a[i][j]), omega_e * c.b[i][j])
+        });
+        match mat.lu().solve(&Vector3::new(f[0], f[1], f[2])) {
+            Some(x) => [x[0], x[1], x[2]],
+            None => [C64::new(f64::NAN, 0.0); 3],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// The generic integrals with the heave–pitch P = [1, −x], Q = [0, 1]
+    /// reproduce the vertical plane's table of [`super::super::theory`].
+    #[test]
+    fn the_generic_integrals_are_the_vertical_plane_table() {
+        let x: Vec<f64> = (0..11).map(|i| -1.0 + 0.2 * i as f64 - 0.05).collect();
+        let m: Vec<f64> = x.iter().map(|x| 50.0 * (1.2 - x * x) + 3.0 * x).collect();
+        let n: Vec<f64> = x.iter().map(|x| 20.0 * (1.1 - x * x) - 2.0 * x).collect();
+        let strips: Vec<super::super::theory::Strip> = x
+            .iter()
+            .map(|&x| super::super::theory::Strip {
+                x,
+                half_breadth: 0.1,
+                mapping: None,
+            })
+            .collect();
+        for v in [0.0, 1.3] {
+            let model =
+                super::super::theory::StripModel::new(strips.clone(), 1.0, 1.0, 1000.0, 9.81, v, 2.0);
+            let we = 4.0;
+            let c = model.coefficients(&m, &n, we);
+            let am: Vec<DMatrix<f64>> = m.iter().map(|v| DMatrix::from_element(1, 1, *v)).collect();
+            let nm: Vec<DMatrix<f64>> = n.iter().map(|v| DMatrix::from_element(1, 1, *v)).collect();
+            let p = |x: f64| DMatrix::from_row_slice(1, 2, &[1.0, -x]);
+            let q = DMatrix::from_row_slice(1, 2, &[0.0, 1.0]);
+            let (a, b) = strip_integrals(&x, &am, &nm, &p, &q, v, we);
+            let want_a = [[c.a33, c.a35], [c.a53, c.a55]];
+            let want_b = [[c.b33, c.b35], [c.b53, c.b55]];
+            for i in 0..2 {
+                for j in 0..2 {
+                    let tol = 1e-10 * (1.0 + want_a[i][j].abs());
+                    assert!((a[(i, j)] - want_a[i][j]).abs() < tol, "V {v} A{i}{j}");
+                    let tol = 1e-10 * (1.0 + want_b[i][j].abs());
+                    assert!((b[(i, j)] - want_b[i][j]).abs() < tol, "V {v} B{i}{j}");
+                }
+            }
+        }
+    }
+}
+
+/// A complex number re + i·im (for tests and callers building forces).
+pub fn c(re: f64, im: f64) -> C64 {
+    C64::new(re, im)
+}
+
+/// Amplitude and phase (deg) of a complex value, as JSON.
+fn amp_json(z: C64) -> serde_json::Value {
+    serde_json::json!({"amplitude": z.norm(), "phase_deg": z.arg().to_degrees()})
+}
+
+/// The conventions of [`lateral_json`] and [`lateral_table`], as they print them.
+pub const LATERAL_CONVENTIONS: &str = "lateral strip theory (Gerritsma–Beukelman version I, Ursell–Tasai antisymmetric sections) about the CG: x forward, y to port, z up; sway η2 (m, to port), roll η4 (rad, port up), yaw η6 (rad, bow to port); Σ_j (M_ij + A_ij) η_j'' + B_ij η_j' + C_ij η_j = F_i, i, j ∈ {2, 4, 6}; C44 = ρg∇GM_T; heading μ = direction the waves travel from the x axis towards y (180° head, 90° beam seas from starboard, 0° following), ω_e = ω − kV cos μ; forces per metre of wave amplitude, phases relative to the crest at the CG; rao_sway = |η2|/ζ_a, rao_roll = |η4|/(kζ_a), rao_yaw = |η6|/(kζ_a); roll damping is wave damping only (no viscous roll damping)";
+
+/// One frequency's lateral result as JSON: A, B, C (3×3, order sway,
+/// roll, yaw), forces, Froude–Krylov parts, motions and RAOs.
+pub fn lateral_json(r: &LateralResult) -> serde_json::Value {
+    let c = &r.coefficients;
+    let m = |x: &[[f64; 3]; 3]| serde_json::json!(x);
+    serde_json::json!({
+        "omega": r.omega,
+        "omega_e": r.omega_e,
+        "heading_deg": r.heading_deg,
+        "k": r.k,
+        "A": m(&c.a), "B": m(&c.b), "C": m(&c.c),
+        "F2": amp_json(r.force[0]), "F4": amp_json(r.force[1]), "F6": amp_json(r.force[2]),
+        "F2_froude_krylov": amp_json(r.froude_krylov[0]),
+        "F4_froude_krylov": amp_json(r.froude_krylov[1]),
+        "F6_froude_krylov": amp_json(r.froude_krylov[2]),
+        "sway": amp_json(r.motion[0]),
+        "roll": amp_json(r.motion[1]),
+        "yaw": amp_json(r.motion[2]),
+        "rao_sway": r.motion[0].norm(),
+        "rao_roll": r.motion[1].norm() / r.k,
+        "rao_yaw": r.motion[2].norm() / r.k,
+        "section_check": r.section_check,
+    })
+}
+
+/// The lateral results as a text table (SI): the diagonal and coupling
+/// coefficients, the exciting forces and the RAOs.
+pub fn lateral_table(model: &LateralModel, results: &[LateralResult]) -> String {
+    let mut s = format!(
+        "lateral (sway–roll–yaw about the CG, z_G = {:+.4} m above the waterline, C44 = ρg∇GM_T = {:.5e} N m/rad, I_xx {:.4e} kg m², I_zz {:.4e} kg m²)\n",
+        model.zg, model.c44, model.ixx, model.izz
+    );
+    s.push_str(&format!(
+        "{:>7} {:>6} {:>7} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8}\n",
+        "ω", "μ°", "ω_e", "A22", "A24", "A26", "A44", "A46", "A66", "B22", "B44", "B66", "|F2|", "|F4|", "|F6|", "sway", "roll/k", "yaw/k"
+    ));
+    for r in results {
+        let (a, b) = (&r.coefficients.a, &r.coefficients.b);
+        s.push_str(&format!(
+            "{:>7.3} {:>6.1} {:>7.3} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>11.4e} {:>10.4e} {:>10.4e} {:>10.4e} {:>8.4} {:>8.4} {:>8.4}\n",
+            r.omega, r.heading_deg, r.omega_e, a[0][0], a[0][1], a[0][2], a[1][1], a[1][2], a[2][2],
+            b[0][0], b[1][1], b[2][2], r.force[0].norm(), r.force[1].norm(), r.force[2].norm(),
+            r.motion[0].norm(), r.motion[1].norm() / r.k, r.motion[2].norm() / r.k
+        ));
+    }
+    s.push_str("roll damping is wave damping only (no viscous roll damping): the roll RAO at resonance is too large; roll gyradius k_xx = 0.35 B and yaw gyradius k_zz = k_yy are assumed (the hull file has neither)\n");
+    s
+}
