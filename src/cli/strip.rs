@@ -6,8 +6,8 @@ use super::{Failure, diagram_files, frequencies, load, load_hull, usage};
 use clap::Args;
 use seda::error::Classify;
 use seda::output::OutputSet;
-use seda::strip::report::{self as rep, FitMark, KP};
 use seda::strip::lateral::LateralModel;
+use seda::strip::report::{self as rep, FitMark, KP};
 use seda::strip::theory::{Heading, StripModel};
 use std::path::PathBuf;
 
@@ -207,7 +207,14 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
             };
             let results = model.sweep(&om, *h).map_err(Failure::classified)?;
             text.push_str(&format!("heading μ = {}°\n", h.degrees()));
-            text.push_str(&rep::text_table(&hull, &hydro, *h, &results, factor_of(a)?, None));
+            text.push_str(&rep::text_table(
+                &hull,
+                &hydro,
+                *h,
+                &results,
+                factor_of(a)?,
+                None,
+            ));
             if let Some(lm) = &lateral {
                 let lr = lateral_sweep(lm, &om, h.degrees())?;
                 text.push_str(&seda::strip::lateral::lateral_table(lm, &lr));
@@ -218,6 +225,13 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
         return Ok(());
     }
     let results = model.sweep(&omegas, heading).map_err(Failure::classified)?;
+    let lateral = if a.lateral {
+        let lm = LateralModel::from_hull(&hull);
+        let lr = lateral_sweep(&lm, &omegas, heading.degrees())?;
+        Some((lm, lr))
+    } else {
+        None
+    };
     let nonlinear = if a.nonlinear || a.emit_pots.is_some() {
         let opts = seda::strip::nonlinear::NonlinearOptions::for_hull(&hull);
         Some(seda::strip::nonlinear::fit(&hull, &opts).map_err(|e| {
@@ -337,13 +351,6 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
     if let Some(plot) = &a.plot {
         eprintln!("coefficients → {}", plot.display());
     }
-    let lateral = if a.lateral {
-        let lm = LateralModel::from_hull(&hull);
-        let lr = lateral_sweep(&lm, &omegas, heading.degrees())?;
-        Some((lm, lr))
-    } else {
-        None
-    };
     if a.json {
         let mut j = rep::sweep_json(
             &hull,
@@ -387,7 +394,7 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
 fn parse_headings(s: &str) -> Result<Vec<Heading>, Failure> {
     let bad = || {
         usage(format!(
-            "--heading `{s}`: head, following, a heading μ in degrees (180 head seas, 90 beam seas from starboard, 0 following), or FROM:TO:STEP in degrees"
+            "--heading `{s}`: head or following, a heading μ in degrees (180 head seas, 90 beam seas from starboard, 0 following), or FROM:TO:STEP in degrees"
         ))
     };
     match s {

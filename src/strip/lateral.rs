@@ -97,7 +97,7 @@
 
 use super::multipole::{SwayRollCoefficients, SwayRollSolver};
 use super::section::{Mapping, SmithTable};
-use super::theory::{StripError, derivative, filon};
+use super::theory::{Heading, StripError, derivative, filon};
 use nalgebra::{Complex, Matrix3, Vector3};
 
 type C64 = Complex<f64>;
@@ -365,16 +365,17 @@ impl LateralModel {
     }
 
     /// The exciting forces (F₂, F₄, F₆) per metre of wave amplitude and
-    /// their Froude–Krylov part, for waves of frequency ω and heading μ
-    /// (rad), from the sections' solutions at ω_e (module documentation).
+    /// their Froude–Krylov part, for waves of frequency ω and heading μ,
+    /// from the sections' solutions at ω_e (module documentation). sin μ is
+    /// exactly 0 in head and following seas ([`Heading::sin`]).
     pub fn excitation(
         &self,
         sections: &[Option<SwayRollCoefficients>],
         omega: f64,
-        mu: f64,
+        heading: Heading,
     ) -> ([C64; 3], [C64; 3]) {
         let k = omega * omega / self.g;
-        let (sm, cm) = (mu.sin(), mu.cos());
+        let (sm, cm) = (heading.sin(), -heading.sign());
         let kappa = -k * cm;
         let ns = self.strips.len();
         let x: Vec<f64> = self.strips.iter().map(|s| s.x).collect();
@@ -395,8 +396,11 @@ impl LateralModel {
             let yw = s.half_breadth;
             let ky = k * yw * sm;
             let cross = if ky == 0.0 { 1.0 } else { ky.sin() / ky };
-            let depth = if k * s.area > 1e-12 {
-                2.0 * yw * (1.0 - smith) / (k * s.area)
+            // F_d = (1/S)∫∫e^{kz}dA of the mapped section (its own area, so
+            // that F_d → 1 in long waves whatever the fit's area error)
+            let s_map = s.mapping.as_ref().map_or(s.area, Mapping::area);
+            let depth = if k * s_map > 1e-12 {
+                2.0 * yw * (1.0 - smith) / (k * s_map)
             } else {
                 1.0
             };
@@ -406,7 +410,8 @@ impl LateralModel {
             a2[i] = [am[(0, 0)], am[(1, 0)]];
             n2[i] = [nm[(0, 0)], nm[(1, 0)]];
             let f2 = xi[i] * (-omega * omega * rho * s.area);
-            let f4 = C64::new(0.0, -k * sm) * (rho * self.g * 2.0 / 3.0 * yw.powi(3) * smith * cross)
+            let f4 = C64::new(0.0, -k * sm)
+                * (rho * self.g * 2.0 / 3.0 * yw.powi(3) * smith * cross)
                 - f2 * (s.zb - self.zg);
             fk[i] = [f2, f4];
         }
@@ -424,9 +429,7 @@ impl LateralModel {
         for row in 0..2 {
             // slowly varying sectional force without the ∂a/∂x term
             let f: Vec<C64> = (0..ns)
-                .map(|i| {
-                    fk[i][row] + xi[i] * (-omega * omega * a2[i][row]) + gv[i] * n2[i][row]
-                })
+                .map(|i| fk[i][row] + xi[i] * (-omega * omega * a2[i][row]) + gv[i] * n2[i][row])
                 .collect();
             let ffk: Vec<C64> = (0..ns).map(|i| fk[i][row]).collect();
             // −V ∫ a_x g h dx = −V([a g h] − ∫ a (g_x + iκ g) h dx)
@@ -488,9 +491,9 @@ impl LateralModel {
         if self.strips.len() < 2 {
             return Err(StripError::TooFewStrips(self.strips.len()));
         }
-        let mu = heading_deg.to_radians();
+        let heading = Heading::from_degrees(heading_deg);
         let k = omega * omega / self.g;
-        let omega_e = omega - k * self.speed * mu.cos();
+        let omega_e = omega + k * self.speed * heading.sign();
         if omega_e.abs() < 1e-9 {
             return Err(StripError::ZeroEncounter { omega });
         }
@@ -501,17 +504,16 @@ impl LateralModel {
             .map(|s| s.energy_error.max(s.residual))
             .fold(0.0, f64::max);
         let coefficients = self.coefficients(&sections, omega_e);
-        let (force, froude_krylov) = self.excitation(&sections, omega, mu);
+        let (force, froude_krylov) = self.excitation(&sections, omega, heading);
         let motion = self.respond(&coefficients, omega_e, force);
         let c = &coefficients;
-        let finite = c
-            .a
-            .iter()
-            .chain(&c.b)
-            .flatten()
-            .copied()
-            .chain(force.iter().flat_map(|z| [z.re, z.im]))
-            .all(f64::is_finite);
+        let finite =
+            c.a.iter()
+                .chain(&c.b)
+                .flatten()
+                .copied()
+                .chain(force.iter().flat_map(|z| [z.re, z.im]))
+                .all(f64::is_finite);
         if !finite {
             return Err(StripError::NotFinite { omega, omega_e });
         }
@@ -565,8 +567,15 @@ mod tests {
             })
             .collect();
         for v in [0.0, 1.3] {
-            let model =
-                super::super::theory::StripModel::new(strips.clone(), 1.0, 1.0, 1000.0, 9.81, v, 2.0);
+            let model = super::super::theory::StripModel::new(
+                strips.clone(),
+                1.0,
+                1.0,
+                1000.0,
+                9.81,
+                v,
+                2.0,
+            );
             let we = 4.0;
             let c = model.coefficients(&m, &n, we);
             let am: Vec<DMatrix<f64>> = m.iter().map(|v| DMatrix::from_element(1, 1, *v)).collect();
