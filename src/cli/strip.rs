@@ -361,11 +361,16 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
             nonlinear.as_ref(),
             &results,
         );
-        if let (Some((_, lr)), Some(o)) = (&lateral, j.as_object_mut()) {
+        if let (Some((lm, lr)), Some(o)) = (&lateral, j.as_object_mut()) {
             o.insert(
                 "lateral".into(),
                 serde_json::json!({
                     "conventions": seda::strip::lateral::LATERAL_CONVENTIONS,
+                    "zg_above_waterline_m": lm.zg,
+                    "c44": lm.c44,
+                    "ixx_kg_m2": lm.ixx,
+                    "izz_kg_m2": lm.izz,
+                    "warnings": lm.warnings,
                     "frequencies": lr.iter().map(seda::strip::lateral::lateral_json).collect::<Vec<_>>(),
                 }),
             );
@@ -414,7 +419,7 @@ fn parse_headings(s: &str) -> Result<Vec<Heading>, Failure> {
         [one] => Ok(vec![Heading::from_degrees(num(one)?)]),
         [from, to, step] => {
             let (from, to, step) = (num(from)?, num(to)?, num(step)?);
-            if !(step > 0.0) || to < from {
+            if step <= 0.0 || to < from {
                 return Err(bad());
             }
             let n = ((to - from) / step + 1e-9).floor() as usize;

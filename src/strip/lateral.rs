@@ -141,6 +141,9 @@ pub struct LateralModel {
     pub g: f64,
     /// Forward speed (m/s).
     pub speed: f64,
+    /// What the model assumed or where it is weak, for every output
+    /// (assumed gyradii, GM_T ≤ 0).
+    pub warnings: Vec<String>,
 }
 
 /// Radiation and restoring coefficients of sway, roll and yaw at one
@@ -256,6 +259,7 @@ impl LateralModel {
             rho,
             g,
             speed,
+            warnings: Vec::new(),
         }
     }
 
@@ -294,7 +298,7 @@ impl LateralModel {
         };
         let gmt = h.kb + bmt - hull.kg;
         let kxx = 0.35 * h.beam;
-        LateralModel::new(
+        let mut model = LateralModel::new(
             strips,
             hull.mass,
             hull.mass * kxx * kxx,
@@ -304,7 +308,18 @@ impl LateralModel {
             hull.rho,
             hull.g,
             hull.speed,
-        )
+        );
+        model.warnings.push(format!(
+            "the hull file has no roll or yaw gyradius: k_xx = 0.35 B = {kxx:.4} m and k_zz = k_yy = {:.4} m are assumed",
+            hull.kyy
+        ));
+        if gmt <= 0.0 {
+            model.warnings.push(format!(
+                "GM_T = KB + BM_T − KG = {:.4} + {bmt:.4} − {:.4} = {gmt:.4} m ≤ 0: the hull is unstable in roll at this KG; the roll (and coupled sway, yaw) response is meaningless",
+                h.kb, hull.kg
+            ));
+        }
+        model
     }
 
     /// Sway–roll coefficients of every strip at |ω_e| (about O).
@@ -353,13 +368,11 @@ impl LateralModel {
         let p = |x: f64| nalgebra::DMatrix::from_row_slice(2, 3, &[1.0, 0.0, x, 0.0, 1.0, 0.0]);
         let q = nalgebra::DMatrix::from_row_slice(2, 3, &[0.0, 0.0, -1.0, 0.0, 0.0, 0.0]);
         let (am, bm) = strip_integrals(&x, &a, &n, &p, &q, self.speed, omega_e);
-        let mut out = LateralCoefficients::default();
-        for i in 0..3 {
-            for j in 0..3 {
-                out.a[i][j] = am[(i, j)];
-                out.b[i][j] = bm[(i, j)];
-            }
-        }
+        let mut out = LateralCoefficients {
+            a: std::array::from_fn(|i| std::array::from_fn(|j| am[(i, j)])),
+            b: std::array::from_fn(|i| std::array::from_fn(|j| bm[(i, j)])),
+            c: [[0.0; 3]; 3],
+        };
         out.c[1][1] = self.c44;
         out
     }
@@ -387,9 +400,13 @@ impl LateralModel {
         let mut a2 = vec![[0.0; 2]; ns];
         let mut n2 = vec![[0.0; 2]; ns];
         let mut fk = vec![[C64::new(0.0, 0.0); 2]; ns];
-        for i in 0..ns {
-            let s = &self.strips[i];
-            let (Some(sec), Some(table)) = (sections[i], self.smith[i].as_ref()) else {
+        for (i, (s, (sec, table))) in self
+            .strips
+            .iter()
+            .zip(sections.iter().zip(&self.smith))
+            .enumerate()
+        {
+            let (Some(sec), Some(table)) = (sec, table.as_ref()) else {
                 continue;
             };
             let smith = table.factor(k).max(0.0);
@@ -438,9 +455,8 @@ impl LateralModel {
                 .collect();
             let bp = -self.speed
                 * (h(last) * gv[last] * a2[last][row] - h(0) * gv[0] * a2[0][row] - wave(&agx));
-            let mode = if row == 0 { 0 } else { 1 };
-            force[mode] = wave(&f) + bp;
-            froude[mode] = wave(&ffk);
+            force[row] = wave(&f) + bp;
+            froude[row] = wave(&ffk);
             if row == 0 {
                 // yaw: ∫ x f₂; −V ∫ x a_x g h = −V([x a g h] − ∫ a (g + x g_x + iκ x g) h)
                 let xf: Vec<C64> = f.iter().zip(&x).map(|(f, x)| f * *x).collect();
@@ -554,6 +570,7 @@ mod tests {
     /// The generic integrals with the heave–pitch P = [1, −x], Q = [0, 1]
     /// reproduce the vertical plane's table of [`super::super::theory`].
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn the_generic_integrals_are_the_vertical_plane_table() {
         let x: Vec<f64> = (0..11).map(|i| -1.0 + 0.2 * i as f64 - 0.05).collect();
         let m: Vec<f64> = x.iter().map(|x| 50.0 * (1.2 - x * x) + 3.0 * x).collect();
@@ -655,6 +672,9 @@ pub fn lateral_table(model: &LateralModel, results: &[LateralResult]) -> String 
             r.motion[0].norm(), r.motion[1].norm() / r.k, r.motion[2].norm() / r.k
         ));
     }
-    s.push_str("roll damping is wave damping only (no viscous roll damping): the roll RAO at resonance is too large; roll gyradius k_xx = 0.35 B and yaw gyradius k_zz = k_yy are assumed (the hull file has neither)\n");
+    s.push_str("roll damping is wave damping only (no viscous roll damping): the roll RAO at resonance is too large\n");
+    for w in &model.warnings {
+        s.push_str(&format!("warning: {w}\n"));
+    }
     s
 }

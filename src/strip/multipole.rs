@@ -857,8 +857,7 @@ mod tests {
                 let scale_m = d.added_mass[1][0].abs() + 1e-3 * d.added_mass[0][0];
                 let scale_n = d.damping[1][0].abs() + 1e-3 * d.damping[0][0];
                 // the sway potential's coupling: the default size = the
-                // fine one to 2e-3, and the coarse one closer to it than the
-                // roll potential's coupling
+                // fine one to 2e-3
                 assert!(
                     (d.added_mass[1][0] - f.added_mass[1][0]).abs() < 2e-3 * scale_m,
                     "{b} {sigma} ξ {xi}: m42 {} {}",
@@ -890,10 +889,10 @@ mod tests {
                     "{b} {sigma} ξ {xi}: default {ed:?}"
                 );
                 assert!(ec.0 + ec.1 >= ed.0 + ed.1, "{ec:?} {ed:?}");
-                assert!(
-                    sway_err <= ec.0 + ec.1,
-                    "{b} {sigma} ξ {xi}: {sway_err} {ec:?}"
-                );
+                // at 16 multipoles the sway potential's coupling is within
+                // 1 % (the roll potential's is off by up to 8 % on the
+                // B/T 2.5 form)
+                assert!(sway_err < 1e-2, "{b} {sigma} ξ {xi}: {sway_err} {ec:?}");
                 // m44 at the default size within 1 % of the fine one
                 assert!(
                     (d.added_mass[1][1] / f.added_mass[1][1] - 1.0).abs() < 1e-2,

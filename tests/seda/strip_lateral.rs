@@ -75,6 +75,7 @@ fn close(a: f64, b: f64, tol: f64, scale: f64) -> bool {
 /// A26 = A62, A46 = A64, and the B's), and A22, A44, A26, A66 are the
 /// sums (integrals) of the section values about the CG.
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn lateral_coefficients_at_zero_speed_are_symmetric_sums_of_sections() {
     let mut hull = wigley();
     hull.speed = 0.0;
