@@ -140,8 +140,8 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
         return Err(usage(format!("--unit-system `{u}`: give si or kp")));
     }
     let headings = parse_headings(&a.heading)?;
-    if headings.len() > 1 {
-        if let Some(flag) = [
+    if headings.len() > 1
+        && let Some(flag) = [
             (a.json, "--json"),
             (a.plot.is_some(), "--plot"),
             (a.emit_pots.is_some(), "--emit-pots"),
@@ -149,13 +149,12 @@ pub fn strip(a: &StripArgs) -> Result<(), Failure> {
         ]
         .iter()
         .find_map(|(on, f)| on.then_some(*f))
-        {
-            return Err(usage(format!(
-                "--heading {}: {} headings; {flag} takes one heading (give --heading DEG)",
-                a.heading,
-                headings.len()
-            )));
-        }
+    {
+        return Err(usage(format!(
+            "--heading {}: {} headings; {flag} takes one heading (give --heading DEG)",
+            a.heading,
+            headings.len()
+        )));
     }
     let heading = headings[0];
     let wave_omegas = frequencies(&a.omega, &a.sweep)?;

@@ -562,58 +562,6 @@ impl LateralModel {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::DMatrix;
-
-    /// The generic integrals with the heave–pitch P = [1, −x], Q = [0, 1]
-    /// reproduce the vertical plane's table of [`super::super::theory`].
-    #[test]
-    #[allow(clippy::needless_range_loop)]
-    fn the_generic_integrals_are_the_vertical_plane_table() {
-        let x: Vec<f64> = (0..11).map(|i| -1.0 + 0.2 * i as f64 - 0.05).collect();
-        let m: Vec<f64> = x.iter().map(|x| 50.0 * (1.2 - x * x) + 3.0 * x).collect();
-        let n: Vec<f64> = x.iter().map(|x| 20.0 * (1.1 - x * x) - 2.0 * x).collect();
-        let strips: Vec<super::super::theory::Strip> = x
-            .iter()
-            .map(|&x| super::super::theory::Strip {
-                x,
-                half_breadth: 0.1,
-                mapping: None,
-            })
-            .collect();
-        for v in [0.0, 1.3] {
-            let model = super::super::theory::StripModel::new(
-                strips.clone(),
-                1.0,
-                1.0,
-                1000.0,
-                9.81,
-                v,
-                2.0,
-            );
-            let we = 4.0;
-            let c = model.coefficients(&m, &n, we);
-            let am: Vec<DMatrix<f64>> = m.iter().map(|v| DMatrix::from_element(1, 1, *v)).collect();
-            let nm: Vec<DMatrix<f64>> = n.iter().map(|v| DMatrix::from_element(1, 1, *v)).collect();
-            let p = |x: f64| DMatrix::from_row_slice(1, 2, &[1.0, -x]);
-            let q = DMatrix::from_row_slice(1, 2, &[0.0, 1.0]);
-            let (a, b) = strip_integrals(&x, &am, &nm, &p, &q, v, we);
-            let want_a = [[c.a33, c.a35], [c.a53, c.a55]];
-            let want_b = [[c.b33, c.b35], [c.b53, c.b55]];
-            for i in 0..2 {
-                for j in 0..2 {
-                    let tol = 1e-10 * (1.0 + want_a[i][j].abs());
-                    assert!((a[(i, j)] - want_a[i][j]).abs() < tol, "V {v} A{i}{j}");
-                    let tol = 1e-10 * (1.0 + want_b[i][j].abs());
-                    assert!((b[(i, j)] - want_b[i][j]).abs() < tol, "V {v} B{i}{j}");
-                }
-            }
-        }
-    }
-}
-
 /// A complex number re + i·im (for tests and callers building forces).
 pub fn c(re: f64, im: f64) -> C64 {
     C64::new(re, im)
@@ -677,4 +625,56 @@ pub fn lateral_table(model: &LateralModel, results: &[LateralResult]) -> String 
         s.push_str(&format!("warning: {w}\n"));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// The generic integrals with the heave–pitch P = [1, −x], Q = [0, 1]
+    /// reproduce the vertical plane's table of [`super::super::theory`].
+    #[test]
+    #[allow(clippy::needless_range_loop)]
+    fn the_generic_integrals_are_the_vertical_plane_table() {
+        let x: Vec<f64> = (0..11).map(|i| -1.0 + 0.2 * i as f64 - 0.05).collect();
+        let m: Vec<f64> = x.iter().map(|x| 50.0 * (1.2 - x * x) + 3.0 * x).collect();
+        let n: Vec<f64> = x.iter().map(|x| 20.0 * (1.1 - x * x) - 2.0 * x).collect();
+        let strips: Vec<super::super::theory::Strip> = x
+            .iter()
+            .map(|&x| super::super::theory::Strip {
+                x,
+                half_breadth: 0.1,
+                mapping: None,
+            })
+            .collect();
+        for v in [0.0, 1.3] {
+            let model = super::super::theory::StripModel::new(
+                strips.clone(),
+                1.0,
+                1.0,
+                1000.0,
+                9.81,
+                v,
+                2.0,
+            );
+            let we = 4.0;
+            let c = model.coefficients(&m, &n, we);
+            let am: Vec<DMatrix<f64>> = m.iter().map(|v| DMatrix::from_element(1, 1, *v)).collect();
+            let nm: Vec<DMatrix<f64>> = n.iter().map(|v| DMatrix::from_element(1, 1, *v)).collect();
+            let p = |x: f64| DMatrix::from_row_slice(1, 2, &[1.0, -x]);
+            let q = DMatrix::from_row_slice(1, 2, &[0.0, 1.0]);
+            let (a, b) = strip_integrals(&x, &am, &nm, &p, &q, v, we);
+            let want_a = [[c.a33, c.a35], [c.a53, c.a55]];
+            let want_b = [[c.b33, c.b35], [c.b53, c.b55]];
+            for i in 0..2 {
+                for j in 0..2 {
+                    let tol = 1e-10 * (1.0 + want_a[i][j].abs());
+                    assert!((a[(i, j)] - want_a[i][j]).abs() < tol, "V {v} A{i}{j}");
+                    let tol = 1e-10 * (1.0 + want_b[i][j].abs());
+                    assert!((b[(i, j)] - want_b[i][j]).abs() < tol, "V {v} B{i}{j}");
+                }
+            }
+        }
+    }
 }

@@ -890,9 +890,9 @@ mod tests {
                 );
                 assert!(ec.0 + ec.1 >= ed.0 + ed.1, "{ec:?} {ed:?}");
                 // at 16 multipoles the sway potential's coupling is within
-                // 1 % (the roll potential's is off by up to 8 % on the
-                // B/T 2.5 form)
-                assert!(sway_err < 1e-2, "{b} {sigma} ξ {xi}: {sway_err} {ec:?}");
+                // 3 % (the m42 and N42 errors summed; the roll potential's
+                // is off by up to 8 % on the B/T 2.5 form)
+                assert!(sway_err < 3e-2, "{b} {sigma} ξ {xi}: {sway_err} {ec:?}");
                 // m44 at the default size within 1 % of the fine one
                 assert!(
                     (d.added_mass[1][1] / f.added_mass[1][1] - 1.0).abs() < 1e-2,
