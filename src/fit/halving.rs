@@ -16,6 +16,27 @@
 //! biased by about −Δp · 2ᵖ/(2ᵖ − 1) (p the order: 4 for a smooth model,
 //! 1 where a `sign` switches inside steps, so −16/15 Δp to −2 Δp).
 
+/// The units of the `step_halving` fields of a JSON report (the fit's
+/// and the diagnosis'): field path → unit.
+pub const JSON_UNITS: [(&str, &str); 7] = [
+    ("step_halving.dt", "s"),
+    ("step_halving.half_dt", "s"),
+    (
+        "step_halving.pots[].value",
+        "pots.NAME (the element's name)",
+    ),
+    (
+        "step_halving.pots[].shift",
+        "pots.NAME (the element's name)",
+    ),
+    (
+        "step_halving.pots[].stderr",
+        "pots.NAME (the element's name)",
+    ),
+    ("step_halving.pots[].relative", "1"),
+    ("step_halving.pots[].shift_over_stderr", "1"),
+];
+
 use super::{FitReport, IcParam, Problem, RecordSetup};
 use crate::engine::Program;
 use crate::record::Trimmed;

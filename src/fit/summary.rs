@@ -122,23 +122,10 @@ impl FitSummary {
             ("chi2_reduced", "1"),
             ("correlation", "1"),
             ("wall_time_s", "s"),
-            ("step_halving.dt", "s"),
-            ("step_halving.half_dt", "s"),
-            (
-                "step_halving.pots[].value",
-                "pots.NAME (the element's name)",
-            ),
-            (
-                "step_halving.pots[].shift",
-                "pots.NAME (the element's name)",
-            ),
-            (
-                "step_halving.pots[].stderr",
-                "pots.NAME (the element's name)",
-            ),
-            ("step_halving.pots[].relative", "1"),
-            ("step_halving.pots[].shift_over_stderr", "1"),
-        ] {
+        ]
+        .into_iter()
+        .chain(crate::fit::halving::JSON_UNITS)
+        {
             u.insert(k.to_string(), v.to_string());
         }
         u
